@@ -25,14 +25,15 @@
  *   net_accepted clients accepted since start; net_clients clients connected now
  *   net_dropped  clients the server closed or lost abnormally: slots full, bad open, handshake
  *                not done in SCD_HANDSHAKE_NS, no write progress for SCD_STALL_NS, a read/write
- *                error, or EOF before raw/BCM mode or in the middle of an element. A client that
- *                closes cleanly between elements has left the bus and is not counted.
+ *                error, or EOF/reset before `open` or in the middle of an element. A client that
+ *                closes (or resets) between elements after `open` has left the bus: not counted.
  *   recoveries   the listening socket failed and was reopened
  *
  * Pitfall handled: python-can's client reads the handshake reply with one recv(256) and compares
  * it to exactly "< ok >". So sockets use TCP_NODELAY, a handshake reply is written alone (a
  * handshake command is only processed when the client's output buffer is empty) and frames
- * reach a client only SCD_RAW_GRACE_NS after its rawmode "< ok >" went out.
+ * queued for a client are held back until SCD_RAW_GRACE_NS after its rawmode "< ok >" went out
+ * (held, not lost: a reply to a frame sent right after the handshake still arrives).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "bus.h"
@@ -279,9 +280,26 @@ static void client_close(ecu_bus_t *b, scd_client_t *c, bool abnormal, const cha
     }
 }
 
+/* The peer went away (EOF or reset): a fault only if it was mid-element or never opened a bus. */
+static void client_gone(ecu_bus_t *b, scd_client_t *c)
+{
+    if (c->lex == LEX_IN || c->lex == LEX_SKIP) {
+        inc(&b->st.net_garbage);
+        inc(&c->garbage);
+        client_close(b, c, true, "disconnected in the middle of an element");
+    } else if (c->mode == MODE_NOBUS) {
+        client_close(b, c, true, "disconnected before opening the bus");
+    } else {
+        client_close(b, c, false, "disconnected");
+    }
+}
+
 /* One non-blocking write of what is queued. Returns false if the client was closed. */
 static bool client_flush(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
 {
+    if (c->mode == MODE_RAW && now_ns < c->raw_from_ns) {
+        return true;  /* hold frames until the rawmode "< ok >" has surely been read alone */
+    }
     while (c->out_len > 0) {
         const ssize_t n = send(c->fd, c->out + c->out_head, c->out_len, MSG_NOSIGNAL | MSG_DONTWAIT);
         if (n > 0) {
@@ -298,6 +316,10 @@ static bool client_flush(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
         }
         if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
             return true;
+        }
+        if (n < 0 && (errno == ECONNRESET || errno == EPIPE)) {
+            client_gone(b, c);
+            return false;
         }
         client_close(b, c, true, n < 0 ? strerror(errno) : "write returned 0");
         return false;
@@ -371,7 +393,7 @@ static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t
     uint32_t dropped = 0;
     for (size_t i = 0; i < SCD_MAX_CLIENTS; ++i) {
         scd_client_t *c = &b->cl[i];
-        if (c->fd < 0 || c == from || c->mode != MODE_RAW || now_ns < c->raw_from_ns) {
+        if (c->fd < 0 || c == from || c->mode != MODE_RAW) {
             continue;
         }
         if (len == 0) {
@@ -543,8 +565,9 @@ static bool handle_element(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
     }
     if (strcmp(cmd, "rawmode") == 0 && ntok == 1) {
         c->mode = MODE_RAW;
+        c->raw_from_ns = 0;
         const bool alive = client_reply(b, c, "< ok >", now_ns);
-        c->raw_from_ns = mono_ns() + SCD_RAW_GRACE_NS;
+        c->raw_from_ns = now_ns + SCD_RAW_GRACE_NS;
         return alive;
     }
     if (strcmp(cmd, "bcmmode") == 0 && ntok == 1) {
@@ -625,15 +648,10 @@ static void client_read(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) {
         return;
     }
-    if (n == 0) {
-        if (c->lex == LEX_IN || c->lex == LEX_SKIP) {
-            count_garbage(b, c);
-            client_close(b, c, true, "disconnected in the middle of an element");
-        } else if (c->mode == MODE_NOBUS) {
-            client_close(b, c, true, "disconnected before opening the bus");
-        } else {
-            client_close(b, c, false, "disconnected");
-        }
+    /* A peer closing with frames still unread in its socket sends RST, not FIN: python-can's
+     * shutdown() does that every time, so ECONNRESET is an ordinary way to leave. */
+    if (n == 0 || errno == ECONNRESET) {
+        client_gone(b, c);
         return;
     }
     client_close(b, c, true, strerror(errno));

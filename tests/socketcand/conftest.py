@@ -1,0 +1,55 @@
+"""Fixtures for the socketcand tier: processes on an ephemeral port, raw TCP clients.
+
+Every process is started with port 0 (the backend prints the bound port on stderr), its stderr
+goes to a file (a pipe nobody drains would block the ECU), and every process is killed at teardown.
+"""
+
+from __future__ import annotations
+
+import pytest
+from scd_helpers import DEFAULT_INI, ECU, SCD_ECHO, Proc, RawClient
+
+
+@pytest.fixture
+def start_driver(tmp_path):
+    """start_driver(*args) -> Proc running the backend test driver scd_echo on 127.0.0.1:0."""
+    if not SCD_ECHO.exists():
+        pytest.fail(f"{SCD_ECHO} missing: run `make socketcand-driver`")
+    procs: list[Proc] = []
+
+    def start(*args: str) -> Proc:
+        proc = Proc([str(SCD_ECHO), "127.0.0.1:0", *args], tmp_path / f"scd_echo{len(procs)}.log")
+        procs.append(proc)
+        return proc
+
+    yield start
+    for proc in procs:
+        proc.kill()
+
+
+@pytest.fixture
+def ecu(tmp_path):
+    """The real virtual ECU on the socketcand endpoint (default config)."""
+    if not ECU.exists():
+        pytest.fail(f"{ECU} missing: run `make ecu`")
+    proc = Proc(
+        [str(ECU), "--bus", "socketcand:127.0.0.1:0", "--config", str(DEFAULT_INI)],
+        tmp_path / "ecu.log",
+    )
+    yield proc
+    proc.kill()
+
+
+@pytest.fixture
+def raw_clients():
+    """raw_clients(port, **kw) -> RawClient; all closed at teardown."""
+    made: list[RawClient] = []
+
+    def make(port: int, **kw) -> RawClient:
+        c = RawClient(port, **kw)
+        made.append(c)
+        return c
+
+    yield make
+    for c in made:
+        c.close()
