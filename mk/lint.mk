@@ -1,0 +1,35 @@
+# Static analysis of the C code (PERF engineer): cppcheck and clang-tidy over lib/ and firmware_sim/.
+# Any finding fails the build. Checks are curated in .clang-tidy (with the reasons for what is off);
+# genuine false positives are suppressed inline with a comment saying why.
+#   make lint            both tools; logs in build/lint/
+.PHONY: lint lint-cppcheck lint-clang-tidy
+
+CPPCHECK   ?= cppcheck
+CLANG_TIDY ?= clang-tidy
+LINT_DIR   := $(BUILD)/lint
+LINT_SRCS  := $(sort $(wildcard $(ROOT)/lib/*.c) $(filter-out $(ROOT)/firmware_sim/test_%,$(wildcard $(ROOT)/firmware_sim/*.c)))
+LINT_INC   := -I$(ROOT)/include -I$(ROOT)/firmware_sim -I$(BUILD)/gen
+# The generated frame code the ECU includes (a rule of mk/ecu.mk).
+LINT_GEN   := $(BUILD)/gen/wcf.h
+LINT_DEFS  := -D_POSIX_C_SOURCE=200809L
+
+lint: lint-cppcheck lint-clang-tidy
+	@echo "lint: cppcheck and clang-tidy clean over $(words $(LINT_SRCS)) files"
+
+lint-cppcheck: $(LINT_GEN)
+	@mkdir -p $(LINT_DIR)/cppcheck
+	$(CPPCHECK) --quiet --std=c99 --platform=unix64 --library=posix \
+	  --enable=warning,performance,portability --inline-suppr --error-exitcode=1 \
+	  --suppress=missingIncludeSystem --cppcheck-build-dir=$(LINT_DIR)/cppcheck \
+	  --template='{file}:{line}:{column}: {severity}: {message} [{id}]' \
+	  $(LINT_INC) $(LINT_DEFS) $(LINT_SRCS)
+
+# One clang-tidy run per file, so -j2 parallelises and a log names the failing file.
+LINT_TIDY_STAMPS := $(patsubst $(ROOT)/%.c,$(LINT_DIR)/tidy/%.ok,$(LINT_SRCS))
+lint-clang-tidy: $(LINT_TIDY_STAMPS)
+$(LINT_DIR)/tidy/%.ok: $(ROOT)/%.c $(ROOT)/.clang-tidy $(wildcard $(ROOT)/include/*.h $(ROOT)/firmware_sim/*.h) | $(LINT_GEN)
+	@mkdir -p $(dir $@)
+	@echo "clang-tidy $*.c"
+	@$(CLANG_TIDY) --quiet --config-file=$(ROOT)/.clang-tidy $< -- -std=c99 $(LINT_INC) $(LINT_DEFS) > $@.log 2>&1 \
+	  || { grep -v '^[0-9]* warnings\? generated\.$$' $@.log; exit 1; }
+	@touch $@
