@@ -100,17 +100,17 @@ class RawClient:
     def read_for(self, seconds: float) -> bytes:
         """Everything that arrives within `seconds` (stops early at EOF)."""
         end = time.monotonic() + seconds
-        out = b""
+        out: list[bytes] = []
         while (left := end - time.monotonic()) > 0:
             self.s.settimeout(max(left, 0.001))
             try:
-                chunk = self.s.recv(65536)
+                chunk = self.s.recv(262144)
             except (socket.timeout, BlockingIOError):
                 break
             if not chunk:
                 break
-            out += chunk
-        return out
+            out.append(chunk)
+        return b"".join(out)
 
     def read_until_eof(self, seconds: float) -> bool:
         """True if the server closed the connection within `seconds`."""
