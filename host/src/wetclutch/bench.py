@@ -1,0 +1,467 @@
+"""The bench: a python-can bus, the DBC, E2E protection, cyclic commands and decoded status.
+
+    with wetclutch.Bench(interface="socketcan", channel="vcan0") as bench:
+        result = bench.engage(wetclutch.profile.step(800.0), speed_rpm=2000.0)
+        print(result.lockup_time_s, result.energy_J)
+"""
+from __future__ import annotations
+
+import errno
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Optional
+
+from . import dbc as _dbc
+from .bus import DEFAULT_CONNECT_TIMEOUT_S, open_bus
+from .errors import BusError, NoResponseError, UsageError
+from .profile import Profile, check_pressure
+from .protection import E2EReceiver, E2ESender, E2EStats, E2EStatus
+
+log = logging.getLogger("wetclutch")
+
+RIG_HOLD, RIG_SPIN_UP, RIG_COAST, RIG_SPEED_CONTROL = 0, 1, 2, 3
+RIG_MODES = {"hold": RIG_HOLD, "spin_up": RIG_SPIN_UP, "coast": RIG_COAST,
+             "speed_control": RIG_SPEED_CONTROL}
+
+FrameListener = Callable[[Any], None]  # called with every can.Message received or sent
+
+
+@dataclass
+class Rejection:
+    """A received E2E frame that was not trusted."""
+
+    t_s: float         # host monotonic time of reception
+    message: str
+    status: E2EStatus
+
+
+@dataclass
+class Latest:
+    t_rx_s: float      # host monotonic time of reception
+    timestamp: float   # the frame's own timestamp
+    signals: dict[str, float]
+
+
+class Bench:
+    """A test bench on one CAN bus (a context manager).
+
+    ``interface``/``channel``/``bitrate``/``host``/``port`` and further keyword arguments go to
+    ``can.Bus`` (python-can's config files and environment fill in what is None). Pass an
+    already open ``bus`` instead to use any ``can.BusABC`` (it is not shut down on close).
+    """
+
+    def __init__(self, interface: Optional[str] = None, channel: Optional[str] = None,
+                 bitrate: Optional[int] = None, *, host: Optional[str] = None,
+                 port: Optional[int] = None, bus: Any = None, dbc: Optional[str] = None,
+                 connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S,
+                 status_timeout_s: float = 2.0, **bus_kwargs: Any) -> None:
+        self.db = _dbc.load(dbc)
+        self._bus_args = dict(interface=interface, channel=channel, bitrate=bitrate, host=host,
+                              port=port, connect_timeout_s=connect_timeout_s, **bus_kwargs)
+        self.status_timeout_s = status_timeout_s
+        self.bus = bus
+        self._own_bus = bus is None
+        self._by_id = {(m.frame_id, bool(m.is_extended_frame)): m for m in self.db.messages}
+        self._receivers: dict[str, E2EReceiver] = {}
+        self._senders: dict[str, E2ESender] = {}
+        for m in self.db.messages:
+            data_id = _dbc.e2e_data_id(m)
+            if data_id is not None:
+                self._receivers[m.name] = E2EReceiver(data_id)
+                self._senders[m.name] = E2ESender(data_id)
+        self._pressure_msg = self.db.get_message_by_name(_dbc.PRESSURE_CMD)
+        self.pressure_period_s = _dbc.cycle_time_s(self._pressure_msg) or 0.01
+        self.pressure_limits_kPa = _dbc.signal_range(self._pressure_msg, "Pressure_kPa")
+
+        self._cond = threading.Condition()
+        self._latest: dict[str, Latest] = {}
+        self._listeners: list[FrameListener] = []
+        self._decoded_listeners: list[Callable[[str, dict, float], None]] = []
+        self.rejections: list[Rejection] = []
+        self.frames_received = 0
+        self.frames_sent = 0
+        self.unknown_frames = 0
+        self.malformed_frames = 0
+        self.error_frames = 0
+        self.tx_failures = 0
+        self.last_tx_error: Optional[Exception] = None
+        self._rx_error: Optional[Exception] = None
+        self._stop = threading.Event()
+        self._rx_thread: Optional[threading.Thread] = None
+
+        self._tx_lock = threading.Lock()
+        self._p_lock = threading.Lock()
+        self._pressure_fn: Optional[Callable[[float], float]] = None
+        self._pressure_t0 = 0.0
+        self._clear_faults_cycles = 0
+        self.pressure_cmd_kPa = 0.0
+        self._tx_thread: Optional[threading.Thread] = None
+        self._tx_stop = threading.Event()
+
+    # ---------------------------------------------------------------- lifecycle
+    def open(self) -> "Bench":
+        if self.bus is None:
+            self.bus = open_bus(**self._bus_args)
+        if self._rx_thread is None:
+            self._stop.clear()
+            self._rx_thread = threading.Thread(target=self._rx_loop, name="wetclutch-rx",
+                                               daemon=True)
+            self._rx_thread.start()
+        return self
+
+    def close(self) -> None:
+        """Commands 0 kPa for a few cycles, stops the threads and shuts the bus down."""
+        if self._tx_thread is not None and self._rx_error is None:
+            try:
+                self.set_pressure(0.0)
+                time.sleep(3 * self.pressure_period_s)
+            except Exception:  # closing must not fail on a broken bus
+                pass
+        self.stop_pressure()
+        self._stop.set()
+        if self._rx_thread is not None:
+            self._rx_thread.join(2.0)
+            self._rx_thread = None
+        if self.bus is not None and self._own_bus:
+            try:
+                self.bus.shutdown()
+            finally:
+                self.bus = None
+
+    def __enter__(self) -> "Bench":
+        return self.open()
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    @property
+    def channel_info(self) -> str:
+        return str(getattr(self.bus, "channel_info", None) or self._bus_args.get("channel"))
+
+    # ---------------------------------------------------------------- listeners
+    def add_listener(self, listener: FrameListener) -> None:
+        """``listener(msg)`` for every frame received or sent (sent ones have is_rx=False)."""
+        with self._cond:
+            self._listeners = self._listeners + [listener]
+
+    def remove_listener(self, listener: FrameListener) -> None:
+        with self._cond:
+            self._listeners = [x for x in self._listeners if x is not listener]
+
+    def add_decoded_listener(self, listener: Callable[[str, dict, float], None]) -> None:
+        """``listener(message_name, signals, t_rx_s)`` for every trusted, decoded frame."""
+        with self._cond:
+            self._decoded_listeners = self._decoded_listeners + [listener]
+
+    def remove_decoded_listener(self, listener: Callable[[str, dict, float], None]) -> None:
+        with self._cond:
+            self._decoded_listeners = [x for x in self._decoded_listeners if x is not listener]
+
+    # ---------------------------------------------------------------- receive
+    def _rx_loop(self) -> None:
+        import can
+
+        while not self._stop.is_set():
+            try:
+                msg = self.bus.recv(timeout=0.05)
+            except (can.CanError, OSError, ValueError) as exc:
+                self._rx_error = exc
+                log.error("receive failed: %s", exc)
+                with self._cond:
+                    self._cond.notify_all()
+                return
+            if msg is None:
+                continue
+            self._handle(msg, time.monotonic())
+
+    def _handle(self, msg: Any, t_rx_s: float) -> None:
+        self.frames_received += 1
+        for listener in self._listeners:
+            listener(msg)
+        if msg.is_error_frame:
+            self.error_frames += 1
+            return
+        m = self._by_id.get((msg.arbitration_id, bool(msg.is_extended_id)))
+        if m is None or msg.is_remote_frame:
+            self.unknown_frames += 1
+            return
+        receiver = self._receivers.get(m.name)
+        if receiver is not None:
+            status = receiver.check(bytes(msg.data))
+            if not status.accepted:
+                self.rejections.append(Rejection(t_rx_s, m.name, status))
+                if len(self.rejections) <= 5 or len(self.rejections) % 100 == 0:
+                    log.warning("%s frame rejected: %s (%d rejected so far)", m.name,
+                                status.value, len(self.rejections))
+                return
+        try:
+            signals = m.decode(bytes(msg.data), decode_choices=False)
+        except Exception:  # wrong length or bits the DBC cannot decode
+            self.malformed_frames += 1
+            return
+        with self._cond:
+            self._latest[m.name] = Latest(t_rx_s, float(msg.timestamp), signals)
+            listeners = self._decoded_listeners
+            self._cond.notify_all()
+        for listener in listeners:
+            listener(m.name, signals, t_rx_s)
+
+    def _check_rx(self) -> None:
+        if self._rx_error is not None:
+            raise BusError(f"CAN receive failed on {self.channel_info}: {self._rx_error}")
+
+    def latest(self, message: str) -> Optional[Latest]:
+        with self._cond:
+            return self._latest.get(message)
+
+    def snapshot(self) -> dict[str, Latest]:
+        with self._cond:
+            return dict(self._latest)
+
+    def status(self) -> Optional[dict[str, float]]:
+        """The last trusted Status signals (None before the first)."""
+        latest = self.latest(_dbc.STATUS)
+        return None if latest is None else dict(latest.signals)
+
+    def e2e_stats(self) -> dict[str, E2EStats]:
+        """Receiver counts per E2E-protected message received (Status on this bus)."""
+        return {name: r.snapshot() for name, r in self._receivers.items()}
+
+    def wait_for(self, message: str, predicate: Callable[[dict], bool], timeout_s: float,
+                 after_s: Optional[float] = None) -> Optional[dict]:
+        """Waits for a trusted ``message`` (received after ``after_s``, monotonic) whose signals
+        satisfy ``predicate``; returns them, or None on timeout."""
+        deadline = time.monotonic() + timeout_s
+        with self._cond:
+            while True:
+                self._check_rx()
+                latest = self._latest.get(message)
+                if latest is not None and (after_s is None or latest.t_rx_s > after_s) \
+                        and predicate(latest.signals):
+                    return dict(latest.signals)
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return None
+                self._cond.wait(min(remaining, 0.05))
+
+    def wait_status(self, timeout_s: Optional[float] = None) -> dict:
+        """Waits for a fresh trusted Status; NoResponseError names what was seen instead."""
+        timeout_s = self.status_timeout_s if timeout_s is None else timeout_s
+        got = self.wait_for(_dbc.STATUS, lambda s: True, timeout_s, after_s=time.monotonic())
+        if got is None:
+            stats = self._receivers[_dbc.STATUS].snapshot()
+            raise NoResponseError(
+                f"no valid Status frame (0x200) within {timeout_s:g} s on {self.channel_info}: "
+                f"is wetclutch-ecu running on this bus? ({self.frames_received} frames received, "
+                f"{stats.rejected} Status frames rejected by E2E)")
+        return got
+
+    # ---------------------------------------------------------------- transmit
+    def _send(self, msg: Any) -> bool:
+        import can
+
+        for attempt in range(4):
+            try:
+                with self._tx_lock:
+                    self.bus.send(msg, timeout=0.05)
+                break
+            except (can.CanError, OSError) as exc:
+                self.last_tx_error = exc
+                no_buffers = getattr(exc, "errno", None) == errno.ENOBUFS or \
+                    getattr(exc, "error_code", None) == errno.ENOBUFS or "105" in str(exc)
+                if not no_buffers or attempt == 3:
+                    self.tx_failures += 1
+                    return False
+                time.sleep(0.001 * (attempt + 1))  # python-can does not retry ENOBUFS (#2004)
+        self.frames_sent += 1
+        msg.timestamp = time.time()
+        for listener in self._listeners:
+            listener(msg)
+        return True
+
+    def encode(self, message: str, signals: dict[str, float]) -> Any:
+        """A ``can.Message`` for ``message`` with E2E counter and CRC if the DBC asks for it."""
+        import can
+
+        m = self.db.get_message_by_name(message)
+        full = {s.name: 0 for s in m.signals}
+        full.update(signals)
+        try:
+            data = m.encode(full, scaling=True, strict=True)
+        except Exception as exc:
+            raise UsageError(f"cannot encode {message}: {exc}") from None
+        sender = self._senders.get(message)
+        if sender is not None:
+            data = sender.next(data)
+        return can.Message(arbitration_id=m.frame_id, is_extended_id=bool(m.is_extended_frame),
+                           data=data, is_rx=False)
+
+    def send(self, message: str, signals: dict[str, float]) -> bool:
+        """Sends one frame of ``message`` (E2E added); False if the bus refused it."""
+        if self.bus is None:
+            raise BusError("bench is not open")
+        return self._send(self.encode(message, signals))
+
+    def _pressure_loop(self) -> None:
+        period = self.pressure_period_s
+        next_due = time.monotonic()
+        while not self._tx_stop.is_set():
+            with self._p_lock:
+                fn, t0 = self._pressure_fn, self._pressure_t0
+                clear = self._clear_faults_cycles > 0
+                if clear:
+                    self._clear_faults_cycles -= 1
+            now = time.monotonic()
+            p = 0.0 if fn is None else fn(now - t0)
+            lo, hi = self.pressure_limits_kPa
+            p = min(max(p, lo), hi)
+            self.pressure_cmd_kPa = p
+            self.send(_dbc.PRESSURE_CMD, {"Pressure_kPa": p, "ClearFaults": 1 if clear else 0})
+            next_due += period
+            delay = next_due - time.monotonic()
+            if delay < -period:  # fell behind (a stalled process): restart the grid
+                next_due = time.monotonic()
+                delay = 0.0
+            if delay > 0:
+                self._tx_stop.wait(delay)
+
+    def _ensure_pressure_thread(self) -> None:
+        if self.bus is None:
+            raise BusError("bench is not open")
+        if self._tx_thread is None:
+            self._tx_stop.clear()
+            self._tx_thread = threading.Thread(target=self._pressure_loop,
+                                               name="wetclutch-pressure", daemon=True)
+            self._tx_thread.start()
+
+    def set_pressure(self, pressure_kPa: float) -> None:
+        """Commands a constant pressure, sent cyclically at the DBC period from now on."""
+        p = check_pressure(pressure_kPa, "pressure", self.pressure_limits_kPa)
+        with self._p_lock:
+            self._pressure_fn = lambda _t: p
+            self._pressure_t0 = time.monotonic()
+        self._ensure_pressure_thread()
+
+    def apply_profile(self, profile: Callable[[float], float], t0: Optional[float] = None) -> float:
+        """Follows ``profile(t_s)`` (kPa) from ``t0`` (monotonic, default now); returns t0."""
+        if isinstance(profile, Profile):
+            for p in profile.pressures_kPa:
+                check_pressure(p, f"profile {profile.name}: pressure", self.pressure_limits_kPa)
+        t0 = time.monotonic() if t0 is None else t0
+        with self._p_lock:
+            self._pressure_fn, self._pressure_t0 = profile, t0
+        self._ensure_pressure_thread()
+        return t0
+
+    def clear_faults(self, cycles: int = 3) -> None:
+        """Sets ClearFaults in the next ``cycles`` pressure commands."""
+        with self._p_lock:
+            self._clear_faults_cycles = cycles
+        if self._tx_thread is None:
+            self.set_pressure(0.0)
+
+    def stop_pressure(self) -> None:
+        """Stops the cyclic PressureCmd (the ECU goes to its safe state after 50 ms)."""
+        if self._tx_thread is not None:
+            self._tx_stop.set()
+            self._tx_thread.join(2.0)
+            self._tx_thread = None
+
+    def rig(self, mode: int | str, speed_in_rpm: float = 0.0, speed_out_rpm: float = 0.0,
+            repeats: int = 2) -> None:
+        """Sends RigCmd. It is event-driven, so it goes out ``repeats`` times with successive
+        counters: a receiver that saw this counter value last (a previous session) still
+        accepts the second one."""
+        if isinstance(mode, str):
+            if mode.lower() not in RIG_MODES:
+                raise UsageError(f"unknown rig mode {mode!r} (use {', '.join(RIG_MODES)})")
+            mode = RIG_MODES[mode.lower()]
+        for name, v in (("RigSpeedIn_rpm", speed_in_rpm), ("RigSpeedOut_rpm", speed_out_rpm)):
+            lo, hi = _dbc.signal_range(self.db.get_message_by_name(_dbc.RIG_CMD), name)
+            if not math.isfinite(v) or not lo <= v <= hi:
+                raise UsageError(f"{name} {v:g} rpm out of range [{lo:g}, {hi:g}] rpm")
+        for i in range(max(1, repeats)):
+            if i:
+                time.sleep(0.002)
+            if not self.send(_dbc.RIG_CMD, {"RigMode": mode, "RigSpeedIn_rpm": speed_in_rpm,
+                                            "RigSpeedOut_rpm": speed_out_rpm}):
+                raise BusError(f"cannot send RigCmd on {self.channel_info}: {self.last_tx_error}")
+
+    def rig_load(self, drive_torque_Nm: float = 0.0, load_torque_Nm: float = 0.0,
+                 oil_temp_C: float = 40.0, repeats: int = 2) -> None:
+        """Sends RigLoadCmd (drive/load torque of the two-inertia rig, oil temperature)."""
+        m = self.db.get_message_by_name(_dbc.RIG_LOAD_CMD)
+        values = {"DriveTorque_Nm": drive_torque_Nm, "LoadTorque_Nm": load_torque_Nm,
+                  "OilTempCmd_C": oil_temp_C}
+        for name, v in values.items():
+            lo, hi = _dbc.signal_range(m, name)
+            if not math.isfinite(v) or not lo <= v <= hi:
+                raise UsageError(f"{name} {v:g} out of range [{lo:g}, {hi:g}]")
+        for i in range(max(1, repeats)):
+            if i:
+                time.sleep(0.002)
+            if not self.send(_dbc.RIG_LOAD_CMD, values):
+                raise BusError(f"cannot send RigLoadCmd on {self.channel_info}: "
+                               f"{self.last_tx_error}")
+
+    # ---------------------------------------------------------------- engagement
+    def engage(self, profile: Profile, speed_rpm: float, timeout_s: float = 10.0,
+               spinup_timeout_s: float = 15.0, post_lock_s: float = 0.2,
+               speed_tolerance_rpm: Optional[float] = None, clear_faults: bool = True,
+               index: int = 1) -> "EngagementResult":
+        """One SAE No. 2-style engagement: pressure 0 with the ECU out of its safe state,
+        RigCmd SPIN_UP to ``speed_rpm``, wait for SpeedIn, RigCmd COAST, then the pressure
+        ``profile`` until ClutchState == LOCKED (or ``timeout_s``), ``post_lock_s`` more of
+        recording, pressure back to 0."""
+        from .engagement import EngagementRecorder
+
+        if not math.isfinite(speed_rpm) or speed_rpm <= 0:
+            raise UsageError(f"engagement speed {speed_rpm:g} rpm must be positive")
+        tol = speed_tolerance_rpm if speed_tolerance_rpm is not None else max(5.0, 0.01 * speed_rpm)
+        self.open()
+        self.wait_status()
+        self.set_pressure(0.0)
+        if clear_faults:
+            self.clear_faults()
+        t_ready = time.monotonic()
+        ok = self.wait_for(_dbc.STATUS, lambda s: s["SafeState"] == 0
+                           and s["FaultCmdTimeout"] == 0, max(2.0, self.status_timeout_s),
+                           after_s=t_ready + 3 * self.pressure_period_s)
+        if ok is None:
+            st = self.status() or {}
+            raise NoResponseError(
+                "the ECU stays in its safe state despite valid pressure commands (SafeState="
+                f"{st.get('SafeState')}, FaultCmdTimeout={st.get('FaultCmdTimeout')}); "
+                "check the E2E data IDs / DBC")
+        self.rig(RIG_SPIN_UP, speed_rpm)
+        reached = self.wait_for(_dbc.SPEEDS, lambda s: abs(s["SpeedIn_rpm"] - speed_rpm) <= tol,
+                                spinup_timeout_s, after_s=time.monotonic())
+        if reached is None:
+            sp = self.latest(_dbc.SPEEDS)
+            now = "no Speeds frame" if sp is None else f"now {sp.signals['SpeedIn_rpm']:g} rpm"
+            raise NoResponseError(f"input speed did not reach {speed_rpm:g} rpm (+-{tol:g}) "
+                                  f"within {spinup_timeout_s:g} s ({now})")
+        recorder = EngagementRecorder(self, profile, speed_rpm, index=index)
+        try:
+            self.add_decoded_listener(recorder.on_decoded)
+            self.rig(RIG_COAST, 0.0)
+            t0 = self.apply_profile(profile)
+            recorder.start(t0)
+            locked = self.wait_for(_dbc.STATUS, lambda s: s["ClutchState"] == _dbc.CLUTCH_LOCKED,
+                                   timeout_s, after_s=t0)
+            if locked is not None:
+                end = time.monotonic() + post_lock_s
+                while time.monotonic() < end:
+                    self._check_rx()
+                    time.sleep(0.01)
+        finally:
+            self.remove_decoded_listener(recorder.on_decoded)
+            if self._rx_error is None and self.bus is not None:
+                self.set_pressure(0.0)
+        return recorder.result()
+
+
+from .engagement import EngagementResult  # noqa: E402  (re-export for type hints and users)

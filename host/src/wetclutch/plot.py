@@ -1,0 +1,140 @@
+"""Plots of an engagement or a log: time panels on a shared axis and a mu-v scatter.
+
+matplotlib (Agg) is imported only when a plot is made.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Optional
+
+from .errors import UsageError, WetclutchError
+
+Series = dict[str, tuple[list[float], list[float]]]
+
+# (panel y label, [(signal, legend label)])
+PANELS = (
+    ("pressure [kPa]", (("Pressure_kPa", "commanded"), ("PressureAct_kPa", "acting"))),
+    ("torque [N m]", (("Torque_Nm", "clutch torque"),)),
+    ("speed [rpm]", (("SpeedIn_rpm", "input"), ("SpeedOut_rpm", "output"), ("Slip_rpm", "slip"))),
+    ("friction coefficient mu [-]", (("Mu", "mu"),)),
+    ("temperature [degC]", (("TempBulk_C", "bulk"), ("TempHot_C", "hot spot"),
+                            ("OilTemp_C", "oil"))),
+)
+TIME_LABEL = "time [s]"
+STRIBECK_X_LABEL = "slip speed |N_in - N_out| [rpm]"
+STRIBECK_Y_LABEL = "friction coefficient mu [-]"
+SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def check_output(path: str | Path) -> Path:
+    p = Path(path)
+    if p.suffix.lower() not in SUFFIXES:
+        raise UsageError(f"cannot write plot {p}: use a .png, .svg or .pdf file name")
+    if not p.parent.exists():
+        raise UsageError(f"cannot write plot {p}: directory {p.parent} does not exist")
+    return p
+
+
+def _stribeck_points(series: Series) -> tuple[list[float], list[float]]:
+    """(|slip| rpm, mu) from the same Status frames, while slipping."""
+    if "Mu" not in series or "Slip_rpm" not in series:
+        return [], []
+    t_mu, mu = series["Mu"]
+    t_slip, slip = series["Slip_rpm"]
+    state = dict(zip(*series["ClutchState"])) if "ClutchState" in series else {}
+    slip_at = dict(zip(t_slip, slip))
+    xs, ys = [], []
+    for t, m in zip(t_mu, mu):
+        s = slip_at.get(t)
+        if s is None or not math.isfinite(s) or not math.isfinite(m):
+            continue
+        if state and state.get(t) != 1:  # 1 = SLIPPING
+            continue
+        xs.append(abs(s))
+        ys.append(m)
+    return xs, ys
+
+
+def figure(series: Series, title: Optional[str] = None):
+    """The matplotlib Figure (Agg) for ``series``: signal -> (t_s, values)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    matplotlib.rcParams["svg.fonttype"] = "none"  # keep text as text in SVG
+    from matplotlib.figure import Figure
+
+    if not any(name in series for _, sigs in PANELS for name, _ in sigs):
+        raise WetclutchError("nothing to plot: no pressure, torque, speed, mu or temperature "
+                             "signals in the input")
+    fig = Figure(figsize=(13, 11), layout="constrained")
+    gs = fig.add_gridspec(len(PANELS), 2, width_ratios=(2.2, 1))
+    first = None
+    axes = []
+    for row, (ylabel, signals) in enumerate(PANELS):
+        ax = fig.add_subplot(gs[row, 0], sharex=first)
+        first = first or ax
+        for name, label in signals:
+            if name in series:
+                t, v = series[name]
+                ax.plot(t, v, label=label, linewidth=1.2)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="best", fontsize="small")
+        if row < len(PANELS) - 1:
+            ax.tick_params(labelbottom=False)
+        axes.append(ax)
+    axes[-1].set_xlabel(TIME_LABEL)
+    ax_s = fig.add_subplot(gs[:, 1])
+    xs, ys = _stribeck_points(series)
+    ax_s.scatter(xs, ys, s=8, alpha=0.6)
+    ax_s.set_xlabel(STRIBECK_X_LABEL)
+    ax_s.set_ylabel(STRIBECK_Y_LABEL)
+    ax_s.set_title("mu-v (Stribeck) while slipping")
+    ax_s.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def save(series: Series, path: str | Path, title: Optional[str] = None):
+    p = check_output(path)
+    fig = figure(series, title)
+    try:
+        fig.savefig(p)
+    except OSError as exc:
+        raise WetclutchError(f"cannot write plot {p}: {exc.strerror or exc}") from None
+    return fig
+
+
+def series_from_samples(results) -> Series:
+    """Engagement samples (one or several engagements one after another) as a Series."""
+    out: Series = {}
+    offset = 0.0
+    for r in results:
+        t = r.samples.get("t_s", [])
+        for name, values in r.samples.items():
+            if name == "t_s":
+                continue
+            ts, vs = out.setdefault(name, ([], []))
+            for ti, vi in zip(t, values):
+                if math.isfinite(vi):
+                    ts.append(ti + offset)
+                    vs.append(vi)
+        if t:
+            offset += t[-1] + 0.5
+    return out
+
+
+def series_from_file(path: str | Path) -> Series:
+    """A decoded CSV (from ``wetclutch decode``) or any log ``wetclutch decode`` reads."""
+    from . import decode, logio
+
+    if str(path).lower().endswith(".csv") and decode.is_decoded_csv(path):
+        rows = decode.read_decoded_csv(path)
+    else:
+        rows = decode.decode_frames(logio.iter_frames(path)).rows
+    if not rows:
+        raise WetclutchError(f"nothing to plot: {path} holds no frames the DBC knows")
+    return decode.series(rows)

@@ -1,0 +1,32 @@
+import itertools
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from fake_ecu import FakeEcu  # noqa: E402
+
+_counter = itertools.count()
+
+
+@pytest.fixture
+def channel():
+    """A virtual-bus channel of its own for each test."""
+    return f"wc-test-{os.getpid()}-{next(_counter)}"
+
+
+@pytest.fixture
+def ecu(channel):
+    with FakeEcu(channel) as fake:
+        yield fake
+
+
+@pytest.fixture
+def bench(channel):
+    import wetclutch
+
+    with wetclutch.Bench(interface="virtual", channel=channel, status_timeout_s=1.0) as b:
+        yield b

@@ -1,0 +1,7 @@
+# Host Python package and CLI `wetclutch` (HOST engineer).
+#   make test-py   pytest of host/ (fake ECU on python-can's virtual bus and a socketcand bridge;
+#                  no real CAN needed). host/tests/studies runs in test-studies.
+.PHONY: test-py
+test-py: venv
+	cd $(ROOT)/host && MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider --ignore=tests/studies tests
+TEST_TARGETS += test-py
