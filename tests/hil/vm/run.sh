@@ -11,6 +11,7 @@
 #          -t S  overall timeout in seconds (default $HIL_TIMEOUT_S or 2400); qemu is killed after it
 #          -b S  boot timeout in seconds (default $HIL_BOOT_TIMEOUT_S or 300)
 #          -r DIR  results directory (default build/hil/results; emptied first)
+#          --prepare  only fetch/unpack the kernel and build the initramfs (CI's install step)
 # Environment: HIL_KERNEL_VERSION (e.g. 6.1.0-58; default from `apt-cache depends linux-image-amd64`),
 #              HIL_SMP (2), HIL_MEM_MB (1024), BUILD (build/).
 # Exit status: the guest command's status, or 100+ for a harness failure:
@@ -28,6 +29,7 @@ BOOT_TIMEOUT_S=${HIL_BOOT_TIMEOUT_S:-300}
 SMP=${HIL_SMP:-2}
 MEM_MB=${HIL_MEM_MB:-1024}
 quiet=0
+prepare=0
 
 usage() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 while [[ $# -gt 0 ]]; do
@@ -36,6 +38,7 @@ while [[ $# -gt 0 ]]; do
         -t) TIMEOUT_S=$2; shift 2 ;;
         -b) BOOT_TIMEOUT_S=$2; shift 2 ;;
         -r) RES=$(realpath -m "$2"); shift 2 ;;
+        --prepare) prepare=1; shift ;;
         -h|--help) usage; exit 0 ;;
         --) shift; break ;;
         *) echo "run.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
@@ -145,6 +148,11 @@ mknod "$IRD/dev/console" c 5 1 2>/dev/null || true
 INITRD=$VMDIR/initramfs-$kver.cpio.gz
 (cd "$IRD" && find . | cpio -o -H newc --quiet | gzip -1 > "$INITRD.tmp") && mv "$INITRD.tmp" "$INITRD" \
     || die 101 "packing the initramfs failed"
+
+if [[ $prepare -eq 1 ]]; then
+    say "prepared kernel $KREL ($VMLINUZ) and initramfs $INITRD (${#order[@]} modules: $(tr '\n' ' ' < "$IRD/modules.order"))"
+    exit 0
+fi
 
 # ---- results share and the command -------------------------------------------------------------
 mkdir -p "$RES" && find "$RES" -mindepth 1 -delete
