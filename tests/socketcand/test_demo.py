@@ -1,0 +1,125 @@
+"""`make demo`'s script from a clean clone: summary, log and plot exist and are sane.
+
+The clone holds only committed files. By default it reuses this checkout's virtualenv (VENV=...,
+the script then skips tools/deps.sh and puts the clone's host/src first on PYTHONPATH); set
+WETCLUTCH_DEMO_FRESH=1 to let the script create the clone's own .venv with tools/deps.sh (slow:
+it pip-installs the pinned set). The clone's ECU is always built from scratch.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import can
+import cantools
+import numpy as np
+import pytest
+from matplotlib import image as mpimg
+from scd_helpers import ROOT
+
+DEMO_TIMEOUT_S = 900
+
+
+def _procs_under(path: Path) -> list[str]:
+    """Command lines of running processes whose executable or cwd lies under path."""
+    found = []
+    for p in Path("/proc").iterdir():
+        if not p.name.isdigit():
+            continue
+        for link in ("exe", "cwd"):
+            try:
+                target = os.readlink(p / link)
+            except OSError:
+                continue
+            if target.startswith(str(path)):
+                try:
+                    found.append((p / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace"))
+                except OSError:
+                    pass
+                break
+    return found
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("demo")
+    clone = tmp / "wetclutch"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, timeout=120)
+    env = dict(os.environ)
+    for k in ("BUILD", "MAKEFLAGS", "MFLAGS", "MAKELEVEL", "PYTHONPATH"):
+        env.pop(k, None)
+    if os.environ.get("WETCLUTCH_DEMO_FRESH") != "1":
+        env["VENV"] = str(ROOT / ".venv")
+        # The clone's files are newer than this venv's stamp; they are the same pins.
+        for f in ("requirements.txt", "host/pyproject.toml"):
+            if (clone / f).exists():
+                os.utime(clone / f, (0, 0))
+    else:
+        env.pop("VENV", None)
+    r = subprocess.run(["bash", "tools/demo.sh"], cwd=clone, env=env, capture_output=True, text=True,
+                       timeout=DEMO_TIMEOUT_S)
+    leftovers = _procs_under(clone)
+    return clone, r, leftovers
+
+
+def test_demo_succeeds_and_prints_paths(demo_run):
+    clone, r, leftovers = demo_run
+    assert r.returncode == 0, f"stdout:\n{r.stdout}\nstderr:\n{r.stderr[-4000:]}"
+    assert "Traceback" not in r.stdout + r.stderr
+    assert leftovers == [], f"processes left behind: {leftovers}"
+    for what in ("log", "plot", "summary", "ECU log"):
+        assert re.search(rf"^demo: {what} +\S", r.stdout, re.M), r.stdout
+
+
+def _printed_path(stdout: str, what: str) -> Path:
+    m = re.search(rf"^demo: {what} +(\S+)$", stdout, re.M)
+    assert m, stdout
+    return Path(m.group(1))
+
+
+def test_summary_table_reports_a_locked_engagement(demo_run):
+    clone, r, _ = demo_run
+    out = r.stdout
+    # The CLI's table: at least a header line and one engagement row before the demo's path lines.
+    table = out.split("demo: log")[0]
+    assert len([ln for ln in table.splitlines() if ln.strip()]) >= 2, out
+    results = _printed_path(out, "summary")
+    assert results.is_file() and str(results).startswith(str(clone))
+    rows = results.read_text().strip().splitlines()
+    assert len(rows) >= 2, rows  # header + one engagement
+
+
+def test_log_decodes_into_an_engagement(demo_run):
+    clone, r, _ = demo_run
+    log = _printed_path(r.stdout, "log")
+    assert log.is_file() and log.stat().st_size > 1000
+    db = cantools.database.load_file(str(clone / "dbc" / "wetclutch.dbc"))
+    status, speeds, cmds = [], [], 0
+    with can.LogReader(str(log)) as reader:
+        for m in reader:
+            if m.arbitration_id == 0x200:
+                status.append(db.decode_message(0x200, m.data, decode_choices=False))
+            elif m.arbitration_id == 0x201:
+                speeds.append(db.decode_message(0x201, m.data, decode_choices=False))
+            elif m.arbitration_id == 0x100:
+                cmds += 1
+    assert len(status) > 50 and len(speeds) > 50 and cmds > 10
+    # The engagement: slipping with torque, then locked; the input was stopped by the clutch.
+    assert any(s["ClutchState"] == 1 and s["Torque_Nm"] > 1.0 for s in status)
+    assert status[-1]["ClutchState"] == 2 or any(s["ClutchState"] == 2 for s in status[-20:])
+    peak_in = max(s["SpeedIn_rpm"] for s in speeds)
+    assert peak_in > 100.0
+    assert abs(speeds[-1]["SpeedIn_rpm"] - speeds[-1]["SpeedOut_rpm"]) < 0.05 * peak_in
+
+
+def test_plot_is_a_real_png(demo_run):
+    _, r, _ = demo_run
+    plot = _printed_path(r.stdout, "plot")
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert plot.stat().st_size > 20000
+    img = mpimg.imread(str(plot))
+    assert img.shape[0] >= 300 and img.shape[1] >= 400
+    assert float(np.std(img[..., :3])) > 0.05, "the picture is not blank"
