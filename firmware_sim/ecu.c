@@ -1,0 +1,251 @@
+#include "ecu.h"
+
+#include <string.h>
+
+#include "wcf.h"
+#include "wcf_meta.h"
+
+#define MS_NS 1000000ull
+
+static const uint32_t tx_ids[ECU_TX_COUNT] = {
+    WCF_STATUS_FRAME_ID, WCF_SPEEDS_FRAME_ID, WCF_THERMAL_FRAME_ID, WCF_ENERGY_WEAR_FRAME_ID,
+    WCF_DIAG_RX_FRAME_ID, WCF_DIAG_RT_FRAME_ID, WCF_DIAG_BUS_FRAME_ID,
+};
+static const uint32_t tx_cycle_ms[ECU_TX_COUNT] = {
+    WCF_META_STATUS_CYCLE_MS, WCF_META_SPEEDS_CYCLE_MS, WCF_META_THERMAL_CYCLE_MS,
+    WCF_META_ENERGY_WEAR_CYCLE_MS, WCF_META_DIAG_RX_CYCLE_MS, WCF_META_DIAG_RT_CYCLE_MS,
+    WCF_META_DIAG_BUS_CYCLE_MS,
+};
+
+/* Clamp into the DBC's physical range before encoding (NaN -> lo); the generated encoders do
+ * not range-check and a negative value into an unsigned field would be undefined. */
+static float clampf(float v, float lo, float hi)
+{
+    if (!(v >= lo)) {
+        return lo;
+    }
+    return v > hi ? hi : v;
+}
+
+/* Encode with both clamps: physical range, then raw range (float rounding at the top of a
+ * 24-bit field can give raw_max + 1, which the pack mask would wrap to 0). */
+static long long clamp_raw(long long raw, long long lo, long long hi)
+{
+    return raw < lo ? lo : raw > hi ? hi : raw;
+}
+#define ENC(T, fn, META, v) \
+    ((T)clamp_raw((long long)fn##_encode(clampf((float)(v), META##_MIN, META##_MAX)), META##_RAW_MIN, META##_RAW_MAX))
+
+static uint32_t sat_add(uint32_t a, uint32_t b) { return UINT32_MAX - a < b ? UINT32_MAX : a + b; }
+
+wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
+{
+    memset(e, 0, sizeof *e);
+    e->cfg = cfg;
+    ecu_rx_init(&e->rx);
+    ecu_sup_init(&e->sup, (uint64_t)WCF_META_PRESSURE_CMD_CYCLE_MS * MS_NS);
+    for (size_t i = 0; i < ECU_TX_COUNT; ++i) {
+        e->period_ns[i] = (uint64_t)tx_cycle_ms[i] * MS_NS;
+        e->next_due_ns[i] = 0;
+    }
+    const wc_status_t st = ecu_rig_init(&e->rig, cfg, bad);
+    if (st != WC_OK) {
+        return st;
+    }
+    /* A zero-pressure step is not taken here: out starts as the initial state. */
+    e->out.state = WC_STATE_OPEN;
+    e->out.regime = WC_REGIME_HYDRODYNAMIC;
+    e->out.speed_in_rpm = cfg->rig.speed_in_rpm;
+    e->out.speed_out_rpm = cfg->rig.speed_out_rpm;
+    e->out.slip_rpm = cfg->rig.speed_in_rpm - cfg->rig.speed_out_rpm;
+    e->out.temp_C = cfg->p.oil.temp_C;
+    e->out.temp_max_C = cfg->p.oil.temp_C;
+    e->out.oil_temp_C = cfg->p.oil.temp_C;
+    e->out.lining_remaining = WC_R(1.0);
+    return WC_OK;
+}
+
+void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns)
+{
+    ecu_rx_msg_t msg = ECU_RX_MSG_NONE;
+    const ecu_rx_result_t r = ecu_rx_frame(&e->rx, frame, &msg);
+    if (r == ECU_RX_CRC_ERROR || r == ECU_RX_SEQ_ERROR) {
+        ecu_sup_fault_event(&e->sup, ECU_FAULT_E2E, now_ns);
+    }
+    switch (msg) {
+    case ECU_RX_MSG_PRESSURE:
+        ecu_sup_pressure_frame(&e->sup, now_ns, r == ECU_RX_ACCEPTED);
+        if (r == ECU_RX_ACCEPTED && e->rx.pressure.clear_faults) {
+            ecu_sup_clear_faults(&e->sup);
+        }
+        break;
+    case ECU_RX_MSG_RIG:
+        if (r == ECU_RX_ACCEPTED) {
+            ecu_rig_command(&e->rig, &e->rx.rig);
+        }
+        break;
+    case ECU_RX_MSG_RIG_LOAD:
+        if (r == ECU_RX_ACCEPTED) {
+            ecu_rig_load(&e->rig, &e->rx.rig_load);
+        }
+        break;
+    case ECU_RX_MSG_NONE:
+        break;
+    }
+}
+
+void ecu_step(ecu_t *e, uint64_t now_ns)
+{
+    if (ecu_sup_tick(&e->sup, now_ns)) {
+        /* A new session after a timeout must not count as lost frames. */
+        ecu_rx_resync_pressure(&e->rx);
+    }
+    e->applied_cmd_kPa = (e->sup.safe || !e->rx.have_pressure) ? WC_R(0.0) : e->rx.pressure.pressure_kPa;
+    const wc_status_t st = ecu_rig_step(&e->rig, e->applied_cmd_kPa, &e->out);
+    if (st != WC_OK) {
+        e->model_faults = sat_add(e->model_faults, 1u);
+        ecu_sup_fault_event(&e->sup, ECU_FAULT_MODEL, now_ns);
+    }
+    ++e->steps;
+}
+
+void ecu_note_bus(ecu_t *e, const ecu_bus_stats_t *st, uint64_t now_ns)
+{
+    if (st->tx_dropped != e->bus.tx_dropped || !st->up || st->recoveries != e->bus.recoveries) {
+        ecu_sup_fault_event(&e->sup, ECU_FAULT_BUS, now_ns);
+    }
+    e->bus = *st;
+}
+
+void ecu_note_overrun(ecu_t *e, uint64_t lateness_ns, bool overrun, uint64_t now_ns)
+{
+    if (lateness_ns > e->worst_lateness_ns) {
+        e->worst_lateness_ns = lateness_ns;
+    }
+    if (overrun) {
+        e->overruns = sat_add(e->overruns, 1u);
+        ecu_sup_fault_event(&e->sup, ECU_FAULT_OVERRUN, now_ns);
+    }
+}
+
+static uint16_t sat16(uint64_t v) { return v > 65535u ? 65535u : (uint16_t)v; }
+static uint8_t sat8(uint64_t v) { return v > 255u ? 255u : (uint8_t)v; }
+
+void ecu_build(ecu_t *e, ecu_tx_msg_t msg, uint64_t now_ns, ecu_frame_t *frame)
+{
+    const wc_out_t *o = &e->out;
+    memset(frame, 0, sizeof *frame);
+    frame->id = tx_ids[msg];
+    frame->dlc = 8;
+    switch (msg) {
+    case ECU_TX_STATUS: {
+        struct wcf_status_t m;
+        (void)wcf_status_init(&m);
+        m.clutch_state = (uint8_t)o->state;
+        m.regime = (uint8_t)o->regime;
+        m.torque_nm = ENC(int16_t, wcf_status_torque_nm, WCF_META_STATUS_TORQUE_NM, o->torque_Nm);
+        m.slip_rpm = ENC(int16_t, wcf_status_slip_rpm, WCF_META_STATUS_SLIP_RPM, o->slip_rpm);
+        m.mu = ENC(uint8_t, wcf_status_mu, WCF_META_STATUS_MU, o->mu);
+        m.fault_cmd_timeout = e->sup.safe ? 1u : 0u;
+        m.fault_e2_e = ecu_sup_fault_active(&e->sup, ECU_FAULT_E2E, now_ns) ? 1u : 0u;
+        m.fault_temp_warn = o->temp_warn ? 1u : 0u;
+        m.fault_temp_crit = o->temp_crit ? 1u : 0u;
+        m.fault_model = ecu_sup_fault_active(&e->sup, ECU_FAULT_MODEL, now_ns) ? 1u : 0u;
+        m.fault_bus = ecu_sup_fault_active(&e->sup, ECU_FAULT_BUS, now_ns) ? 1u : 0u;
+        m.fault_overrun = ecu_sup_fault_active(&e->sup, ECU_FAULT_OVERRUN, now_ns) ? 1u : 0u;
+        m.safe_state = e->sup.safe ? 1u : 0u;
+        m.status_crc = 0;
+        m.status_counter = 0;
+        (void)wcf_status_pack(frame->data, &m, 8);
+        ecu_e2e_p01_protect(frame->data, WCF_META_STATUS_E2E_DATA_ID, e->status_counter);
+        e->status_counter = (uint8_t)((e->status_counter + 1u) % (ECU_E2E_COUNTER_MAX + 1u));
+        break;
+    }
+    case ECU_TX_SPEEDS: {
+        struct wcf_speeds_t m;
+        (void)wcf_speeds_init(&m);
+        m.speed_in_rpm = ENC(int16_t, wcf_speeds_speed_in_rpm, WCF_META_SPEEDS_SPEED_IN_RPM, o->speed_in_rpm);
+        m.speed_out_rpm = ENC(int16_t, wcf_speeds_speed_out_rpm, WCF_META_SPEEDS_SPEED_OUT_RPM, o->speed_out_rpm);
+        m.pressure_act_k_pa =
+            ENC(uint16_t, wcf_speeds_pressure_act_k_pa, WCF_META_SPEEDS_PRESSURE_ACT_K_PA, o->pressure_kPa);
+        m.force_n = ENC(uint16_t, wcf_speeds_force_n, WCF_META_SPEEDS_FORCE_N, o->force_N);
+        (void)wcf_speeds_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_THERMAL: {
+        struct wcf_thermal_t m;
+        (void)wcf_thermal_init(&m);
+        m.temp_bulk_c = ENC(uint16_t, wcf_thermal_temp_bulk_c, WCF_META_THERMAL_TEMP_BULK_C, o->temp_C);
+        m.temp_hot_c = ENC(uint16_t, wcf_thermal_temp_hot_c, WCF_META_THERMAL_TEMP_HOT_C, o->temp_max_C);
+        m.oil_temp_c = ENC(uint16_t, wcf_thermal_oil_temp_c, WCF_META_THERMAL_OIL_TEMP_C, o->oil_temp_C);
+        m.heat_power_w = ENC(uint16_t, wcf_thermal_heat_power_w, WCF_META_THERMAL_HEAT_POWER_W, o->heat_W);
+        (void)wcf_thermal_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_ENERGY_WEAR: {
+        struct wcf_energy_wear_t m;
+        (void)wcf_energy_wear_init(&m);
+        m.energy_engage_k_j = ENC(uint16_t, wcf_energy_wear_energy_engage_k_j, WCF_META_ENERGY_WEAR_ENERGY_ENGAGE_K_J,
+                                  o->energy_engagement_J * WC_R(0.001));
+        m.energy_total_k_j = ENC(uint32_t, wcf_energy_wear_energy_total_k_j, WCF_META_ENERGY_WEAR_ENERGY_TOTAL_K_J,
+                                 o->energy_total_J * WC_R(0.001));
+        m.wear_depth_um = ENC(uint16_t, wcf_energy_wear_wear_depth_um, WCF_META_ENERGY_WEAR_WEAR_DEPTH_UM,
+                              o->wear_depth_m * WC_R(1e6));
+        m.lining_remaining_pct = ENC(uint8_t, wcf_energy_wear_lining_remaining_pct,
+                                     WCF_META_ENERGY_WEAR_LINING_REMAINING_PCT, o->lining_remaining * WC_R(100.0));
+        (void)wcf_energy_wear_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_DIAG_RX: {
+        struct wcf_diag_rx_t m;
+        (void)wcf_diag_rx_init(&m);
+        m.crc_errors = sat16(e->rx.crc_errors);
+        m.seq_errors = sat16(e->rx.seq_errors);
+        m.timeouts = sat16(e->sup.timeouts);
+        m.malformed = sat16(e->rx.malformed);
+        (void)wcf_diag_rx_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_DIAG_RT: {
+        struct wcf_diag_rt_t m;
+        (void)wcf_diag_rt_init(&m);
+        m.overruns = sat16(e->overruns);
+        m.worst_lateness_us = sat16(e->worst_lateness_ns / 1000u);
+        m.lost_frames = sat16(e->rx.lost_frames);
+        m.uptime_s = sat16(now_ns / 1000000000ull);
+        (void)wcf_diag_rt_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_DIAG_BUS: {
+        struct wcf_diag_bus_t m;
+        (void)wcf_diag_bus_init(&m);
+        m.tx_dropped = sat16(e->bus.tx_dropped);
+        m.bus_recoveries = sat16(e->bus.recoveries);
+        m.net_garbage = sat16(e->bus.net_garbage);
+        m.net_clients = sat8(e->bus.net_clients);
+        m.model_faults = sat8(e->model_faults);
+        (void)wcf_diag_bus_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_COUNT:
+        break;
+    }
+    e->frames_built = sat_add(e->frames_built, 1u);
+}
+
+size_t ecu_tx_due(ecu_t *e, uint64_t now_ns, ecu_frame_t *frames, size_t cap)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < ECU_TX_COUNT && n < cap; ++i) {
+        if (now_ns < e->next_due_ns[i]) {
+            continue;
+        }
+        ecu_build(e, (ecu_tx_msg_t)i, now_ns, &frames[n++]);
+        e->next_due_ns[i] += e->period_ns[i];
+        if (e->next_due_ns[i] <= now_ns) {
+            /* Fell behind by more than a period: realign instead of sending a burst. */
+            e->next_due_ns[i] = now_ns + e->period_ns[i];
+        }
+    }
+    return n;
+}

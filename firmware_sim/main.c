@@ -1,0 +1,305 @@
+/* wetclutch-ecu: the virtual wet-clutch ECU (see --help). */
+#define _DEFAULT_SOURCE
+#include <errno.h>
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bus.h"
+#include "config.h"
+#include "ecu.h"
+#include "offline.h"
+
+enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_CONFIG = 3, EXIT_BUS = 4, EXIT_IO = 5 };
+
+#define RX_PER_STEP 64          /* bounded work per step; the rest waits for the next step */
+#define MAX_BEHIND_STEPS 100u   /* further behind than this: skip ahead instead of catching up */
+
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_signal(int sig) { stop_signal = sig; }
+
+static void usage(FILE *f)
+{
+    fputs("usage: wetclutch-ecu --bus SPEC --config FILE [--step-us N] [--duration S]\n"
+          "       wetclutch-ecu --offline PROFILE.csv --out TRACE.csv [--config FILE] [--duration S] [--every N]\n"
+          "       wetclutch-ecu --help\n"
+          "\n"
+          "The virtual wet-clutch ECU: the wetclutch model and a test-rig model behind a CAN bus,\n"
+          "with the frames of dbc/wetclutch.dbc (E2E-protected commands and status, cyclic status,\n"
+          "speeds, thermal, energy/wear and diagnostic frames), or offline on a CSV profile.\n"
+          "\n"
+          "  --bus SPEC         socketcan:IFNAME (e.g. socketcan:vcan0) or socketcand:HOST:PORT\n"
+          "  --config FILE      INI configuration (firmware_sim/config/default.ini, paper_example.ini)\n"
+          "  --step-us N        fixed loop and model step in microseconds, 10..10000 (default [sim] dt_s)\n"
+          "  --duration S       stop after S seconds (bus mode: wall time; offline: model time)\n"
+          "  --offline PROFILE  run without a bus on a profile with columns t_s,pressure_kPa and any of\n"
+          "                     speed_in_rpm,speed_out_rpm,drive_torque_Nm,load_torque_Nm,oil_temp_C\n"
+          "  --out TRACE        offline trace (CSV, header row; written to a temporary file, then renamed)\n"
+          "  --every N          offline: write every N-th step only (default 1)\n"
+          "  --help             this text\n"
+          "\n"
+          "Examples:\n"
+          "  wetclutch-ecu --bus socketcan:vcan0 --config firmware_sim/config/default.ini\n"
+          "  wetclutch-ecu --bus socketcand:127.0.0.1:29536 --config firmware_sim/config/default.ini --step-us 500\n"
+          "  wetclutch-ecu --offline engage.csv --out trace.csv --config firmware_sim/config/paper_example.ini\n"
+          "  wetclutch-ecu --offline engage.csv --out trace.csv --duration 2 --every 10\n"
+          "\n"
+          "Exit status: 0 ok (also after SIGINT/SIGTERM, with a summary on stderr), 2 usage error,\n"
+          "3 configuration or profile error, 4 bus error, 5 cannot write the trace.\n",
+          f);
+}
+
+static int parse_u32(const char *s, unsigned long lo, unsigned long hi, uint32_t *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const unsigned long v = strtoul(s, &end, 10);
+    if (end == s || *end != '\0' || errno != 0 || s[0] == '-' || v < lo || v > hi) {
+        return -1;
+    }
+    *out = (uint32_t)v;
+    return 0;
+}
+
+static int parse_pos_double(const char *s, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const double v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno != 0 || !(v > 0.0) || v > 1e7) {
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static uint64_t mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
+
+static struct timespec to_ts(uint64_t ns)
+{
+    struct timespec ts;
+    ts.tv_sec = (time_t)(ns / 1000000000ull);
+    ts.tv_nsec = (long)(ns % 1000000000ull);
+    return ts;
+}
+
+typedef struct {
+    uint64_t frames_in, frames_out, send_dropped, send_down, skipped_steps;
+} loop_counts_t;
+
+static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, const char *spec, int sig)
+{
+    const ecu_rx_t *rx = &e->rx;
+    fprintf(stderr,
+            "wetclutch-ecu: %s after %.3f s on %s\n"
+            "  steps %llu (step %.0f us), skipped %llu, overruns %u, worst lateness %.1f us\n"
+            "  frames in %llu (accepted %u, own ignored %u), frames out %llu\n"
+            "  rx: crc errors %u, sequence errors %u, malformed %u, lost frames %u\n"
+            "  command timeouts %u, safe state now %s, model faults %u\n"
+            "  bus: tx dropped %u (send refused while down %llu), rx overflow %u, recoveries %u, up %s\n"
+            "       net garbage %u, clients now %u, accepted %u, dropped %u\n"
+            "  model: state %d, pressure %.1f kPa, speeds %.1f/%.1f rpm, torque %.2f N m, hot spot %.2f C,\n"
+            "         energy %.1f J, engagements %u\n",
+            sig ? (sig == SIGINT ? "SIGINT" : "SIGTERM") : "done", wall_s, spec,
+            (unsigned long long)e->steps, (double)e->cfg->dt_s * 1e6, (unsigned long long)lc->skipped_steps,
+            e->overruns, (double)e->worst_lateness_ns / 1000.0, (unsigned long long)lc->frames_in,
+            rx->accepted, rx->ignored_own, (unsigned long long)lc->frames_out, rx->crc_errors, rx->seq_errors,
+            rx->malformed, rx->lost_frames, e->sup.timeouts, e->sup.safe ? "yes" : "no", e->model_faults,
+            e->bus.tx_dropped, (unsigned long long)lc->send_down, e->bus.rx_overflow, e->bus.recoveries,
+            e->bus.up ? "yes" : "no", e->bus.net_garbage, e->bus.net_clients, e->bus.net_accepted,
+            e->bus.net_dropped, (int)e->out.state, (double)e->out.pressure_kPa, (double)e->out.speed_in_rpm,
+            (double)e->out.speed_out_rpm, (double)e->out.torque_Nm, (double)e->out.temp_max_C,
+            (double)e->out.energy_total_J, e->out.engagements);
+}
+
+static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
+{
+    static ecu_t ecu;   /* static: keeps the large state off the stack */
+    wc_field_t bad = WC_FIELD_NONE;
+    const wc_status_t st = ecu_init(&ecu, cfg, &bad);
+    if (st != WC_OK) {
+        fprintf(stderr, "%s: %s: %s\n", cfg->path, wc_field_name(bad), wc_status_str(st));
+        return EXIT_CONFIG;
+    }
+    ecu_bus_handle_t bus;
+    char err[256] = "";
+    const int rc = ecu_bus_open(&bus, spec, err, sizeof err);
+    if (rc != ECU_BUS_OK) {
+        fprintf(stderr, "wetclutch-ecu: %s\n", err);
+        return rc == ECU_BUS_BADSPEC ? EXIT_USAGE : EXIT_BUS;
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;   /* no SA_RESTART: the sleep returns EINTR and the loop ends at once */
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    const uint64_t step_ns = (uint64_t)((double)cfg->dt_s * 1e9 + 0.5);
+    const uint64_t end_ns = duration_s > 0.0 ? (uint64_t)(duration_s * 1e9) : UINT64_MAX;
+    loop_counts_t lc;
+    memset(&lc, 0, sizeof lc);
+    fprintf(stderr, "wetclutch-ecu: running on %s, step %llu us, config %s\n", spec,
+            (unsigned long long)(step_ns / 1000u), cfg->path);
+    const uint64_t t0 = mono_ns();
+    uint64_t deadline = t0;
+    while (stop_signal == 0) {
+        const struct timespec ts = to_ts(deadline);
+        const int sr = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
+        if (sr == EINTR || stop_signal != 0) {
+            continue;   /* the loop condition sees the signal */
+        }
+        const uint64_t wake = mono_ns();
+        const uint64_t lateness = wake > deadline ? wake - deadline : 0u;
+        const uint64_t now = deadline - t0;   /* scheduled time: an even cadence for the model */
+        if (now >= end_ns) {
+            break;
+        }
+        for (int i = 0; i < RX_PER_STEP; ++i) {
+            ecu_frame_t f;
+            if (ecu_bus_recv(&bus, &f) != ECU_BUS_FRAME) {
+                break;
+            }
+            ++lc.frames_in;
+            ecu_receive(&ecu, &f, now);
+        }
+        ecu_step(&ecu, now);
+        ecu_frame_t out[ECU_TX_COUNT];
+        const size_t n = ecu_tx_due(&ecu, now, out, ECU_TX_COUNT);
+        for (size_t i = 0; i < n; ++i) {
+            const int s = ecu_bus_send(&bus, &out[i]);
+            if (s == ECU_BUS_OK) {
+                ++lc.frames_out;
+            } else if (s == ECU_BUS_DROPPED) {
+                ++lc.send_dropped;
+            } else {
+                ++lc.send_down;
+            }
+        }
+        ecu_bus_service(&bus, wake - t0);
+        ecu_bus_stats_t bst;
+        ecu_bus_stats(&bus, &bst);
+        ecu_note_bus(&ecu, &bst, now);
+        const uint64_t done = mono_ns();
+        deadline += step_ns;
+        ecu_note_overrun(&ecu, lateness, done > deadline, now);
+        if (done > deadline + MAX_BEHIND_STEPS * step_ns) {
+            const uint64_t behind = (done - deadline) / step_ns;
+            lc.skipped_steps += behind;
+            deadline += behind * step_ns;
+        }
+    }
+    const double wall_s = (double)(mono_ns() - t0) * 1e-9;
+    ecu_bus_stats_t bst;
+    ecu_bus_stats(&bus, &bst);
+    ecu.bus = bst;
+    summary(&ecu, &lc, wall_s, spec, (int)stop_signal);
+    ecu_bus_close(&bus);
+    return EXIT_OK;
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"bus", required_argument, NULL, 'b'},      {"config", required_argument, NULL, 'c'},
+        {"step-us", required_argument, NULL, 's'},  {"duration", required_argument, NULL, 'd'},
+        {"offline", required_argument, NULL, 'o'},  {"out", required_argument, NULL, 'O'},
+        {"every", required_argument, NULL, 'e'},    {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    const char *bus = NULL, *config = NULL, *offline = NULL, *out = NULL;
+    uint32_t step_us = 0, every = 1;
+    double duration_s = 0.0;
+    int c;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'b': bus = optarg; break;
+        case 'c': config = optarg; break;
+        case 'o': offline = optarg; break;
+        case 'O': out = optarg; break;
+        case 's':
+            if (parse_u32(optarg, 10, 10000, &step_us) != 0) {
+                fprintf(stderr, "wetclutch-ecu: --step-us '%s' must be an integer in 10..10000\n", optarg);
+                return EXIT_USAGE;
+            }
+            break;
+        case 'e':
+            if (parse_u32(optarg, 1, 100000000, &every) != 0) {
+                fprintf(stderr, "wetclutch-ecu: --every '%s' must be a positive integer\n", optarg);
+                return EXIT_USAGE;
+            }
+            break;
+        case 'd':
+            if (parse_pos_double(optarg, &duration_s) != 0) {
+                fprintf(stderr, "wetclutch-ecu: --duration '%s' must be a positive number of seconds\n", optarg);
+                return EXIT_USAGE;
+            }
+            break;
+        case 'h':
+            usage(stdout);
+            return EXIT_OK;
+        default:
+            fprintf(stderr, "wetclutch-ecu: unknown or incomplete option '%s' (try --help)\n", argv[optind - 1]);
+            return EXIT_USAGE;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "wetclutch-ecu: unexpected argument '%s' (try --help)\n", argv[optind]);
+        return EXIT_USAGE;
+    }
+    if ((bus == NULL) == (offline == NULL)) {
+        fprintf(stderr, "wetclutch-ecu: give either --bus SPEC or --offline PROFILE (try --help)\n");
+        return EXIT_USAGE;
+    }
+    if (bus != NULL && (config == NULL || out != NULL || every != 1u)) {
+        fprintf(stderr, "wetclutch-ecu: --bus needs --config FILE and takes no --out/--every (try --help)\n");
+        return EXIT_USAGE;
+    }
+    if (offline != NULL && (out == NULL || step_us != 0u)) {
+        fprintf(stderr, "wetclutch-ecu: --offline needs --out TRACE.csv and takes no --step-us (set [sim] dt_s)\n");
+        return EXIT_USAGE;
+    }
+
+    static ecu_config_t cfg;
+    if (config != NULL) {
+        if (ecu_config_load(&cfg, config, stderr) != 0) {
+            return EXIT_CONFIG;
+        }
+    } else {
+        ecu_config_defaults(&cfg);
+        if (ecu_config_validate(&cfg, stderr) != 0) {
+            return EXIT_CONFIG;
+        }
+    }
+    if (step_us != 0u) {
+        cfg.dt_s = (wc_real_t)step_us * WC_R(1e-6);
+        if (ecu_config_validate(&cfg, stderr) != 0) {
+            return EXIT_CONFIG;
+        }
+    }
+    if (bus != NULL) {
+        return run_bus(&cfg, bus, duration_s);
+    }
+    const ecu_offline_opts_t oo = {offline, out, duration_s, every};
+    ecu_offline_result_t res;
+    const int rc = ecu_offline_run(&cfg, &oo, &res, stderr);
+    if (rc == ECU_OFFLINE_OK) {
+        fprintf(stderr, "wetclutch-ecu: offline %llu steps, %llu rows, %u model faults, %.3f s (%.0f steps/s)\n",
+                (unsigned long long)res.steps, (unsigned long long)res.rows, res.model_faults, res.wall_s,
+                res.wall_s > 0.0 ? (double)res.steps / res.wall_s : 0.0);
+        return EXIT_OK;
+    }
+    return rc == ECU_OFFLINE_INPUT ? EXIT_CONFIG : EXIT_IO;
+}

@@ -1,0 +1,93 @@
+#include "rig.h"
+
+#include <string.h>
+
+#include "wc_formulas.h"
+
+wc_status_t ecu_rig_init(ecu_rig_t *r, const ecu_config_t *cfg, wc_field_t *bad)
+{
+    memset(r, 0, sizeof *r);
+    r->cfg = cfg;
+    r->mode = cfg->rig.type == WC_RIG_SPEED_CONTROLLED ? ECU_RIG_SPEED_CONTROL : ECU_RIG_COAST;
+    r->target_in_rpm = cfg->rig.speed_in_rpm;
+    r->target_out_rpm = cfg->rig.speed_out_rpm;
+    r->setpoint_in_rpm = cfg->rig.speed_in_rpm;
+    r->oil_temp_C = cfg->p.oil.temp_C;
+    return wc_engage_init(&r->eng, &cfg->p, &cfg->rig, cfg->dt_s, bad);
+}
+
+wc_real_t ecu_rig_speed_in_rpm(const ecu_rig_t *r) { return wc_rad_s_to_rpm(r->eng.omega_in_rad_s); }
+wc_real_t ecu_rig_speed_out_rpm(const ecu_rig_t *r) { return wc_rad_s_to_rpm(r->eng.omega_out_rad_s); }
+
+void ecu_rig_command(ecu_rig_t *r, const ecu_rig_cmd_t *cmd)
+{
+    switch (cmd->mode) {
+    case ECU_RIG_HOLD:
+        return;
+    case ECU_RIG_SPIN_UP:
+        if (r->mode != ECU_RIG_SPIN_UP) {
+            r->setpoint_in_rpm = ecu_rig_speed_in_rpm(r);   /* the motor picks the input up where it is */
+        }
+        r->target_in_rpm = cmd->speed_in_rpm;
+        break;
+    case ECU_RIG_COAST:
+        break;
+    case ECU_RIG_SPEED_CONTROL:
+        r->target_in_rpm = cmd->speed_in_rpm;
+        r->target_out_rpm = cmd->speed_out_rpm;
+        break;
+    }
+    r->mode = cmd->mode;
+}
+
+void ecu_rig_load(ecu_rig_t *r, const ecu_rig_load_cmd_t *cmd)
+{
+    r->drive_torque_Nm = cmd->drive_torque_Nm;
+    r->load_torque_Nm = cmd->load_torque_Nm;
+    r->oil_temp_C = cmd->oil_temp_C;
+}
+
+wc_status_t ecu_rig_step(ecu_rig_t *r, wc_real_t pressure_kPa, wc_out_t *out)
+{
+    const wc_real_t n_in = ecu_rig_speed_in_rpm(r);
+    const wc_real_t n_out = ecu_rig_speed_out_rpm(r);
+    wc_engage_in_t in;
+    memset(&in, 0, sizeof in);
+    in.pressure_kPa = pressure_kPa;
+    in.oil_temp_C = r->oil_temp_C;
+    in.drive_torque_Nm = r->drive_torque_Nm;
+    in.load_torque_Nm = r->load_torque_Nm;
+    in.speed_in_rpm = n_in;
+    in.speed_out_rpm = n_out;
+    switch (r->mode) {
+    case ECU_RIG_SPIN_UP: {
+        const wc_real_t max_step = r->cfg->spinup_rpm_s * r->cfg->dt_s;
+        const wc_real_t err = r->target_in_rpm - r->setpoint_in_rpm;
+        r->setpoint_in_rpm = err > max_step ? r->setpoint_in_rpm + max_step
+                           : err < -max_step ? r->setpoint_in_rpm - max_step
+                           : r->target_in_rpm;
+        in.impose_in = true;
+        in.speed_in_rpm = r->setpoint_in_rpm;
+        break;
+    }
+    case ECU_RIG_SPEED_CONTROL:
+        in.impose_in = true;
+        in.impose_out = true;
+        in.speed_in_rpm = r->target_in_rpm;
+        in.speed_out_rpm = r->target_out_rpm;
+        break;
+    case ECU_RIG_COAST:
+    case ECU_RIG_HOLD:
+        break;
+    }
+    if (r->profile_in) {
+        in.impose_in = true;
+        in.speed_in_rpm = r->profile_in_rpm;
+    }
+    if (r->profile_out) {
+        in.impose_out = true;
+        in.speed_out_rpm = r->profile_out_rpm;
+    }
+    /* inertia_stop: an output not imposed is held where it is (the library does that itself). */
+    return wc_engage_step(&r->eng, &in, out);
+}

@@ -1,0 +1,60 @@
+#include "supervisor.h"
+
+#include <string.h>
+
+void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns)
+{
+    memset(s, 0, sizeof *s);
+    s->timeout_ns = ECU_SUP_TIMEOUT_CYCLES * cmd_cycle_ns;
+    s->safe = true;
+}
+
+void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid)
+{
+    if (!valid) {
+        s->consecutive_valid = 0;
+        return;
+    }
+    if (s->have_valid && now_ns - s->last_valid_ns >= s->timeout_ns) {
+        s->consecutive_valid = 0;   /* too far apart to be a run */
+    }
+    if (s->consecutive_valid < UINT32_MAX) {
+        ++s->consecutive_valid;
+    }
+    s->have_valid = true;
+    s->last_valid_ns = now_ns;
+    if (s->safe && s->consecutive_valid >= ECU_SUP_RECOVER_FRAMES) {
+        s->safe = false;
+    }
+}
+
+bool ecu_sup_tick(ecu_supervisor_t *s, uint64_t now_ns)
+{
+    if (s->safe || !s->have_valid || now_ns - s->last_valid_ns < s->timeout_ns) {
+        return false;
+    }
+    s->safe = true;
+    s->consecutive_valid = 0;
+    if (s->timeouts < UINT32_MAX) {
+        ++s->timeouts;
+    }
+    return true;
+}
+
+void ecu_sup_fault_event(ecu_supervisor_t *s, ecu_fault_t f, uint64_t now_ns)
+{
+    s->latched[f] = true;
+    s->last_event_ns[f] = now_ns;
+}
+
+bool ecu_sup_fault_active(const ecu_supervisor_t *s, ecu_fault_t f, uint64_t now_ns)
+{
+    return s->latched[f] && now_ns - s->last_event_ns[f] < ECU_SUP_FAULT_HOLD_NS;
+}
+
+void ecu_sup_clear_faults(ecu_supervisor_t *s)
+{
+    for (size_t i = 0; i < ECU_FAULT_COUNT; ++i) {
+        s->latched[i] = false;
+    }
+}

@@ -1,0 +1,56 @@
+/* Command supervision and status fault bits.
+ *
+ * Timeout / safe state (shared contract): the ECU starts in its safe state. When no valid
+ * PressureCmd has arrived for ECU_SUP_TIMEOUT_CYCLES command cycles (5 x 10 ms from the DBC)
+ * it enters the safe state (applied pressure 0, SafeState=1, FaultCmdTimeout=1) and counts a
+ * timeout (the safe state at start-up is not counted). ECU_SUP_RECOVER_FRAMES (3) consecutive
+ * valid PressureCmd frames restore normal operation; a rejected PressureCmd (CRC, sequence,
+ * malformed) or a gap of a full timeout between two valid ones restarts the run.
+ *
+ * Event fault bits (FaultE2E, FaultModel, FaultBus, FaultOverrun) are latched: set by an
+ * event, held for ECU_SUP_FAULT_HOLD_NS (1 s, "in the last second" in the DBC) after the last
+ * one, and cleared at once by a valid PressureCmd with ClearFaults=1 (level, not edge).
+ * FaultTempWarn/FaultTempCrit follow the hot-spot temperature; FaultCmdTimeout == safe. */
+#ifndef WETCLUTCH_ECU_SUPERVISOR_H
+#define WETCLUTCH_ECU_SUPERVISOR_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define ECU_SUP_TIMEOUT_CYCLES 5u
+#define ECU_SUP_RECOVER_FRAMES 3u
+#define ECU_SUP_FAULT_HOLD_NS 1000000000ull
+
+typedef enum {
+    ECU_FAULT_E2E = 0,
+    ECU_FAULT_MODEL,
+    ECU_FAULT_BUS,
+    ECU_FAULT_OVERRUN,
+    ECU_FAULT_COUNT
+} ecu_fault_t;
+
+typedef struct {
+    uint64_t timeout_ns;        /* ECU_SUP_TIMEOUT_CYCLES * command cycle */
+    bool     safe;
+    bool     have_valid;
+    uint64_t last_valid_ns;
+    uint32_t consecutive_valid;
+    uint32_t timeouts;          /* entries into the safe state after start */
+    bool     latched[ECU_FAULT_COUNT];
+    uint64_t last_event_ns[ECU_FAULT_COUNT];
+} ecu_supervisor_t;
+
+/// cmd_cycle_ns: the PressureCmd cycle (DBC GenMsgCycleTime). Starts in the safe state.
+void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns);
+
+/// A PressureCmd frame arrived at now_ns; valid == it passed every receive check.
+void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid);
+
+/// Once per step. Returns true exactly when the safe state was entered by this call.
+bool ecu_sup_tick(ecu_supervisor_t *s, uint64_t now_ns);
+
+void ecu_sup_fault_event(ecu_supervisor_t *s, ecu_fault_t f, uint64_t now_ns);
+bool ecu_sup_fault_active(const ecu_supervisor_t *s, ecu_fault_t f, uint64_t now_ns);
+void ecu_sup_clear_faults(ecu_supervisor_t *s);
+
+#endif

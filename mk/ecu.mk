@@ -1,0 +1,74 @@
+# The virtual ECU (firmware_sim/) and its tests (tests/ecu/).
+#   make ecu        build/ecu/wetclutch-ecu (+ build/gen/wcf.{c,h}, wcf_meta.h from the DBC)
+#   make test-ecu   cmocka unit tests, then the pytest tier (offline physics, C vs Python packing)
+ECU_BUILD := $(BUILD)/ecu
+ECU_OBJ   := $(ECU_BUILD)/obj
+GEN_DIR   := $(BUILD)/gen
+ECU_BIN   := $(ECU_BUILD)/wetclutch-ecu
+ECU_LIBA  := $(BUILD)/lib/libwetclutch.a
+
+# bus_socketcand.c is the NET engineer's; build without it only while it does not exist.
+ECU_SCD_SRC := $(wildcard $(ROOT)/firmware_sim/bus_socketcand.c)
+ECU_DEFS    := $(if $(ECU_SCD_SRC),,-DECU_NO_SOCKETCAND)
+
+ECU_CFLAGS := $(STRICT_CFLAGS) -O2 -g -MMD -MP -D_POSIX_C_SOURCE=200809L $(ECU_DEFS) \
+              -I$(ROOT)/include -I$(ROOT)/firmware_sim -I$(GEN_DIR)
+ECU_LDLIBS := -L$(BUILD)/lib -lwetclutch -linih -lm
+
+# Generated from the DBC: frame pack/unpack (cantools) and metadata (data IDs, cycles, ranges).
+GEN_WCF := $(GEN_DIR)/wcf.c $(GEN_DIR)/wcf.h $(GEN_DIR)/wcf_meta.h
+# (a grouped target, GNU make >= 4.3: one recipe run makes all three)
+$(GEN_WCF) &: $(DBC) $(ROOT)/firmware_sim/gen_meta.py | venv
+	@mkdir -p $(GEN_DIR)
+	cd $(GEN_DIR) && $(VENV)/bin/cantools generate_c_source --use-float --use-round --database-name wcf $(DBC) >/dev/null
+	$(PY) $(ROOT)/firmware_sim/gen_meta.py $(DBC) $(GEN_DIR)/wcf_meta.h ECU
+
+ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c offline.c bus.c bus_socketcan.c
+ECU_CORE_OBJS := $(addprefix $(ECU_OBJ)/,$(ECU_CORE_SRCS:.c=.o)) $(ECU_OBJ)/wcf.o
+ECU_SCD_OBJ   := $(if $(ECU_SCD_SRC),$(ECU_OBJ)/bus_socketcand.o)
+
+$(ECU_OBJ)/%.o: $(ROOT)/firmware_sim/%.c $(GEN_WCF)
+	@mkdir -p $(@D)
+	$(CC) $(ECU_CFLAGS) -c -o $@ $<
+$(ECU_OBJ)/wcf.o: $(GEN_DIR)/wcf.c $(GEN_DIR)/wcf.h
+	@mkdir -p $(@D)
+	$(CC) $(ECU_CFLAGS) -c -o $@ $<
+
+$(ECU_BIN): $(ECU_OBJ)/main.o $(ECU_CORE_OBJS) $(ECU_SCD_OBJ) $(ECU_LIBA)
+	$(CC) -o $@ $(filter %.o,$^) $(ECU_LDLIBS)
+
+.PHONY: ecu test-ecu test-ecu-unit test-ecu-py
+ecu: $(ECU_BIN)
+ALL_TARGETS  += ecu
+TEST_TARGETS += test-ecu
+
+# ---- tests ----
+ECU_TEST_DIR := $(ROOT)/tests/ecu
+ECU_TESTS    := test_e2e test_rx test_supervisor test_config test_ecu_core
+ECU_TEST_BINS := $(addprefix $(ECU_BUILD)/,$(ECU_TESTS))
+ECU_PACK     := $(ECU_BUILD)/pack_stdin
+
+$(ECU_BUILD)/gen/e2e_vectors.h: $(ECU_TEST_DIR)/gen_e2e_vectors.py $(DBC) | venv
+	@mkdir -p $(@D)
+	$(PY) $< $(DBC) $@
+
+$(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h
+	@mkdir -p $(@D)
+	$(CC) $(ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -c -o $@ $<
+
+$(ECU_BUILD)/test_%: $(ECU_OBJ)/tests/test_%.o $(ECU_CORE_OBJS) $(ECU_SCD_OBJ) $(ECU_LIBA)
+	$(CC) -o $@ $(filter %.o,$^) -lcmocka $(ECU_LDLIBS)
+
+$(ECU_PACK): $(ECU_OBJ)/tests/pack_stdin.o $(ECU_OBJ)/wcf.o
+	$(CC) -o $@ $^ -lm
+
+test-ecu-unit: $(ECU_TEST_BINS)
+	@set -e; for t in $(ECU_TEST_BINS); do echo "--- $$t"; (cd $(ECU_BUILD) && $$t); done
+
+test-ecu-py: $(ECU_BIN) $(ECU_PACK) | venv
+	cd $(ROOT) && WETCLUTCH_ECU=$(ECU_BIN) WETCLUTCH_PACK=$(ECU_PACK) \
+	  $(PY) -m pytest -q -p no:cacheprovider $(ECU_TEST_DIR)
+
+test-ecu: test-ecu-unit test-ecu-py
+
+-include $(wildcard $(ECU_OBJ)/*.d $(ECU_OBJ)/tests/*.d)
