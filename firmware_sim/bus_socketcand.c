@@ -35,7 +35,7 @@
  * queued for a client are held back until SCD_RAW_GRACE_NS after its rawmode "< ok >" went out
  * (held, not lost: a reply to a frame sent right after the handshake still arrives).
  */
-#define _POSIX_C_SOURCE 200809L
+/* Needs POSIX.1-2008 (build with -D_POSIX_C_SOURCE=200809L, as mk/ecu.mk does). */
 #include "bus.h"
 
 #include <errno.h>
@@ -369,7 +369,7 @@ static size_t format_frame(char *buf, size_t len, const ecu_frame_t *f)
         n = snprintf(buf, len, "< frame %03lX %lld.%06ld ", (unsigned long)(f->id & 0x7FFUL), (long long)ts.tv_sec,
                      (long)(ts.tv_nsec / 1000L));
     }
-    if (n < 0 || (size_t)n + 2U * f->dlc + 3U > len) {
+    if (n < 0 || (size_t)n + 2U * (size_t)f->dlc + 3U > len) {
         return 0;
     }
     size_t k = (size_t)n;
@@ -393,7 +393,7 @@ static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t
     uint32_t dropped = 0;
     for (size_t i = 0; i < SCD_MAX_CLIENTS; ++i) {
         scd_client_t *c = &b->cl[i];
-        if (c->fd < 0 || c == from || c->mode != MODE_RAW) {
+        if (c == from || c->fd < 0 || c->mode != MODE_RAW) {
             continue;
         }
         if (len == 0) {

@@ -13,12 +13,12 @@ socketcand-driver: $(SCD_ECHO)
 
 $(SCD_ECHO): $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(ROOT)/firmware_sim/bus.h
 	@mkdir -p $(@D)
-	$(CC) $(STRICT_CFLAGS) -O2 -g -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC)
+	$(CC) $(STRICT_CFLAGS) -O2 -g -D_POSIX_C_SOURCE=200809L -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC)
 
 # The backend must stay clean under both compilers (and a few more warnings than the strict set).
 $(SCD_BUILD)/bus_socketcand.%.o: $(SCD_SRC) $(ROOT)/firmware_sim/bus.h
 	@mkdir -p $(@D)
-	$* $(STRICT_CFLAGS) -Wswitch-enum -Wcast-align -Wmissing-declarations -O2 -c -o $@ $<
+	$* $(STRICT_CFLAGS) -Wswitch-enum -Wcast-align -Wmissing-declarations -O2 -D_POSIX_C_SOURCE=200809L -c -o $@ $<
 
 scd-clang-check: $(SCD_BUILD)/bus_socketcand.gcc.o $(SCD_BUILD)/bus_socketcand.clang.o
 

@@ -9,7 +9,6 @@
  * 8-byte big-endian sequence number (default 1 per period). SIGINT/SIGTERM or --seconds end the
  * loop; the stats are printed as one "scd_echo: stats k=v ..." line on stderr.
  */
-#define _POSIX_C_SOURCE 200809L
 #include "bus.h"
 
 #include <signal.h>

@@ -339,3 +339,31 @@ def test_ipv6_loopback(tmp_path):
             assert s.recv(256) == b"< hi >"
     finally:
         p.kill()
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_random_bytes_never_break_the_endpoint(start_driver, raw_clients, seed):
+    """64 KiB of random bytes biased towards the protocol's own characters, before and after the
+    handshake: the endpoint stays up, counts garbage and still serves a well-behaved client."""
+    import random
+
+    rng = random.Random(seed)
+    alphabet = b"<> sendframeopnrawmodechobcm0123456789abcdefABCDEF\t\r\n\x00\xff"
+    blob = bytes(rng.choice(alphabet) if rng.random() < 0.9 else rng.randrange(256) for _ in range(65536))
+    drv = start_driver("--period-us", "1000", "--burst", "0")
+    pre = raw_clients(drv.port)
+    pre.recv_once()
+    pre.send(blob)  # before `open`: replies and maybe a close, never a crash
+    post = raw_clients(drv.port)
+    post.handshake()
+    post.send(blob)
+    post.send(b"> < send 111 1 11 >")  # resynchronised by the next complete element
+    bus = socketcand_bus(drv.port)
+    try:
+        bus.send(can.Message(arbitration_id=0x222, data=[0x22], is_extended_id=False))
+        assert recv_until(bus, lambda m: m.arbitration_id == 0x223, 3.0) is not None
+    finally:
+        bus.shutdown()
+    time.sleep(0.3)
+    st = drv.driver_stats()
+    assert st["net_garbage"] > 10 and st["up"] == 1
