@@ -1,0 +1,260 @@
+"""The study subcommands of ``wetclutch``: sweep, steady, stribeck.
+
+Hook into the main CLI with::
+
+    from wetclutch.studies.cli import add_subcommands
+    add_subcommands(subparsers)          # subparsers = parser.add_subparsers(...)
+    ...
+    args = parser.parse_args(argv)
+    return args.func(args)               # each handler returns the exit code
+
+Each handler takes the parsed ``argparse.Namespace`` and returns an int exit code: 0 ok, 1 some
+sweep points failed, 2 a usage or input error (printed as one line on stderr, no traceback).
+``python -m wetclutch.studies`` runs the three subcommands on their own.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Callable, Sequence
+
+from .common import StudyError
+
+Handler = Callable[[argparse.Namespace], int]
+
+
+def _guard(name: str, fn: Handler) -> Handler:
+    def run(args: argparse.Namespace) -> int:
+        try:
+            return fn(args)
+        except StudyError as exc:
+            print(f"wetclutch {name}: error: {exc}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"wetclutch {name}: interrupted", file=sys.stderr)
+            return 130
+        except OSError as exc:
+            print(f"wetclutch {name}: error: {exc}", file=sys.stderr)
+            return 2
+    run.__name__ = f"cmd_{name}"
+    return run
+
+
+# ------------------------------------------------------------------------------------------ sweep
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import run_sweep
+
+    if not args.vary:
+        raise StudyError("give one or two --vary SECTION.KEY=VALUES")
+    if len(args.vary) > 2:
+        raise StudyError(f"at most two --vary keys, got {len(args.vary)}")
+    axes = []
+    for item in args.vary:
+        if "=" not in item:
+            raise StudyError(f"bad --vary '{item}': expected SECTION.KEY=VALUES, "
+                             "e.g. clutch.faces=2:12:6")
+        key, spec = item.split("=", 1)
+        axes.append((key.strip(), spec.strip()))
+    overrides = []
+    for item in args.set or []:
+        if "=" not in item:
+            raise StudyError(f"bad --set '{item}': expected SECTION.KEY=VALUE")
+        key, value = item.split("=", 1)
+        overrides.append((key.strip(), value.strip()))
+    res = run_sweep(args.config, axes, profile=args.profile, duration_s=args.duration_s,
+                    every=args.every, overrides=overrides, ecu=args.ecu, jobs=args.jobs,
+                    progress=not args.no_progress, keep_traces=args.keep_traces)
+    res.write_csv(args.out)
+    if args.plot:
+        res.plot(args.plot)
+    _print_sweep_table(res)
+    print(f"wrote {args.out}" + (f" and {args.plot}" if args.plot else ""))
+    if res.failed:
+        for r in res.failed:
+            print(f"wetclutch sweep: point {r['point']} failed: {r['error']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _print_sweep_table(res) -> None:  # type: ignore[no-untyped-def]
+    cols = [*res.keys, "lockup_time_s", "peak_torque_Nm", "energy_J", "temp_rise_C",
+            "hotspot_rise_C"]
+    heads = [c for c in cols]
+    widths = [max(12, len(h)) for h in heads]
+    print("  ".join(h.rjust(w) for h, w in zip(heads, widths)))
+    for r in res.rows:
+        cells = []
+        for c, w in zip(cols, widths):
+            v = r[c]
+            if isinstance(v, float):
+                s = "-" if math.isnan(v) else f"{v:.5g}"
+            else:
+                s = str(v)
+            cells.append(s.rjust(w))
+        print("  ".join(cells) + (f"  ERROR: {r['error']}" if r["error"] else ""))
+
+
+# ----------------------------------------------------------------------------------------- steady
+
+def _cmd_steady(args: argparse.Namespace) -> int:
+    from .steady import print_iterations, run_steady
+
+    run = run_steady(args.config, slip_rpm=args.slip_rpm, pressure_kPa=args.pressure_kPa,
+                     force_N=args.force_N, oil_temp_C=args.oil_temp_C, tol_C=args.tol_C,
+                     max_iter=args.max_iter, relax=args.relax, lib=args.lib)
+    print_iterations(run, sys.stdout)
+    return 0 if run.converged else 1
+
+
+# --------------------------------------------------------------------------------------- stribeck
+
+def _cmd_stribeck(args: argparse.Namespace) -> int:
+    from .stribeck import parse_temps, stribeck_curves, plot_stribeck, write_curves_csv
+
+    temps = parse_temps(args.temps)
+    curves = stribeck_curves(args.config, temps, v_max_m_s=args.v_max_m_s, points=args.points,
+                             pressure_kPa=args.pressure_kPa, lib=args.lib)
+    plot_stribeck(curves, args.out)
+    if args.csv:
+        write_curves_csv(curves, args.csv)
+    for c in curves.curves:
+        print(f"T = {c.temp_C:6.1f} C: mu {min(c.mu):.4f} .. {max(c.mu):.4f}; "
+              + ", ".join(f"{name} {lo:.3g}-{hi:.3g} m/s" for name, lo, hi in c.regime_spans()))
+    print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else ""))
+    return 0
+
+
+def _positive_float(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{s}' is not a number") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"'{s}' must be a positive number")
+    return v
+
+
+def _finite_float(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{s}' is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"'{s}' is not finite")
+    return v
+
+
+def _positive_int(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{s}' is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"'{s}' must be >= 1")
+    return v
+
+
+def _one_line_errors(parser: argparse.ArgumentParser, name: str) -> None:
+    """Argument errors of this subcommand as one line on stderr (no usage dump), exit 2."""
+    def error(message: str) -> None:  # type: ignore[misc]
+        print(f"wetclutch {name}: error: {message} (see wetclutch {name} --help)", file=sys.stderr)
+        sys.exit(2)
+    parser.error = error  # type: ignore[method-assign,assignment]
+
+
+def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Register ``sweep``, ``steady`` and ``stribeck`` on an argparse subparsers object; each
+    subparser gets ``func`` (the handler, returning the exit code) via set_defaults."""
+    fmt = argparse.RawDescriptionHelpFormatter
+
+    sp = subparsers.add_parser(
+        "sweep", help="vary config keys, run the offline ECU per point, write CSV + plots",
+        formatter_class=fmt,
+        description="Vary one or two config keys over a range or list, run the offline ECU for each "
+                    "point in parallel and write a tidy CSV (one row per point) and a plot of lock-up "
+                    "time, peak torque, energy, heat power and temperature rises.",
+        epilog="value specs: START:STOP:COUNT | lin:START:STOP:COUNT | log:START:STOP:COUNT | A,B,C\n"
+               "pseudo-key: profile.pressure_kPa scales the pressure profile\n\n"
+               "examples:\n"
+               "  wetclutch sweep --config firmware_sim/config/default.ini --vary clutch.faces=2:12:6 \\\n"
+               "      --profile step:800 --duration-s 3 --out faces.csv --plot faces.png\n"
+               "  wetclutch sweep --config default.ini --vary oil.temp_C=20:120:6 \\\n"
+               "      --vary thermal.h_W_m2K=log:100:1000:3 --out grid.csv --plot grid.png")
+    sp.add_argument("--config", required=True, help="base ECU INI file")
+    sp.add_argument("--vary", action="append", metavar="SECTION.KEY=VALUES",
+                    help="a swept key and its values (give once or twice)")
+    sp.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                    help="a fixed override applied to every point")
+    sp.add_argument("--profile", default="step:800",
+                    help="step:KPA | ramp:KPA:SECONDS | FILE.csv (default step:800)")
+    sp.add_argument("--duration-s", type=_positive_float, default=3.0,
+                    help="simulated time per point (default 3)")
+    sp.add_argument("--every", type=_positive_int, default=1,
+                    help="keep every Nth step in the traces (default 1)")
+    sp.add_argument("--jobs", type=_positive_int, default=None,
+                    help="parallel runs (default: the number of CPUs)")
+    sp.add_argument("--ecu", default=None, help="path of wetclutch-ecu (default build/ecu/)")
+    sp.add_argument("--keep-traces", metavar="DIR", default=None,
+                    help="copy each point's trace to DIR")
+    sp.add_argument("--out", default="sweep.csv", help="CSV to write (default sweep.csv)")
+    sp.add_argument("--plot", default=None, help="PNG/SVG figure to write")
+    sp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sp.set_defaults(func=_guard("sweep", _cmd_sweep))
+    _one_line_errors(sp, "sweep")
+
+    st = subparsers.add_parser(
+        "steady", help="the paper's iterative steady-state method for continuous slip",
+        formatter_class=fmt,
+        description="Continuous slip at a fixed slip speed and axial force: iterate the paper's "
+                    "method (mu -> torque -> heat -> temperature -> mu(T)) with the C library's "
+                    "functions, print every iteration and stop when the temperature changes by less "
+                    "than --tol-C between iterations.",
+        epilog="example:\n  wetclutch steady --config firmware_sim/config/default.ini "
+               "--slip-rpm 100 --pressure-kPa 300")
+    st.add_argument("--config", required=True, help="ECU INI file")
+    st.add_argument("--slip-rpm", type=_finite_float, required=True, help="imposed slip speed")
+    grp = st.add_mutually_exclusive_group()
+    grp.add_argument("--pressure-kPa", type=_finite_float, default=None,
+                     help="apply pressure (force = p*A_piston - F_spring)")
+    grp.add_argument("--force-N", type=_finite_float, default=None, help="axial force directly")
+    st.add_argument("--oil-temp-C", type=_finite_float, default=None,
+                    help="oil temperature (default: [oil] temp_C)")
+    st.add_argument("--tol-C", type=_positive_float, default=1e-4,
+                    help="convergence: |T_k - T_k-1| < tol (default 1e-4 K)")
+    st.add_argument("--max-iter", type=_positive_int, default=100, help="iteration bound (default 100)")
+    st.add_argument("--relax", type=_positive_float, default=1.0,
+                    help="under-relaxation in (0, 1] (default 1: the plain iteration)")
+    st.add_argument("--lib", default=None, help="path of libwetclutch_py.so (default build/lib/)")
+    st.set_defaults(func=_guard("steady", _cmd_steady))
+    _one_line_errors(st, "steady")
+
+    sb = subparsers.add_parser(
+        "stribeck", help="plot the configured mu-v curve at several temperatures",
+        formatter_class=fmt,
+        description="Evaluate the configured friction law with the C library over sliding speed at "
+                    "several temperatures and mark the lubrication regimes (boundary / mixed / "
+                    "hydrodynamic, from the Hersey number eta*omega/p).",
+        epilog="example:\n  wetclutch stribeck --config firmware_sim/config/default.ini "
+               "--temps 40,80,120 --out stribeck.png")
+    sb.add_argument("--config", required=True, help="ECU INI file")
+    sb.add_argument("--temps", default="40,80,120", help="temperatures in C, comma separated")
+    sb.add_argument("--v-max-m-s", type=_positive_float, default=20.0,
+                    help="highest sliding speed (default 20 m/s)")
+    sb.add_argument("--points", type=_positive_int, default=400, help="points per curve")
+    sb.add_argument("--pressure-kPa", type=_positive_float, default=None,
+                    help="contact (face) pressure for the regime (default 300 kPa)")
+    sb.add_argument("--out", default="stribeck.png", help="figure to write (PNG/SVG)")
+    sb.add_argument("--csv", default=None, help="also write the curves as CSV")
+    sb.add_argument("--lib", default=None, help="path of libwetclutch_py.so (default build/lib/)")
+    sb.set_defaults(func=_guard("stribeck", _cmd_stribeck))
+    _one_line_errors(sb, "stribeck")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="wetclutch", description="wetclutch studies")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_subcommands(sub)
+    args = parser.parse_args(argv)
+    return int(args.func(args))

@@ -1,0 +1,343 @@
+"""Shared pieces of the studies: config files, value ranges, pressure profiles, locating the
+build products (the offline ECU and the ctypes build of the C library).
+
+Configs are the ECU's INI files (parsed by inih on the C side). configparser reads them with the
+key case kept (``spring_force_N`` is not ``spring_force_n``) and ``;``/``#`` inline comments.
+"""
+from __future__ import annotations
+
+import configparser
+import math
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+
+class StudyError(Exception):
+    """A user-facing error: the CLI prints ``wetclutch <cmd>: error: <message>`` and exits 2."""
+
+
+# --------------------------------------------------------------------------------------------
+# Locating build products
+# --------------------------------------------------------------------------------------------
+
+def repo_root() -> Path:
+    """The wetclutch checkout this package lives in (host/src/wetclutch/studies -> 4 levels up),
+    or the current directory when installed elsewhere."""
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "dbc" / "wetclutch.dbc").is_file() and (parent / "Makefile").is_file():
+            return parent
+    return Path.cwd()
+
+
+def find_ecu(explicit: str | os.PathLike[str] | None = None) -> Path:
+    """The offline ECU binary: --ecu, $WETCLUTCH_ECU, build/ecu/wetclutch-ecu, or PATH."""
+    candidates: list[Path] = []
+    if explicit:
+        candidates.append(Path(explicit))
+    elif os.environ.get("WETCLUTCH_ECU"):
+        candidates.append(Path(os.environ["WETCLUTCH_ECU"]))
+    else:
+        candidates.append(repo_root() / "build" / "ecu" / "wetclutch-ecu")
+        which = shutil.which("wetclutch-ecu")
+        if which:
+            candidates.append(Path(which))
+    for c in candidates:
+        if c.is_file() and os.access(c, os.X_OK):
+            return c
+    raise StudyError(f"offline ECU not found at {candidates[0]} (build it with `make ecu`, "
+                     "or pass --ecu PATH / set WETCLUTCH_ECU)")
+
+
+def find_pylib(explicit: str | os.PathLike[str] | None = None) -> Path:
+    """The shared build of lib/*.c for ctypes: --lib, $WETCLUTCH_PYLIB or
+    build/lib/libwetclutch_py.so (made by `make pylib`, mk/validate.mk)."""
+    if explicit:
+        path = Path(explicit)
+    elif os.environ.get("WETCLUTCH_PYLIB"):
+        path = Path(os.environ["WETCLUTCH_PYLIB"])
+    else:
+        path = repo_root() / "build" / "lib" / "libwetclutch_py.so"
+    if not path.is_file():
+        raise StudyError(f"C library for Python not found at {path} (build it with `make pylib`, "
+                         "or pass --lib PATH / set WETCLUTCH_PYLIB)")
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# Config files
+# --------------------------------------------------------------------------------------------
+
+def new_parser() -> configparser.ConfigParser:
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None,
+                                   strict=True)
+    cp.optionxform = str  # type: ignore[assignment,method-assign]  # keep key case as inih does
+    return cp
+
+
+def load_config(path: str | os.PathLike[str]) -> configparser.ConfigParser:
+    p = Path(path)
+    if not p.is_file():
+        raise StudyError(f"config file not found: {p}")
+    cp = new_parser()
+    try:
+        with p.open(encoding="utf-8") as fh:
+            cp.read_file(fh, source=str(p))
+    except (configparser.Error, UnicodeDecodeError) as exc:
+        first = str(exc).splitlines()[0]
+        raise StudyError(f"cannot parse config {p}: {first}") from None
+    return cp
+
+
+def split_key(key: str) -> tuple[str, str]:
+    if key.count(".") != 1 or key.startswith(".") or key.endswith("."):
+        raise StudyError(f"bad key '{key}': expected SECTION.KEY, e.g. clutch.faces")
+    sec, name = key.split(".")
+    return sec, name
+
+
+def check_key(cfg: configparser.ConfigParser, key: str) -> None:
+    sec, name = split_key(key)
+    if not cfg.has_section(sec):
+        raise StudyError(f"unknown config key '{key}': no section [{sec}] "
+                         f"(sections: {', '.join(cfg.sections())})")
+    if not cfg.has_option(sec, name):
+        raise StudyError(f"unknown config key '{key}': [{sec}] has "
+                         f"{', '.join(cfg.options(sec))}")
+
+
+def get_float(cfg: configparser.ConfigParser, key: str, default: float | None = None) -> float:
+    sec, name = split_key(key)
+    if not cfg.has_option(sec, name):
+        if default is None:
+            raise StudyError(f"config lacks key '{key}'")
+        return default
+    raw = cfg.get(sec, name)
+    try:
+        return float(raw)
+    except ValueError:
+        raise StudyError(f"config key '{key}' = '{raw}' is not a number") from None
+
+
+def get_str(cfg: configparser.ConfigParser, key: str, default: str | None = None) -> str:
+    sec, name = split_key(key)
+    if not cfg.has_option(sec, name):
+        if default is None:
+            raise StudyError(f"config lacks key '{key}'")
+        return default
+    return cfg.get(sec, name).strip()
+
+
+def set_value(cfg: configparser.ConfigParser, key: str, value: object) -> None:
+    sec, name = split_key(key)
+    if not cfg.has_section(sec):
+        cfg.add_section(sec)
+    cfg.set(sec, name, format_value(value))
+
+
+def format_value(value: object) -> str:
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+def write_config(cfg: configparser.ConfigParser, path: str | os.PathLike[str]) -> None:
+    with open(path, "w", encoding="utf-8") as fh:
+        cfg.write(fh, space_around_delimiters=True)
+
+
+def copy_config(cfg: configparser.ConfigParser) -> configparser.ConfigParser:
+    out = new_parser()
+    out.read_dict({s: dict(cfg.items(s)) for s in cfg.sections()})
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Value ranges: start:stop:count, lin:start:stop:count, log:start:stop:count, or a,b,c
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ValueSpec:
+    values: tuple[object, ...]
+    log: bool = False  # plot the axis on a log scale
+
+
+def _num(tok: str, spec: str, what: str = "range") -> float:
+    try:
+        v = float(tok)
+    except ValueError:
+        raise StudyError(f"bad {what} '{spec}': '{tok}' is not a number") from None
+    if not math.isfinite(v):
+        raise StudyError(f"bad {what} '{spec}': '{tok}' is not finite")
+    return v
+
+
+def _count(tok: str, spec: str) -> int:
+    try:
+        n = int(tok)
+    except ValueError:
+        raise StudyError(f"bad range '{spec}': count '{tok}' is not an integer") from None
+    if n < 1 or n > 10000:
+        raise StudyError(f"bad range '{spec}': count {n} must be in 1..10000")
+    return n
+
+
+def parse_values(spec: str, integer: bool = False) -> ValueSpec:
+    """Parse a sweep value specification.
+
+    ``start:stop:count`` or ``lin:start:stop:count`` -> evenly spaced; ``log:start:stop:count`` ->
+    geometric; ``a,b,c`` -> that list (numbers, or words such as ``uniform_wear,uniform_pressure``).
+    With ``integer`` the values must come out whole (e.g. ``clutch.faces``)."""
+    s = spec.strip()
+    if not s:
+        raise StudyError("bad range '': empty")
+    log = False
+    if ":" in s:
+        parts = s.split(":")
+        kind = "lin"
+        if parts[0] in ("lin", "log"):
+            kind = parts.pop(0)
+        if len(parts) != 3:
+            raise StudyError(f"bad range '{spec}': expected start:stop:count, lin:start:stop:count "
+                             "or log:start:stop:count")
+        a, b, n = _num(parts[0], spec), _num(parts[1], spec), _count(parts[2], spec)
+        if kind == "log":
+            if a <= 0 or b <= 0:
+                raise StudyError(f"bad range '{spec}': a log range needs positive ends")
+            arr = np.geomspace(a, b, n)
+            log = True
+        else:
+            arr = np.linspace(a, b, n)
+        if integer:
+            rounded = np.round(arr)
+            if np.any(np.abs(rounded - arr) > 1e-9):
+                raise StudyError(f"bad range '{spec}': this key takes integers but the range gives "
+                                 f"{', '.join(f'{x:g}' for x in arr)}")
+            vals: tuple[object, ...] = tuple(int(x) for x in rounded)
+        else:
+            vals = tuple(float(x) for x in arr)
+        return ValueSpec(vals, log)
+    toks = [t.strip() for t in s.split(",")]
+    if any(not t for t in toks):
+        raise StudyError(f"bad list '{spec}': empty element")
+    out: list[object] = []
+    for t in toks:
+        try:
+            f = float(t)
+        except ValueError:
+            if integer:
+                raise StudyError(f"bad list '{spec}': '{t}' is not an integer") from None
+            out.append(t)
+            continue
+        if not math.isfinite(f):
+            raise StudyError(f"bad list '{spec}': '{t}' is not finite")
+        if integer:
+            if abs(f - round(f)) > 1e-9:
+                raise StudyError(f"bad list '{spec}': this key takes integers, not '{t}'")
+            out.append(int(round(f)))
+        else:
+            out.append(f)
+    return ValueSpec(tuple(out), False)
+
+
+def is_integer_value(raw: str) -> bool:
+    try:
+        int(raw.strip())
+        return True
+    except ValueError:
+        return False
+
+
+# --------------------------------------------------------------------------------------------
+# Pressure profiles
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Profile:
+    """A pressure profile as ECU profile rows (t_s, pressure_kPa), held until the next row."""
+    t_s: tuple[float, ...]
+    pressure_kPa: tuple[float, ...]
+    source: str
+    #: further profile columns held constant over the run, e.g. {"speed_in_rpm": 300.0}
+    constant: tuple[tuple[str, float], ...] = ()
+
+    def with_constant(self, **cols: float) -> "Profile":
+        merged = dict(self.constant)
+        merged.update(cols)
+        return Profile(self.t_s, self.pressure_kPa, self.source, tuple(merged.items()))
+
+    def write_csv(self, path: str | os.PathLike[str], duration_s: float) -> None:
+        end = max(duration_s, self.t_s[-1])
+        names = [k for k, _ in self.constant]
+        extra = "".join(f",{v!r}" for _, v in self.constant)
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(",".join(["t_s", "pressure_kPa", *names]) + "\n")
+            for t, p in zip(self.t_s, self.pressure_kPa):
+                fh.write(f"{t!r},{p!r}{extra}\n")
+            if end > self.t_s[-1]:
+                fh.write(f"{end!r},{self.pressure_kPa[-1]!r}{extra}\n")
+
+    def scaled_to(self, pressure_kPa: float) -> "Profile":
+        """Same shape with its final (plateau) pressure set to pressure_kPa."""
+        top = self.pressure_kPa[-1]
+        if top == 0:
+            raise StudyError("cannot sweep the pressure of a profile that ends at 0 kPa")
+        return Profile(self.t_s, tuple(p * pressure_kPa / top for p in self.pressure_kPa),
+                       f"{self.source} scaled to {pressure_kPa:g} kPa", self.constant)
+
+
+def parse_profile(spec: str) -> Profile:
+    """``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file with columns ``t_s,pressure_kPa``."""
+    if spec.startswith("step:"):
+        p = _num(spec[5:], spec, "profile")
+        if p < 0:
+            raise StudyError(f"bad profile '{spec}': pressure must be >= 0")
+        return Profile((0.0,), (p,), spec)
+    if spec.startswith("ramp:"):
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise StudyError(f"bad profile '{spec}': expected ramp:KPA:SECONDS")
+        p, t = _num(parts[1], spec, "profile"), _num(parts[2], spec, "profile")
+        if p < 0 or t <= 0:
+            raise StudyError(f"bad profile '{spec}': need KPA >= 0 and SECONDS > 0")
+        n = 50
+        ts = tuple(t * i / n for i in range(n + 1))
+        return Profile(ts, tuple(p * i / n for i in range(n + 1)), spec)
+    path = Path(spec)
+    if not path.is_file():
+        raise StudyError(f"bad profile '{spec}': expected step:KPA, ramp:KPA:SECONDS or a CSV file")
+    ts_l: list[float] = []
+    ps_l: list[float] = []
+    with path.open(encoding="utf-8") as fh:
+        header = [h.strip() for h in fh.readline().strip().split(",")]
+        if "t_s" not in header or "pressure_kPa" not in header:
+            raise StudyError(f"profile {path}: header must contain t_s and pressure_kPa")
+        it, ip = header.index("t_s"), header.index("pressure_kPa")
+        for lineno, line in enumerate(fh, start=2):
+            if not line.strip():
+                continue
+            cols = line.strip().split(",")
+            try:
+                t, p = float(cols[it]), float(cols[ip])
+            except (ValueError, IndexError):
+                raise StudyError(f"profile {path} line {lineno}: bad row '{line.strip()}'") from None
+            if ts_l and t <= ts_l[-1]:
+                raise StudyError(f"profile {path} line {lineno}: t_s must increase")
+            ts_l.append(t)
+            ps_l.append(p)
+    if not ts_l:
+        raise StudyError(f"profile {path}: no rows")
+    return Profile(tuple(ts_l), tuple(ps_l), str(path))
+
+
+def as_sequence(x: object) -> Sequence[object]:
+    return x if isinstance(x, (list, tuple)) else [x]

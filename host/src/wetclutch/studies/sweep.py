@@ -1,0 +1,282 @@
+"""Parameter sweeps over the offline ECU.
+
+Each point of a one- or two-key grid gets its own INI file (the base config with the swept keys
+replaced) and its own ``wetclutch-ecu --offline`` run; points run in parallel on the available
+cores. The result is a tidy table, one row per point: the swept values, the engagement summary
+(lock-up time, peak torque, energy, temperature rises ...) and an ``error`` column that is empty
+when the point ran.
+
+From Python::
+
+    from wetclutch.studies.sweep import run_sweep
+    res = run_sweep("firmware_sim/config/default.ini", [("clutch.faces", "2:12:6")],
+                    profile="step:800", duration_s=2.0)
+    res.write_csv("faces.csv"); res.plot("faces.png")
+
+Besides config keys (``section.key``) one pseudo-key is accepted: ``profile.pressure_kPa`` scales
+the pressure profile so that its final pressure takes the swept value.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import configparser
+import csv
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from .common import (Profile, StudyError, ValueSpec, check_key, copy_config, find_ecu,
+                     is_integer_value, load_config, parse_profile, parse_values, set_value,
+                     split_key, write_config)
+from .trace import METRICS, read_trace, summarise
+
+PSEUDO_KEYS = ("profile.pressure_kPa",)
+
+#: (metric, axis label) of the sweep figure
+PLOTTED = (("lockup_time_s", "lock-up time [s]"),
+           ("peak_torque_Nm", "peak torque [N m]"),
+           ("energy_J", "energy [J]"),
+           ("peak_heat_W", "peak heat power [W]"),
+           ("temp_rise_C", "bulk temperature rise [K]"),
+           ("hotspot_rise_C", "hot-spot temperature rise [K]"))
+
+
+@dataclass
+class SweepResult:
+    keys: list[str]
+    rows: list[dict[str, object]]
+    log_axes: list[bool]
+    traces: dict[int, Path] = field(default_factory=dict)  # point index -> kept trace
+
+    @property
+    def columns(self) -> list[str]:
+        return ["point", *self.keys, *METRICS, "error"]
+
+    @property
+    def failed(self) -> list[dict[str, object]]:
+        return [r for r in self.rows if r["error"]]
+
+    def column(self, name: str) -> np.ndarray:
+        return np.array([r[name] for r in self.rows], dtype=float)
+
+    def write_csv(self, path: str | os.PathLike[str]) -> None:
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=self.columns)
+            w.writeheader()
+            for r in self.rows:
+                w.writerow({k: _fmt(r.get(k, "")) for k in self.columns})
+
+    def plot(self, path: str | os.PathLike[str], title: str | None = None) -> None:
+        plot_sweep(self, path, title)
+
+
+def _fmt(v: object) -> object:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.9g}"
+    return v
+
+
+def _resolve_axes(cfg: configparser.ConfigParser,
+                  axes: Sequence[tuple[str, str | Sequence[object] | ValueSpec]]
+                  ) -> list[tuple[str, ValueSpec]]:
+    if not 1 <= len(axes) <= 2:
+        raise StudyError(f"a sweep takes one or two keys, got {len(axes)}")
+    out: list[tuple[str, ValueSpec]] = []
+    for key, spec in axes:
+        if key not in PSEUDO_KEYS:
+            check_key(cfg, key)
+        sec, name = split_key(key)
+        integer = key not in PSEUDO_KEYS and is_integer_value(cfg.get(sec, name))
+        if isinstance(spec, ValueSpec):
+            vs = spec
+        elif isinstance(spec, str):
+            vs = parse_values(spec, integer=integer)
+        else:
+            vals = tuple(spec)
+            if not vals:
+                raise StudyError(f"no values for {key}")
+            vs = ValueSpec(vals)
+        if key in PSEUDO_KEYS and not all(isinstance(v, (int, float)) for v in vs.values):
+            raise StudyError(f"{key} takes numbers")
+        out.append((key, vs))
+    if len(out) == 2 and out[0][0] == out[1][0]:
+        raise StudyError(f"the same key twice: {out[0][0]}")
+    return out
+
+
+def _run_point(ecu: Path, cfg: configparser.ConfigParser, profile: Profile, duration_s: float,
+               every: int, workdir: Path, index: int, timeout_s: float
+               ) -> tuple[dict[str, float], str, Path]:
+    ini = workdir / f"point{index:04d}.ini"
+    prof = workdir / f"point{index:04d}_profile.csv"
+    out = workdir / f"point{index:04d}_trace.csv"
+    write_config(cfg, ini)
+    profile.write_csv(prof, duration_s)
+    cmd = [str(ecu), "--offline", str(prof), "--out", str(out), "--config", str(ini),
+           "--duration", repr(duration_s), "--every", str(every)]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
+    except subprocess.TimeoutExpired:
+        return {}, f"ECU timed out after {timeout_s:g} s", out
+    if proc.returncode != 0:
+        msg = (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1]
+        msg = msg.replace(str(ini), "<point config>").replace(str(workdir) + "/", "")
+        return {}, f"ECU exit {proc.returncode}: {msg}", out
+    try:
+        summary = summarise(read_trace(out)).as_dict()
+    except StudyError as exc:
+        return {}, str(exc), out
+    return summary, "", out
+
+
+def run_offline(config: str | os.PathLike[str] | configparser.ConfigParser,
+                profile: str | Profile, duration_s: float, every: int = 1,
+                overrides: Iterable[tuple[str, object]] = (),
+                ecu: str | os.PathLike[str] | None = None, timeout_s: float = 120.0
+                ) -> dict[str, np.ndarray]:
+    """One offline-ECU run; returns the trace columns (see trace.read_trace)."""
+    cfg = load_config(config) if not isinstance(config, configparser.ConfigParser) else config
+    cfg = copy_config(cfg)
+    for key, value in overrides:
+        check_key(cfg, key)
+        set_value(cfg, key, value)
+    prof = parse_profile(profile) if isinstance(profile, str) else profile
+    exe = find_ecu(ecu)
+    with tempfile.TemporaryDirectory(prefix="wetclutch-run-") as tmp:
+        _, err, out = _run_point(exe, cfg, prof, duration_s, every, Path(tmp), 0, timeout_s)
+        if err:
+            raise StudyError(err)
+        return read_trace(out)
+
+
+def run_sweep(config: str | os.PathLike[str] | configparser.ConfigParser,
+              axes: Sequence[tuple[str, str | Sequence[object] | ValueSpec]],
+              profile: str | Profile = "step:800",
+              duration_s: float = 3.0,
+              every: int = 1,
+              overrides: Iterable[tuple[str, object]] = (),
+              ecu: str | os.PathLike[str] | None = None,
+              jobs: int | None = None,
+              progress: bool = True,
+              keep_traces: str | os.PathLike[str] | None = None,
+              timeout_s: float = 120.0) -> SweepResult:
+    """Run the offline ECU over a one- or two-key grid and summarise each engagement.
+
+    ``axes`` is ``[(key, values)]`` with one or two entries; values are a range string
+    (``start:stop:count``, ``lin:...``, ``log:...``, ``a,b,c``) or a sequence. ``overrides`` are
+    fixed ``(key, value)`` replacements applied to every point before the swept ones.
+    ``keep_traces`` names a directory that receives ``point####_trace.csv`` per point."""
+    cfg = load_config(config) if not isinstance(config, configparser.ConfigParser) else config
+    if duration_s <= 0 or not math.isfinite(duration_s):
+        raise StudyError(f"duration must be > 0 s, got {duration_s}")
+    if every < 1:
+        raise StudyError(f"--every must be >= 1, got {every}")
+    prof = parse_profile(profile) if isinstance(profile, str) else profile
+    base = copy_config(cfg)
+    for key, value in overrides:
+        check_key(base, key)
+        set_value(base, key, value)
+    resolved = _resolve_axes(base, axes)
+    exe = find_ecu(ecu)
+
+    grid: list[dict[str, object]] = []
+    if len(resolved) == 1:
+        grid = [{resolved[0][0]: v} for v in resolved[0][1].values]
+    else:
+        grid = [{resolved[0][0]: a, resolved[1][0]: b}
+                for a in resolved[0][1].values for b in resolved[1][1].values]
+
+    workers = max(1, min(jobs or os.cpu_count() or 1, len(grid)))
+    keep = Path(keep_traces) if keep_traces is not None else None
+    if keep is not None:
+        keep.mkdir(parents=True, exist_ok=True)
+    rows: list[dict[str, object]] = [{} for _ in grid]
+    traces: dict[int, Path] = {}
+    with tempfile.TemporaryDirectory(prefix="wetclutch-sweep-") as tmp:
+        work = Path(tmp)
+        futures = {}
+        with cf.ThreadPoolExecutor(max_workers=workers) as pool:
+            for i, point in enumerate(grid):
+                pcfg = copy_config(base)
+                pprof = prof
+                for key, value in point.items():
+                    if key == "profile.pressure_kPa":
+                        pprof = prof.scaled_to(float(value))  # type: ignore[arg-type]
+                    else:
+                        set_value(pcfg, key, value)
+                futures[pool.submit(_run_point, exe, pcfg, pprof, duration_s, every, work, i,
+                                    timeout_s)] = i
+            bar = None
+            if progress:
+                from tqdm import tqdm
+                bar = tqdm(total=len(grid), desc="sweep", unit="run", leave=False)
+            for fut in cf.as_completed(futures):
+                i = futures[fut]
+                summary, err, trace_path = fut.result()
+                row: dict[str, object] = {"point": i, **grid[i]}
+                row.update({m: summary.get(m, math.nan) for m in METRICS})
+                row["error"] = err
+                rows[i] = row
+                if keep is not None and trace_path.is_file():
+                    dest = keep / trace_path.name
+                    shutil.copyfile(trace_path, dest)
+                    traces[i] = dest
+                if bar is not None:
+                    bar.update(1)
+            if bar is not None:
+                bar.close()
+    return SweepResult([k for k, _ in resolved], rows, [vs.log for _, vs in resolved], traces)
+
+
+def plot_sweep(res: SweepResult, path: str | os.PathLike[str], title: str | None = None) -> None:
+    import matplotlib.pyplot as plt
+
+    fig = make_sweep_figure(res, title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def make_sweep_figure(res: SweepResult, title: str | None = None):  # type: ignore[no-untyped-def]
+    """The sweep figure: one panel per metric of PLOTTED against the first key (one line per value
+    of the second key)."""
+    import matplotlib
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    key0 = res.keys[0]
+    xs_raw = [r[key0] for r in res.rows]
+    numeric = all(isinstance(x, (int, float)) for x in xs_raw)
+    cats = list(dict.fromkeys(xs_raw))  # categorical positions in order of appearance
+    fig, axs = plt.subplots(2, 3, figsize=(13, 7), constrained_layout=True)
+    groups: list[tuple[str, list[dict[str, object]]]]
+    if len(res.keys) == 2:
+        key1 = res.keys[1]
+        vals1 = list(dict.fromkeys(r[key1] for r in res.rows))
+        groups = [(f"{key1} = {v}", [r for r in res.rows if r[key1] == v]) for v in vals1]
+    else:
+        groups = [("", res.rows)]
+    for ax, (metric, label) in zip(axs.flat, PLOTTED):
+        for name, rows in groups:
+            ok = [r for r in rows if not r["error"]]
+            x = [r[key0] if numeric else cats.index(r[key0]) for r in ok]
+            y = [float(r[metric]) for r in ok]  # type: ignore[arg-type]
+            ax.plot(x, y, "o-", label=name or None, ms=4)
+        ax.set_xlabel(key0)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        if numeric and res.log_axes[0]:
+            ax.set_xscale("log")
+        if not numeric:
+            ax.set_xticks(range(len(cats)), [str(c) for c in cats])
+    if len(res.keys) == 2:
+        axs.flat[0].legend(fontsize=8)
+    fig.suptitle(title or f"wetclutch sweep over {' x '.join(res.keys)}")
+    return fig

@@ -1,0 +1,101 @@
+"""Sweeps against the real offline ECU: the CSV has one row per point, and the physics is monotone
+where it must be (closed forms from the config, never from the code's own output)."""
+from __future__ import annotations
+
+import csv
+import math
+import subprocess
+import sys
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wetclutch.studies.common import get_float, load_config
+from wetclutch.studies.sweep import make_sweep_figure, run_sweep
+
+ROOT = Path(__file__).resolve().parents[3]
+RPM = 2 * math.pi / 60
+
+
+def kinetic_energy_J(cfg) -> float:
+    return 0.5 * get_float(cfg, "rig.j_in_kgm2") * (get_float(cfg, "rig.speed_in_rpm") * RPM) ** 2
+
+
+def test_more_faces_more_torque_same_energy(default_ini, ecu, tmp_path):
+    cfg = load_config(default_ini)
+    res = run_sweep(default_ini, [("clutch.faces", "4:12:3")], profile="step:800",
+                    duration_s=1.5, every=5, ecu=ecu, progress=False)
+    assert [r["clutch.faces"] for r in res.rows] == [4, 8, 12]
+    assert not res.failed, res.failed
+    torque = res.column("peak_torque_Nm")
+    heat = res.column("peak_heat_W")
+    lock = res.column("lockup_time_s")
+    assert np.all(np.diff(torque) > 0) and np.all(np.diff(heat) > 0)
+    assert np.all(np.diff(lock) < 0)
+    # torque is proportional to n at the same force (within the mu variation of the engagement)
+    assert torque[2] / torque[0] == pytest.approx(3.0, rel=0.1)
+    # an inertia stop turns the whole kinetic energy into heat, however many faces
+    e_kin = kinetic_energy_J(cfg)
+    assert res.column("energy_J") == pytest.approx([e_kin] * 3, rel=2e-3)
+    out = tmp_path / "faces.csv"
+    res.write_csv(out)
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 3
+    assert rows[0]["clutch.faces"] == "4" and rows[0]["error"] == ""
+    for col in ("lockup_time_s", "peak_torque_Nm", "energy_J", "temp_rise_C", "hotspot_rise_C"):
+        assert math.isfinite(float(rows[1][col]))
+
+
+def test_two_key_grid_and_pressure_pseudo_key(default_ini, ecu):
+    res = run_sweep(default_ini, [("profile.pressure_kPa", "600,1200"),
+                                  ("rig.speed_in_rpm", "1500,3000")],
+                    profile="step:800", duration_s=1.5, every=10, ecu=ecu, progress=False)
+    assert len(res.rows) == 4 and not res.failed
+    by = {(r["profile.pressure_kPa"], r["rig.speed_in_rpm"]): r for r in res.rows}
+    # higher pressure -> more torque, earlier lock-up; double speed -> four times the energy
+    for n in (1500.0, 3000.0):
+        assert by[(1200.0, n)]["peak_torque_Nm"] > by[(600.0, n)]["peak_torque_Nm"]
+        assert by[(1200.0, n)]["lockup_time_s"] < by[(600.0, n)]["lockup_time_s"]
+    for pr in (600.0, 1200.0):
+        ratio = by[(pr, 3000.0)]["energy_J"] / by[(pr, 1500.0)]["energy_J"]
+        assert ratio == pytest.approx(4.0, rel=5e-3)
+        assert by[(pr, 3000.0)]["temp_rise_C"] > by[(pr, 1500.0)]["temp_rise_C"]
+    fig = make_sweep_figure(res)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert "lock-up time [s]" in labels and "peak torque [N m]" in labels
+    assert "bulk temperature rise [K]" in labels and "hot-spot temperature rise [K]" in labels
+    assert all(ax.get_xlabel() == "profile.pressure_kPa" for ax in fig.axes)
+    assert len(fig.axes[1].get_lines()) == 2  # one line per value of the second key
+
+
+def test_adiabatic_rise_in_sweep(paper_ini, ecu):
+    """h = 0: the bulk rise is E/(m cp) at every point of a sweep over the mass."""
+    res = run_sweep(paper_ini, [("thermal.mass_kg", "1,2,4")], profile="step:400",
+                    duration_s=2.0, every=10, overrides=[("thermal.h_W_m2K", 0)], ecu=ecu,
+                    progress=False)
+    cfg = load_config(paper_ini)
+    cp = get_float(cfg, "thermal.cp_J_kgK")
+    for r in res.rows:
+        assert not r["error"]
+        assert r["temp_rise_C"] == pytest.approx(r["energy_J"] / (r["thermal.mass_kg"] * cp),
+                                                 rel=1e-3)
+
+
+def test_failed_point_reported_not_fatal(default_ini, ecu, tmp_path):
+    """An invalid value fails that point only: error column filled, CLI exit 1."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT / "host" / "src")
+    out = tmp_path / "s.csv"
+    proc = subprocess.run([sys.executable, "-m", "wetclutch.studies", "sweep", "--config",
+                           str(default_ini), "--vary", "clutch.r_inner_m=0.06,0.5", "--duration-s",
+                           "0.5", "--every", "10", "--out", str(out), "--plot",
+                           str(tmp_path / "s.png"), "--ecu", str(ecu), "--no-progress"],
+                          capture_output=True, text=True, env=env, timeout=120, check=False)
+    assert proc.returncode == 1, proc.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert rows[0]["error"] == "" and rows[1]["error"] != ""
+    assert "r_inner_m" in rows[1]["error"] or "r_outer_m" in rows[1]["error"]
+    assert "point 1 failed" in proc.stderr and "Traceback" not in proc.stderr
+    assert (tmp_path / "s.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

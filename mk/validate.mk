@@ -1,0 +1,30 @@
+# Parameter studies and the validation report (STUDY engineer).
+#   make pylib         build/lib/libwetclutch_py.so: lib/*.c as a shared library for ctypes (float, like
+#                      the firmware and the ECU), plus the layout probe validation/clib_shim.c
+#   make validate      regenerate docs/validation.md and docs/figures/ (runs the offline ECU, the C
+#                      library and the SciPy reference)
+#   make test-studies  pytest of host/src/wetclutch/studies (host/tests/studies)
+
+PYLIB      := $(BUILD)/lib/libwetclutch_py.so
+PYLIB_SRCS  = $(sort $(wildcard $(ROOT)/lib/*.c)) $(ROOT)/validation/clib_shim.c
+PYLIB_HDRS  = $(wildcard $(ROOT)/include/*.h)
+STUDY_ENV   = PYTHONPATH=$(ROOT)/host/src$${PYTHONPATH:+:$$PYTHONPATH} MPLBACKEND=Agg \
+              WETCLUTCH_ECU=$(BUILD)/ecu/wetclutch-ecu WETCLUTCH_PYLIB=$(PYLIB)
+
+.PHONY: pylib validate test-studies
+
+pylib: $(PYLIB)
+
+$(PYLIB): $(PYLIB_SRCS) $(PYLIB_HDRS) $(ROOT)/mk/validate.mk
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT_CFLAGS) -O2 -fPIC -shared -I$(ROOT)/include -o $@ $(PYLIB_SRCS) -lm
+
+ALL_TARGETS += $(PYLIB)
+
+validate: venv ecu pylib
+	$(STUDY_ENV) $(PY) $(ROOT)/validation/run_validation.py --out-dir $(ROOT)/docs
+
+test-studies: venv ecu pylib
+	$(STUDY_ENV) $(PY) -m pytest -q -p no:cacheprovider $(ROOT)/host/tests/studies
+
+TEST_TARGETS += test-studies

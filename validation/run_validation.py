@@ -1,0 +1,820 @@
+#!/usr/bin/env python3
+"""`make validate`: regenerate docs/validation.md and docs/figures/*.png.
+
+Everything in the report is computed here, now: the offline ECU (build/ecu/wetclutch-ecu, the
+firmware's float model), the C library through ctypes (build/lib/libwetclutch_py.so) and an
+independent double-precision SciPy integration of the same equations (validation/reference.py).
+Each claim is a Check with a number and a tolerance; the script exits 1 if any check fails, after
+writing the report (which then says FAIL next to it).
+"""
+from __future__ import annotations
+
+import argparse
+import configparser
+import ctypes as C
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(ROOT / "host" / "src"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import reference as ref  # noqa: E402
+from wetclutch.studies import clib  # noqa: E402
+from wetclutch.studies.common import (Profile, copy_config, get_float, get_str,  # noqa: E402
+                                      load_config, parse_profile, set_value)
+from wetclutch.studies.steady import run_steady  # noqa: E402
+from wetclutch.studies.stribeck import plot_stribeck, stribeck_curves  # noqa: E402
+from wetclutch.studies.sweep import plot_sweep, run_offline, run_sweep  # noqa: E402
+from wetclutch.studies.trace import STATE_CODES, summarise  # noqa: E402
+
+RPM = 2.0 * math.pi / 60.0
+LOCKED = STATE_CODES["LOCKED"]
+SLIPPING = STATE_CODES["SLIPPING"]
+STEEL_RHO_KG_M3 = 7850.0   # steel density (not a model parameter; used in the limits section)
+
+
+# ------------------------------------------------------------------------------ report plumbing
+
+@dataclass
+class Check:
+    section: str
+    name: str
+    expected: float
+    got: float
+    tol_rel: float
+    note: str = ""
+
+    @property
+    def err(self) -> float:
+        if self.expected == 0:
+            return abs(self.got)
+        return abs(self.got - self.expected) / abs(self.expected)
+
+    @property
+    def ok(self) -> bool:
+        return math.isfinite(self.got) and self.err <= self.tol_rel
+
+
+class Report:
+    def __init__(self, out_dir: Path):
+        self.out_dir = out_dir
+        self.fig_dir = out_dir / "figures"
+        self.fig_dir.mkdir(parents=True, exist_ok=True)
+        self.lines: list[str] = []
+        self.checks: list[Check] = []
+
+    def h(self, text: str, level: int = 2) -> None:
+        self.lines += ["", "#" * level + " " + text, ""]
+
+    def p(self, text: str = "") -> None:
+        self.lines.append(text)
+
+    def table(self, head: list[str], rows: list[list[str]]) -> None:
+        self.lines.append("| " + " | ".join(head) + " |")
+        self.lines.append("|" + "|".join("---" for _ in head) + "|")
+        for r in rows:
+            self.lines.append("| " + " | ".join(r) + " |")
+        self.lines.append("")
+
+    def check(self, section: str, name: str, expected: float, got: float, tol_rel: float,
+              note: str = "") -> Check:
+        c = Check(section, name, float(expected), float(got), tol_rel, note)
+        self.checks.append(c)
+        return c
+
+    def check_rows(self, checks: list[Check], unit_fmt: str = "{:.6g}") -> None:
+        self.table(["quantity", "expected", "model", "rel. error", "tolerance", ""],
+                   [[c.name, unit_fmt.format(c.expected), unit_fmt.format(c.got),
+                     f"{c.err:.2e}", f"{c.tol_rel:.0e}", "ok" if c.ok else "**FAIL**"]
+                    for c in checks])
+
+    def fig(self, fig, name: str, caption: str) -> None:  # type: ignore[no-untyped-def]
+        path = self.fig_dir / name
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        self.lines += [f"![{caption}](figures/{name})", "", f"*Figure: {caption}*", ""]
+
+    def fig_file(self, name: str, caption: str) -> None:
+        self.lines += [f"![{caption}](figures/{name})", "", f"*Figure: {caption}*", ""]
+
+
+def fmt(x: float, digits: int = 5) -> str:
+    return "—" if not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+# ----------------------------------------------------------------------------------- helpers
+
+class Env:
+    def __init__(self, ecu: str | None, lib: str | None):
+        self.ecu = ecu
+        self.lib = clib.load(lib)
+        self.default = load_config(ROOT / "firmware_sim" / "config" / "default.ini")
+        self.paper = load_config(ROOT / "firmware_sim" / "config" / "paper_example.ini")
+        self.dt_s = get_float(self.default, "sim.dt_s")
+        self.ecu_runs = 0
+
+    def cfg(self, base: configparser.ConfigParser, **over: object) -> configparser.ConfigParser:
+        c = copy_config(base)
+        set_value(c, "sim.dt_s", over.pop("dt_s", self.dt_s))
+        for k, v in over.items():
+            sec, key = k.split("__")
+            set_value(c, f"{sec}.{key}", v)
+        return c
+
+    def run(self, cfg: configparser.ConfigParser, profile: str | Profile, duration_s: float,
+            every: int = 1) -> dict[str, np.ndarray]:
+        self.ecu_runs += 1
+        return run_offline(cfg, profile, duration_s, every=every, ecu=self.ecu)
+
+
+def lock_time(tr: dict[str, np.ndarray]) -> float:
+    return summarise(tr).lockup_time_s
+
+
+def ref_params(cfg: configparser.ConfigParser) -> ref.Params:
+    return ref.params_from_config(cfg)
+
+
+def profile_arrays(prof: Profile) -> tuple[np.ndarray, np.ndarray]:
+    return np.array(prof.t_s), np.array(prof.pressure_kPa)
+
+
+# ------------------------------------------------------------------------ 1. worked example
+
+def section_paper(R: Report, E: Env) -> None:
+    R.h("1. The paper's worked example, value by value")
+    L, d = E.lib, E.lib.dll
+    ri, ro, n, mu, F = 0.06, 0.09, 6, 0.08, 4000.0
+    A = float(d.wc_contact_area_m2(ri, ro))
+    rm = float(d.wc_mean_radius_m(0, ri, ro))
+    T = float(d.wc_torque_Nm(n, mu, F, rm))
+    ff = float(d.wc_friction_force_per_pair_N(T, n, rm))
+    ft = float(d.wc_friction_force_total_N(T, n, rm))
+    P = float(d.wc_contact_pressure_kPa(F, A))
+    R.p("Seed paper: n = 6 faces, F = 4000 N, mu = 0.08, Ri = 0.06 m, Ro = 0.09 m, uniform wear. "
+        "The library's helper functions (float build, as in the firmware) give:")
+    R.p()
+    cs = [R.check("paper", "mean radius Rm = (Ro+Ri)/2 [m]", 0.075, rm, 1e-6),
+          R.check("paper", "torque T = n mu F Rm [N m]", 144.0, T, 1e-6),
+          R.check("paper", "friction force per pair F_f = T/(n Rm) [N]", 320.0, ff, 1e-6),
+          R.check("paper", "total friction force n F_f [N]", 1920.0, ft, 1e-6),
+          R.check("paper", "contact area A = pi(Ro²-Ri²) [m²]", 0.014137, A, 5e-5,
+                  "paper rounds to 5 digits"),
+          R.check("paper", "contact pressure P = W/A [kPa]", 282.9, P, 2e-4,
+                  "paper rounds to 4 digits")]
+    R.check_rows(cs)
+    # the same through the running model
+    cfg = E.cfg(E.paper)
+    A_p = get_float(cfg, "clutch.piston_area_m2")
+    Fs = get_float(cfg, "clutch.spring_force_N")
+    p_kPa = (F + Fs) / A_p / 1e3
+    tr = E.run(cfg, f"step:{p_kPa!r}", 1.5)
+    slip = tr["state"] == SLIPPING
+    tq = tr["torque_Nm"][slip]
+    w0 = get_float(cfg, "rig.speed_in_rpm") * RPM
+    R.p(f"Running `firmware_sim/config/paper_example.ini` in the offline ECU with a step of "
+        f"{p_kPa:g} kPa (W = p·A_piston − F_spring = 4000 N), the input at "
+        f"{get_float(cfg, 'rig.speed_in_rpm'):g} rpm stopped by the clutch:")
+    R.p()
+    cs = [R.check("paper", "ECU axial force while slipping [N]", 4000.0,
+                  float(np.median(tr["force_N"][slip])), 1e-5),
+          R.check("paper", "ECU torque while slipping, min [N m]", 144.0, float(tq.min()), 1e-5),
+          R.check("paper", "ECU torque while slipping, max [N m]", 144.0, float(tq.max()), 1e-5),
+          R.check("paper", "ECU mu while slipping", 0.08, float(np.median(tr["mu"][slip])), 1e-5),
+          R.check("paper", "sliding speed V = Rm ω at the start [m/s]", 0.075 * w0,
+                  float(d.wc_sliding_speed_m_s(rm, w0)), 1e-6),
+          R.check("paper", "heat Q = T ω in the first step [W]", 144.0 * w0,
+                  float(tr["heat_W"][1]), 2 * E.dt_s * 144.0 / (get_float(cfg, "rig.j_in_kgm2")
+                                                                 * w0),
+                  "heat is the step mean; ω falls by T·dt/J within the step")]
+    R.check_rows(cs)
+    R.p(f"({int(slip.sum())} slipping trace rows; the torque is constant at 144 N m until lock-up, "
+        "because mu is constant in this config.)")
+
+
+# ------------------------------------------------------------------------- 2. exact checks
+
+def section_exact(R: Report, E: Env) -> None:
+    R.h("2. Exact checks at the default step size")
+    R.p(f"Default step: dt = {E.dt_s:g} s (`[sim] dt_s` of default.ini), used for every run below. "
+        "The trace is written after every step, so times are resolved to one step.")
+
+    # 2a inertia stop at constant torque
+    R.h("2a. Inertia stopped by a constant torque (paper example config)", 3)
+    cfg = E.cfg(E.paper, thermal__h_W_m2K=0.0)
+    J = get_float(cfg, "rig.j_in_kgm2")
+    w0 = get_float(cfg, "rig.speed_in_rpm") * RPM
+    m, cp = get_float(cfg, "thermal.mass_kg"), get_float(cfg, "thermal.cp_J_kgK")
+    tr = E.run(cfg, "step:400", 2.0)
+    T = 144.0
+    e_cf = 0.5 * J * w0**2
+    cs = [R.check("exact", "lock-up time t = J ω0/T [s]", J * w0 / T, lock_time(tr),
+                  1.01 * E.dt_s / (J * w0 / T), "resolved to one step"),
+          R.check("exact", "energy E = ½ J ω0² [J]", e_cf, float(tr["energy_J"][-1]), 1e-5),
+          R.check("exact", "adiabatic rise ΔT = E/(m cp) [K] (h = 0)", e_cf / (m * cp),
+                  float(tr["temp_C"][-1] - tr["temp_C"][0]), 1e-5)]
+    R.check_rows(cs)
+
+    # 2b two free inertias
+    R.h("2b. Two free inertias (two_inertia rig, no drive or load torque)", 3)
+    cfg = E.cfg(E.paper, rig__type="two_inertia", thermal__h_W_m2K=0.0)
+    J1, J2 = get_float(cfg, "rig.j_in_kgm2"), get_float(cfg, "rig.j_out_kgm2")
+    w_out0 = get_float(cfg, "rig.speed_out_rpm") * RPM if cfg.has_option("rig", "speed_out_rpm") else 0.0
+    dw = w0 - w_out0
+    tr = E.run(cfg, "step:400", 2.0)
+    e2 = 0.5 * J1 * J2 / (J1 + J2) * dw**2
+    t2 = dw / (T * (1.0 / J1 + 1.0 / J2))
+    w_final = (J1 * w0 + J2 * w_out0) / (J1 + J2)
+    cs = [R.check("exact", "energy E = ½ J1J2/(J1+J2) Δω0² [J]", e2, float(tr["energy_J"][-1]), 1e-5),
+          R.check("exact", "lock-up time Δω0/(T(1/J1+1/J2)) [s]", t2, lock_time(tr),
+                  1.01 * E.dt_s / t2, "resolved to one step"),
+          R.check("exact", "common final speed (J1ω1+J2ω2)/(J1+J2) [rpm]", w_final / RPM,
+                  float(tr["speed_out_rpm"][-1]), 1e-5)]
+    R.check_rows(cs)
+
+    # 2c energy conservation and adiabatic rise on the full default model
+    R.h("2c. Energy conservation and adiabatic rise with the full default model", 3)
+    R.p("Default config: Stribeck friction with temperature factor, actuator lag, kiss point, "
+        f"open-clutch drag, {get_str(E.default, 'thermal.rings')} radial rings.")
+    cfg = E.cfg(E.default, thermal__h_W_m2K=0.0)
+    J = get_float(cfg, "rig.j_in_kgm2")
+    w0 = get_float(cfg, "rig.speed_in_rpm") * RPM
+    m, cp = get_float(cfg, "thermal.mass_kg"), get_float(cfg, "thermal.cp_J_kgK")
+    tr = E.run(cfg, "step:800", 1.5)
+    w_end = float(tr["speed_in_rpm"][-1]) * RPM
+    e_kin = 0.5 * J * (w0**2 - w_end**2)
+    cs = [R.check("exact", "heat = loss of kinetic energy ½J(ω0²−ω²) [J]", e_kin,
+                  float(tr["energy_J"][-1]), 1e-4),
+          R.check("exact", "bulk rise = E/(m cp) [K] (h = 0)", float(tr["energy_J"][-1]) / (m * cp),
+                  float(tr["temp_C"][-1] - tr["temp_C"][0]), 1e-4)]
+    # heat balance with cooling: m cp ΔT + Σ hA (T - T_oil) dt = E (backward Euler sums at step end)
+    cfg = E.cfg(E.default, thermal__rings=0)
+    hA = get_float(cfg, "thermal.h_W_m2K") * get_float(cfg, "thermal.cool_area_m2")
+    oil = get_float(cfg, "oil.temp_C")
+    tr = E.run(cfg, "step:800", 3.0)
+    t = tr["t_s"]
+    loss = float(np.sum(hA * (tr["temp_C"][1:] - oil) * np.diff(t)))
+    stored = m * cp * float(tr["temp_C"][-1] - tr["temp_C"][0])
+    cs.append(R.check("exact", "lumped heat balance m cp ΔT + Σ hA(T−T_oil)dt = E [J]",
+                      float(tr["energy_J"][-1]), stored + loss, 1e-4,
+                      "cooling summed at step ends, as backward Euler does"))
+    R.check_rows(cs)
+
+    # 2d cooling time constant
+    R.h("2d. Cooling time constant τ = m cp/(h A)", 3)
+    rows = []
+    for rings in (0, int(get_float(E.default, "thermal.rings"))):
+        cfg = E.cfg(E.default, thermal__rings=rings)
+        m, cp = get_float(cfg, "thermal.mass_kg"), get_float(cfg, "thermal.cp_J_kgK")
+        hA = get_float(cfg, "thermal.h_W_m2K") * get_float(cfg, "thermal.cool_area_m2")
+        tau = m * cp / hA
+        oil = get_float(cfg, "oil.temp_C")
+        tr = E.run(cfg, "step:800", 0.5 + 3.0 * tau, every=10)
+        tl = lock_time(tr)
+        sel = (tr["t_s"] > tl + 0.5) & (tr["t_s"] < tl + 2.5 * tau)
+        slope = np.polyfit(tr["t_s"][sel], np.log(tr["temp_C"][sel] - oil), 1)[0]
+        c = R.check("exact", f"τ fitted to ln(T_bulk−T_oil) after lock-up, rings = {rings} [s]",
+                    tau, -1.0 / slope, 1e-3)
+        rows.append(c)
+    R.check_rows(rows)
+    R.p("Backward Euler decays by 1/(1+dt/τ) per step, i.e. an apparent τ of dt/ln(1+dt/τ) ≈ "
+        f"τ + dt/2: an error of {E.dt_s / 2 / tau:.1e} here.")
+
+    # 2e steady state vs closed form, ring model vs lumped
+    R.h("2e. Steady state and ring model", 3)
+    cfg = E.cfg(E.paper, friction__model="linear_temp", friction__k_per_C=0.002,
+                friction__t_ref_C=40.0, friction__mu_min=0.02)
+    run = run_steady(cfg, slip_rpm=20.0, force_N=4000.0, tol_C=1e-5, max_iter=200, lib=None)
+    assert run.closed_form_C is not None
+    cs = [R.check("exact", "steady T, paper iteration in Python on lib helpers [°C]",
+                  run.closed_form_C, run.temp_C, 1e-5),
+          R.check("exact", "steady T, library wc_steady_solve [°C]", run.closed_form_C,
+                  run.lib_temp_C, 1e-5)]
+    cfg0 = E.cfg(E.paper, thermal__rings=0)
+    cfg1 = E.cfg(E.paper, thermal__rings=1)
+    a, b = E.run(cfg0, "step:400", 1.5, every=5), E.run(cfg1, "step:400", 1.5, every=5)
+    cs.append(R.check("exact", "one ring = lumped: max |ΔT| / rise", 0.0,
+                      float(np.max(np.abs(a["temp_C"] - b["temp_C"]))
+                            / (a["temp_C"].max() - a["temp_C"][0])), 1e-5))
+    cs.append(R.check("exact", "one ring = lumped: torque [N m]", float(np.max(a["torque_Nm"])),
+                      float(np.max(b["torque_Nm"])), 1e-5))
+    R.check_rows(cs)
+    R.p(f"Linear-temperature law on the paper example (k = 0.002 /°C, T_ref = 40 °C) at 20 rpm "
+        f"continuous slip: closed form T = {run.closed_form_C:.4f} °C, reached in "
+        f"{len(run.iterations)} iterations (contraction factor G·mu0·k = {run.contraction:.3f}). "
+        "`wetclutch steady` prints every iteration:")
+    R.p()
+    import io
+    from wetclutch.studies.steady import print_iterations
+    buf = io.StringIO()
+    print_iterations(run, buf)
+    R.p("```")
+    R.p("$ wetclutch steady --config <paper_example.ini, friction linear_temp k 0.002 T_ref 40> "
+        "--slip-rpm 20 --force-N 4000 --tol-C 1e-5")
+    R.lines += buf.getvalue().rstrip().splitlines()
+    R.p("```")
+
+
+# -------------------------------------------------------------------------------- 3. trends
+
+def section_trends(R: Report, E: Env) -> None:
+    R.h("3. The paper's trends, each shown by a sweep")
+    D = E.cfg(E.default)
+    J = get_float(D, "rig.j_in_kgm2")
+    w0 = get_float(D, "rig.speed_in_rpm") * RPM
+
+    # 3a temperature
+    R.h("3a. mu and torque fall as temperature rises", 3)
+    res = run_sweep(D, [("oil.temp_C", "20:140:7")], profile="step:800", duration_s=1.5,
+                    every=5, ecu=E.ecu, progress=False)
+    E.ecu_runs += len(res.rows)
+    temps = res.column("oil.temp_C")
+    mu_m = res.column("mean_mu")
+    tq = res.column("peak_torque_Nm")
+    tl = res.column("lockup_time_s")
+    res.write_csv(R.fig_dir / "sweep_oil_temp.csv")
+    curves = stribeck_curves(D, [40.0, 80.0, 120.0], v_max_m_s=20.0, points=300)
+    plot_stribeck(curves, R.fig_dir / "stribeck_default.png",
+                  "default lining: μ-v at 40/80/120 °C (rising curve, anti-shudder)")
+    fig, axs = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
+    axs[0].plot(temps, mu_m, "o-")
+    axs[0].set_ylabel("mean μ while slipping [-]")
+    axs[1].plot(temps, tq, "o-")
+    axs[1].set_ylabel("peak torque [N m]")
+    axs[2].plot(temps, tl, "o-")
+    axs[2].set_ylabel("lock-up time [s]")
+    for ax in axs:
+        ax.set_xlabel("oil = initial pack temperature [°C]")
+        ax.grid(alpha=0.3)
+    fig.suptitle("sweep oil.temp_C 20..140 °C, default config, step 800 kPa")
+    R.fig(fig, "trend_temperature.png", "temperature sweep: μ and torque fall, lock-up takes longer")
+    mono = bool(np.all(np.diff(mu_m) < 0) and np.all(np.diff(tq) < 0))
+    R.check("trend", "mean μ and peak torque strictly fall from 20 to 140 °C (1 = yes)", 1.0,
+            1.0 if mono else 0.0, 0.0)
+    kf = get_float(D, "friction.k_per_C")
+    R.p(f"Over 20 → 140 °C the mean μ falls from {mu_m[0]:.4f} to {mu_m[-1]:.4f} "
+        f"({(mu_m[-1] / mu_m[0] - 1) * 100:+.1f} %), the peak torque from {tq[0]:.1f} to "
+        f"{tq[-1]:.1f} N m and the lock-up time grows from {tl[0]:.3f} to {tl[-1]:.3f} s. "
+        f"The default temperature factor is k = {kf:g} /°C, so 120 K of heating costs "
+        f"{kf * 120 * 100:.0f} % of μ by construction; the check is that the whole chain "
+        "(factor → torque → slower lock-up) shows it. "
+        "The paper's own linear law mu0(1 − kT) gives the same direction (section 2e).")
+    R.fig_file("stribeck_default.png", "`wetclutch stribeck` on default.ini: μ-v at three "
+               "temperatures with the lubrication regimes")
+
+    # 3b faces
+    R.h("3b. More plates carry more torque and make more heat", 3)
+    res = run_sweep(D, [("clutch.faces", "2:12:6")], profile="step:800", duration_s=2.0,
+                    every=5, ecu=E.ecu, progress=False)
+    E.ecu_runs += len(res.rows)
+    res.write_csv(R.fig_dir / "sweep_faces.csv")
+    plot_sweep(res, R.fig_dir / "sweep_faces.png",
+               "sweep clutch.faces 2..12 (default config, inertia stop, step 800 kPa)")
+    n = res.column("clutch.faces")
+    tq = res.column("peak_torque_Nm")
+    q = res.column("peak_heat_W")
+    e = res.column("energy_J")
+    R.fig_file("sweep_faces.png", "`wetclutch sweep --vary clutch.faces=2:12:6`: torque and heat "
+               "power grow with n; the energy of an inertia stop does not")
+    lin = np.polyfit(n, tq, 1)
+    R.check("trend", "peak torque ∝ n: torque(12)/torque(2)", 6.0, tq[-1] / tq[0], 0.05)
+    R.check("trend", "peak heat power ∝ n: Q(12)/Q(2)", 6.0, q[-1] / q[0], 0.05)
+    R.check("trend", "inertia-stop energy independent of n: E(12)/E(2)", 1.0, e[-1] / e[0], 1e-3)
+    R.p(f"Peak torque rises from {tq[0]:.1f} N m (2 faces) to {tq[-1]:.1f} N m (12 faces), "
+        f"{lin[0]:.2f} N m per face; the peak heat power from {q[0] / 1e3:.1f} to {q[-1] / 1e3:.1f} kW. "
+        f"In an inertia stop the heat is the inertia's energy, ½Jω0² = {0.5 * J * w0**2:.0f} J, "
+        "for every n — more faces only release it faster. \"More heat\" in the paper's sense holds "
+        "per unit time, and per engagement under continuous slip:")
+    # continuous slip at an imposed speed
+    slip_rpm = 200.0
+    res2 = run_sweep(D, [("clutch.faces", "2:12:6")],
+                     profile=parse_profile("step:800").with_constant(speed_in_rpm=slip_rpm,
+                                                                       speed_out_rpm=0.0),
+                     duration_s=2.0, every=10, ecu=E.ecu, progress=False)
+    E.ecu_runs += len(res2.rows)
+    e2 = res2.column("energy_J")
+    dT2 = res2.column("temp_rise_C")
+    R.check("trend", "continuous slip 2 s: E(12)/E(2)", 6.0, e2[-1] / e2[0], 0.05)
+    R.check("trend", "continuous slip: bulk rise grows with n (1 = yes)", 1.0,
+            1.0 if np.all(np.diff(dT2) > 0) else 0.0, 0.0)
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True)
+    axs[0].plot(n, e2 / 1e3, "o-")
+    axs[0].set_ylabel("heat in 2 s [kJ]")
+    axs[1].plot(n, dT2, "o-")
+    axs[1].set_ylabel("bulk temperature rise [K]")
+    for ax in axs:
+        ax.set_xlabel("friction faces n")
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"continuous slip at {slip_rpm:g} rpm imposed (profile speed columns), 800 kPa, 2 s")
+    R.fig(fig, "trend_faces_slip.png", "continuous slip: heat and temperature rise grow with n")
+    R.p(f"At {slip_rpm:g} rpm imposed slip for 2 s the heat grows from {e2[0] / 1e3:.2f} kJ (2 faces) to "
+        f"{e2[-1] / 1e3:.2f} kJ (12 faces) and the bulk rise from {dT2[0]:.1f} to {dT2[-1]:.1f} K.")
+
+    # 3c hot spot
+    section_hotspot(R, E)
+
+    # 3d rise then fall
+    R.h("3d. Temperature first rises, then falls, during a long slip with cooling", 3)
+    base = E.cfg(E.default, rig__j_in_kgm2=2.0, rig__speed_in_rpm=1500.0)
+    fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
+    rows = []
+    for h in (0.0, 400.0, 1000.0, 2500.0):
+        cfg = copy_config(base)
+        set_value(cfg, "thermal.h_W_m2K", h)
+        tr = E.run(cfg, "step:300", 12.0, every=20)
+        t, T = tr["t_s"], tr["temp_C"]
+        i = int(np.argmax(T))
+        tlk = lock_time(tr)
+        ax.plot(t, T, label=f"h = {h:g} W/(m² K)")
+        if math.isfinite(tlk):
+            ax.axvline(tlk, color=ax.lines[-1].get_color(), ls=":", lw=1)
+        rows.append([f"{h:g}", fmt(tlk, 4), fmt(float(t[i]), 4), fmt(float(T[i]), 4),
+                     fmt(float(T[-1]), 4)])
+        if h > 0:
+            R.check("trend", f"h = {h:g}: peak inside the run, then a fall of > 1 K (1 = yes)", 1.0,
+                    1.0 if (0 < i < len(T) - 1 and T[i] - T[-1] > 1.0) else 0.0, 0.0)
+        else:
+            R.check("trend", "h = 0: no fall (final = max) (1 = yes)", 1.0,
+                    1.0 if T[-1] >= T.max() - 1e-3 else 0.0, 0.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("bulk pack temperature [°C]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("inertia stop, J = 2 kg m² from 1500 rpm, 300 kPa (dotted: lock-up)")
+    R.fig(fig, "trend_rise_fall.png", "long slip: the temperature peaks and falls once cooling "
+          "outweighs the falling friction power")
+    R.table(["h [W/(m² K)]", "lock-up [s]", "peak at [s]", "peak [°C]", "at 12 s [°C]"], rows)
+    R.p("The friction power n·μ·W·Rm·ω falls with the slip speed while the convective loss grows "
+        "with the temperature; the maximum sits where they are equal, before lock-up when cooling "
+        "is strong. Without cooling (h = 0) the temperature only rises, to E/(m cp).")
+
+    # 3e pressure and speed (two-key sweep)
+    R.h("3e. Operating parameters: apply pressure and initial speed (a two-key sweep)", 3)
+    res = run_sweep(D, [("profile.pressure_kPa", "400:1400:6"), ("rig.speed_in_rpm", "1500,3000,4500")],
+                    profile="step:800", duration_s=2.0, every=10, ecu=E.ecu, progress=False)
+    E.ecu_runs += len(res.rows)
+    res.write_csv(R.fig_dir / "sweep_pressure_speed.csv")
+    plot_sweep(res, R.fig_dir / "sweep_pressure_speed.png",
+               "sweep profile.pressure_kPa × rig.speed_in_rpm (default config)")
+    R.fig_file("sweep_pressure_speed.png", "`wetclutch sweep --vary profile.pressure_kPa=400:1400:6 "
+               "--vary rig.speed_in_rpm=1500,3000,4500`")
+    by = {(r["profile.pressure_kPa"], r["rig.speed_in_rpm"]): r for r in res.rows}
+    pmin, pmax = 400.0, 1400.0
+    R.check("trend", "energy ∝ ω0²: E(4500)/E(1500) at 1400 kPa", 9.0,
+            by[(pmax, 4500.0)]["energy_J"] / by[(pmax, 1500.0)]["energy_J"], 2e-3)
+    R.check("trend", "higher pressure, earlier lock-up: t(1400)/t(400) < 1 at 3000 rpm (1 = yes)",
+            1.0, 1.0 if by[(pmax, 3000.0)]["lockup_time_s"] < by[(pmin, 3000.0)]["lockup_time_s"]
+            else 0.0, 0.0)
+    R.p("Higher apply pressure means more force above the kiss point, more torque and heat power "
+        "and an earlier lock-up; the energy is set by the inertia and the speed (∝ ω0²), not by "
+        "the pressure.")
+
+    # 3f speed: rising and falling mu-v
+    R.h("3f. mu against sliding speed: rising and falling linings", 3)
+    fcfg = E.cfg(E.default, friction__mu_static=0.15, friction__mu_kinetic=0.10,
+                 friction__viscous_s_per_m=0.0)
+    fcurves = stribeck_curves(fcfg, [40.0, 80.0, 120.0], v_max_m_s=20.0, points=300)
+    plot_stribeck(fcurves, R.fig_dir / "stribeck_falling.png",
+                  "falling lining (μ_static 0.15 > μ_kinetic 0.10): μ falls with speed")
+    R.fig_file("stribeck_falling.png", "a falling μ-v curve, the behaviour the paper reports")
+    d_mu = curves.curves[1].mu
+    f_mu = fcurves.curves[1].mu
+    R.check("trend", "falling lining: μ(20 m/s) < μ(0.001 m/s) at 80 °C (1 = yes)", 1.0,
+            1.0 if f_mu[-1] < f_mu[0] else 0.0, 0.0)
+    R.p(f"The paper says friction falls with speed \"for that material\". The default lining of "
+        f"this project is a good paper lining with a rising curve (μ from {d_mu[0]:.3f} near rest to "
+        f"{d_mu[-1]:.3f} at 20 m/s at 80 °C), which resists shudder; a falling lining "
+        f"(μ_static > μ_kinetic) gives the paper's trend ({f_mu[0]:.3f} → {f_mu[-1]:.3f}). Both are "
+        "one config change apart; the model takes either.")
+
+
+def section_hotspot(R: Report, E: Env) -> None:
+    R.h("3c. The hot spot sits at the outer radius under uniform pressure", 3)
+    L = E.lib
+    rows = []
+    fig, ax = plt.subplots(figsize=(8, 4.2), constrained_layout=True)
+    slip_rpm, p_kPa, dur = 300.0, 600.0, 2.0
+    for law in ("uniform_pressure", "uniform_wear"):
+        cfg = E.cfg(E.default, clutch__pressure_law=law)
+        p = L.params_from_config(cfg)
+        model = clib.ClutchModel(L, p, E.dt_s)
+        oil = get_float(cfg, "oil.temp_C")
+        out = None
+        for _ in range(int(round(dur / E.dt_s))):
+            out = model.step(p_kPa, slip_rpm, 0.0, oil)
+        assert out is not None
+        temps = np.array(model.ring_temps_C())
+        N = len(temps)
+        ri, ro = get_float(cfg, "clutch.r_inner_m"), get_float(cfg, "clutch.r_outer_m")
+        r_c = ri + (np.arange(N) + 0.5) * (ro - ri) / N
+        ax.plot(r_c * 1e3, temps, "o-", label=f"{law}")
+        rows.append([law, fmt(float(out.temp_C), 5), fmt(float(out.temp_max_C), 5),
+                     fmt(float(out.hot_radius_m) * 1e3, 4), fmt(float(r_c[-1]) * 1e3, 4)])
+        if law == "uniform_pressure":
+            R.check("trend", "uniform pressure: hottest ring is the outermost (hot radius / outer "
+                    "ring centre)", float(r_c[-1]), float(out.hot_radius_m), 1e-4)
+            R.check("trend", "uniform pressure: ring temperatures rise with radius (1 = yes)", 1.0,
+                    1.0 if np.all(np.diff(temps) > 0) else 0.0, 0.0)
+            up_spread = float(temps[-1] - temps[0])
+        else:
+            uw_spread = float(temps.max() - temps.min())
+    ax.set_xlabel("ring centre radius [mm]")
+    ax.set_ylabel("ring temperature [°C]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title(f"radial model, {slip_rpm:g} rpm continuous slip at {p_kPa:g} kPa, after {dur:g} s")
+    R.fig(fig, "trend_hotspot.png", "ring temperatures: uniform pressure heats the outer radius most")
+    R.table(["pressure law", "bulk [°C]", "hottest [°C]", "hot radius [mm]", "outer ring centre [mm]"],
+            rows)
+    R.p("With uniform pressure the local heat flux p·μ·v(r) grows with r, so the outer ring is the "
+        f"hottest (outer − inner ring: {up_spread:.2f} K; Li et al. 2017 report the maximum at the "
+        "outer radius). Under uniform wear p(r)·r is constant, the flux is uniform and the "
+        f"profile nearly flat (spread {uw_spread:.2f} K) — the worn-clutch assumption hides the hot "
+        "spot. Computed with the C library's clutch step (ctypes), "
+        f"{int(get_float(E.default, 'thermal.rings'))} rings.")
+
+
+# ---------------------------------------------------------------------- 4. SciPy reference
+
+def section_reference(R: Report, E: Env) -> None:
+    R.h("4. Agreement with an independent double-precision reference (SciPy)")
+    R.p("`validation/reference.py` integrates the model equations (issue 2 / the paper) with "
+        "`solve_ivp` (DOP853, rtol 1e-11), one profile segment at a time, with events at the kiss "
+        "point, zero slip and breakaway. It shares no code with the C library. The lumped thermal "
+        "model (rings = 0) is compared; the ECU runs at the default step in float.")
+    P = E.paper
+    D = E.default
+    cases = [
+        ("E1 paper example, constant μ", E.cfg(P, thermal__rings=0), "step:400", 1.5),
+        ("E2 paper example, linear_temp μ, cooling", E.cfg(
+            P, thermal__rings=0, friction__model="linear_temp", friction__k_per_C=0.003,
+            friction__t_ref_C=40.0, friction__mu_min=0.02), "step:400", 2.0),
+        ("E3 default: Stribeck, lag, kiss point, drag", E.cfg(D, thermal__rings=0),
+         "step:800", 1.5),
+        ("E4 default, falling μ-v, ramp 0→1000 kPa in 0.3 s", E.cfg(
+            D, thermal__rings=0, friction__mu_static=0.15, friction__mu_kinetic=0.10,
+            friction__viscous_s_per_m=0.0), "ramp:1000:0.3", 1.5),
+        ("E5 default, two_inertia rig", E.cfg(D, thermal__rings=0, rig__type="two_inertia"),
+         "step:700", 1.5),
+    ]
+    rows = []
+    worst = 0.0
+    overlay = None
+    for name, cfg, prof_s, dur in cases:
+        prof = parse_profile(prof_s)
+        tr = E.run(cfg, prof, dur)
+        rp = ref_params(cfg)
+        w_out0 = get_float(cfg, "rig.speed_out_rpm") if cfg.has_option("rig", "speed_out_rpm") else 0.0
+        rr = ref.simulate(rp, *profile_arrays(prof), dur, speed_out_rpm=w_out0,
+                          sample_dt_s=E.dt_s)
+        s = summarise(tr)
+        rise_ref = rr.peak_temp_C - rp.oil_temp_C
+        t = tr["t_s"]
+        dT = np.max(np.abs(tr["temp_C"] - rr.at("temp_C", t))) / rise_ref
+        dw = np.max(np.abs(tr["speed_in_rpm"] - rr.at("speed_in_rpm", t))) / rp.speed_in_rpm
+        errs = [abs(s.lockup_time_s - rr.lockup_time_s) / rr.lockup_time_s,
+                abs(s.energy_J - rr.energy_J[-1]) / rr.energy_J[-1],
+                abs(s.peak_torque_Nm - rr.peak_torque_Nm) / rr.peak_torque_Nm,
+                abs(float(tr["temp_C"].max()) - rr.peak_temp_C) / rise_ref,
+                abs(float(tr["temp_C"][-1]) - float(rr.temp_C[-1])) / rise_ref,
+                dT, dw]
+        worst = max(worst, max(errs))
+        rows.append([name] + [f"{x:.1e}" for x in errs])
+        for label, x, tol in zip(("lock-up time", "energy", "peak torque", "peak temperature rise",
+                                  "final temperature", "trace temperature", "trace speed"),
+                                 errs, (3e-3, 1e-3, 1e-2, 3e-3, 3e-3, 1e-2, 1e-2)):
+            R.check("reference", f"{name}: {label}", 0.0, x, tol)
+        if name.startswith("E3"):
+            overlay = (tr, rr)
+    R.table(["engagement", "lock-up time", "energy", "peak torque", "peak ΔT", "final T (÷rise)",
+             "max trace |ΔT| ÷ rise", "max trace |Δn| ÷ n0"], rows)
+    R.p(f"Worst relative error over all engagements and measures: {worst:.1e}. Temperatures are "
+        "compared as a fraction of the temperature rise, speeds as a fraction of the initial speed.")
+    if overlay is not None:
+        tr, rr = overlay
+        fig, axs = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
+        axs[0].plot(rr.t_s, rr.speed_in_rpm, "k-", lw=3, alpha=0.35, label="SciPy reference")
+        axs[0].plot(tr["t_s"], tr["speed_in_rpm"], "C0--", label="offline ECU (float)")
+        axs[0].set_ylabel("input speed [rpm]")
+        axs[1].plot(rr.t_s, rr.torque_Nm, "k-", lw=3, alpha=0.35)
+        axs[1].plot(tr["t_s"], tr["torque_Nm"], "C1--")
+        axs[1].set_ylabel("torque [N m]")
+        axs[2].plot(rr.t_s, rr.temp_C, "k-", lw=3, alpha=0.35)
+        axs[2].plot(tr["t_s"], tr["temp_C"], "C3--")
+        axs[2].set_ylabel("bulk temperature [°C]")
+        for ax in axs:
+            ax.set_xlabel("time [s]")
+            ax.grid(alpha=0.3)
+        axs[0].legend()
+        fig.suptitle("E3: default config (lumped), ECU vs reference")
+        R.fig(fig, "reference_overlay.png", "E3: the ECU trace on top of the SciPy reference")
+
+    # convergence in dt
+    R.h("4a. Convergence with the step size", 3)
+    cfg_b = E.cfg(D, thermal__rings=0)
+    prof = parse_profile("step:800")
+    rp = ref_params(cfg_b)
+    rr = ref.simulate(rp, *profile_arrays(prof), 1.0, sample_dt_s=1e-4)
+    dts = [E.dt_s * f for f in (8, 4, 2, 1)]
+    if E.dt_s / 2 >= 1e-5:
+        dts.append(E.dt_s / 2)
+    errs_T, errs_e = [], []
+    for dt in dts:
+        c = copy_config(cfg_b)
+        set_value(c, "sim.dt_s", dt)
+        tr = E.run(c, prof, 1.0)
+        errs_T.append(abs(float(tr["temp_C"].max()) - rr.peak_temp_C) / (rr.peak_temp_C - rp.oil_temp_C))
+        errs_e.append(abs(lock_time(tr) - rr.lockup_time_s) / rr.lockup_time_s)
+    order = [math.log2(a / b) if b > 0 and a > 0 else math.nan for a, b in zip(errs_T, errs_T[1:])]
+    R.table(["dt [s]", "peak ΔT error ÷ rise", "lock-up time error", "observed order (ΔT)"],
+            [[f"{dt:g}", f"{a:.2e}", f"{b:.2e}", fmt(o, 3) if i > 0 else ""]
+             for i, (dt, a, b, o) in enumerate(zip(dts, errs_T, errs_e, [math.nan] + order))])
+    fig, ax = plt.subplots(figsize=(6.5, 4), constrained_layout=True)
+    ax.loglog(dts, errs_T, "o-", label="peak temperature rise")
+    ax.loglog(dts, errs_e, "s-", label="lock-up time")
+    ax.loglog(dts, [errs_T[0] * dt / dts[0] for dt in dts], "k:", label="first order")
+    ax.set_xlabel("step dt [s]")
+    ax.set_ylabel("relative error vs reference")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    ax.set_title("E3 (default, lumped): error against step size")
+    R.fig(fig, "reference_convergence.png", "error against dt: first order, as expected of "
+          "backward Euler with the friction torque held over each step")
+    good = [o for o in order if math.isfinite(o)]
+    if good:
+        R.check("reference", "observed order of the temperature error (coarsest steps)", 1.0,
+                good[0], 0.35, "first-order scheme")
+
+
+# ------------------------------------------------------------------------- 5. limits
+
+def slab_surface_rise(t_s: np.ndarray, flux_W_m2: np.ndarray, half_thickness_m: float, k: float,
+                      rho: float, cp: float, nodes: int = 60) -> np.ndarray:
+    """1-D transient conduction through a plate heated equally on both faces (so: half-thickness
+    L, flux q''(t) at x = 0, insulated mid-plane), no cooling; implicit finite volumes. Returns the
+    surface temperature rise at each t."""
+    dx = half_thickness_m / nodes
+    alpha = k / (rho * cp)
+    T = np.zeros(nodes)
+    out = np.zeros(t_s.size)
+    from scipy.linalg import solve_banded
+    for i in range(1, t_s.size):
+        dt = t_s[i] - t_s[i - 1]
+        r = alpha * dt / dx**2
+        ab = np.zeros((3, nodes))
+        ab[1, :] = 1 + 2 * r
+        ab[1, 0] = 1 + r
+        ab[1, -1] = 1 + r
+        ab[0, 1:] = -r
+        ab[2, :-1] = -r
+        rhs = T.copy()
+        rhs[0] += flux_W_m2[i] * dt / (rho * cp * dx)
+        T = solve_banded((1, 1), ab, rhs)
+        out[i] = T[0] - 0.0
+    return out
+
+
+def section_limits(R: Report, E: Env) -> None:
+    R.h("5. Where the model's assumptions stop holding")
+    L, d = E.lib, E.lib.dll
+    D = E.cfg(E.default)
+    p = L.params_from_config(D)
+    n = int(p.clutch.faces)
+    ri, ro, gap = float(p.clutch.r_inner_m), float(p.clutch.r_outer_m), float(p.oil.drag_gap_m)
+
+    R.h("5a. Full-film drag is an upper bound", 3)
+    rows = []
+    for T_oil in (20.0, 40.0, 80.0):
+        eta = float(d.wc_oil_viscosity_Pa_s(C.byref(p.oil), T_oil))
+        cells = [f"{T_oil:g}", f"{eta * 1e3:.2f}"]
+        for rpm in (1000.0, 3000.0, 6000.0):
+            w = rpm * RPM
+            td = float(d.wc_drag_torque_Nm(n, eta, w, ri, ro, gap))
+            cells.append(f"{td:.2f} N m / {td * w / 1e3:.2f} kW")
+        rows.append(cells)
+    R.table(["oil [°C]", "η [mPa s]", "1000 rpm", "3000 rpm", "6000 rpm"], rows)
+    R.p(f"The open-clutch drag of the model is the Couette shear of a full oil film of gap "
+        f"h = {gap * 1e3:g} mm on all {n} faces, T = n·π·η·ω·(Ro⁴−Ri⁴)/(2h): it grows linearly with "
+        "the slip speed without limit and inversely with the gap. Real open packs do not keep a "
+        "full film: above roughly 1000–2000 rpm the film aerates and breaks up, the plates "
+        "separate unevenly, and measured drag peaks and then falls. So the table is an upper "
+        "bound, realistic only at low speed and low temperature; the 6000 rpm column at 20 °C is "
+        "not a prediction. The drag acts only while the clutch is OPEN (force 0), so it does not "
+        "change the engagement figures above, only the coast-down before the kiss point.")
+
+    R.h("5b. The lumped temperature at high power", 3)
+    k_steel = float(p.thermal.conductivity_W_mK)
+    cp = float(p.thermal.cp_J_kgK)
+    thick = float(p.thermal.thickness_m)
+    plates = max(1, n // 2)
+    half = thick / plates / 2.0
+    alpha = k_steel / (STEEL_RHO_KG_M3 * cp)
+    A = float(d.wc_contact_area_m2(ri, ro))
+    rows = []
+    ratios = []
+    for p_kPa in (400.0, 800.0, 1600.0, 3000.0):
+        tr = E.run(D, f"step:{p_kPa:g}", 1.5)
+        s = summarise(tr)
+        t = tr["t_s"]
+        flux = tr["heat_W"] / (n * A)   # per face, all of it into the steel (see text)
+        surf = slab_surface_rise(t, flux, half, k_steel, STEEL_RHO_KG_M3, cp)
+        bulk = float(tr["temp_C"].max() - tr["temp_C"][0])
+        hot = float(tr["temp_max_C"].max() - tr["temp_C"][0])
+        fo = alpha * s.lockup_time_s / half**2
+        ratios.append(float(surf.max()) / bulk)
+        rows.append([f"{p_kPa:g}", fmt(s.lockup_time_s, 3), fmt(s.peak_heat_W / 1e3, 4),
+                     fmt(float(flux.max()) / 1e6, 3), fmt(fo, 3), fmt(bulk, 4), fmt(hot, 4),
+                     fmt(float(surf.max()), 4), fmt(ratios[-1], 3)])
+    R.table(["apply [kPa]", "lock-up [s]", "peak Q [kW]", "peak flux [MW/m²]",
+             "Fourier α·t/L²", "bulk ΔT [K]", "hot ring ΔT [K]", "surface ΔT, 1-D slab [K]",
+             "surface ÷ bulk"], rows)
+    R.check("limits", "surface/bulk rise grows with power (1 = yes)", 1.0,
+            1.0 if all(b > a for a, b in zip(ratios, ratios[1:])) else 0.0, 0.0)
+    R.p(f"The model's temperatures are averages over the plate thickness: one lumped node, or "
+        f"radial rings that are each isothermal through the thickness. A 1-D conduction solution "
+        f"through a steel plate (half-thickness L = {half * 1e3:.2g} mm from thermal.thickness_m = "
+        f"{thick * 1e3:g} mm over {plates} plates, k = {k_steel:g} W/(m K), ρ = {STEEL_RHO_KG_M3:g} "
+        f"kg/m³, cp = {cp:g} J/(kg K), α = {alpha:.2e} m²/s), driven by the ECU's own heat trace "
+        "and neglecting cooling during the engagement, shows how far the friction surface runs "
+        "ahead of that average. All the heat is put into the steel: the lining's thermal "
+        "effusivity √(kρc) is about 1/20 of steel's, so it takes only ~5 %. When the engagement "
+        "is short compared with the diffusion time (Fourier number α·t/L² below ~1) the "
+        "surface is several times hotter than the bulk — then the lumped temperature, and the "
+        "μ(T) evaluated at it, understate the flash temperature that drives lining and oil "
+        f"degradation. At the highest pressure the surface rise is {ratios[-1]:.1f}× the bulk rise. "
+        "The bulk value itself stays right (energy is conserved exactly, section 2).")
+
+    R.h("5c. Other assumptions, stated", 3)
+    R.p("- Uniform wear or uniform pressure are the two limits of the real pressure distribution; "
+        "the real one depends on plate stiffness and thermal distortion, and moves between them.")
+    R.p("- μ depends only on sliding speed and temperature (and the table model); pressure "
+        "dependence, groove patterns, running-in and the ageing of the ATF are not modelled.")
+    R.p("- The Hersey-number regime is a label with fixed thresholds; it does not change μ.")
+    R.p("- The steady-state solver uses the lumped model and the sliding speed at Rm.")
+
+
+# ------------------------------------------------------------------------------------- main
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out-dir", default=str(ROOT / "docs"))
+    ap.add_argument("--ecu", default=None)
+    ap.add_argument("--lib", default=None)
+    args = ap.parse_args(argv)
+    t0 = time.monotonic()
+    out_dir = Path(args.out_dir)
+    R = Report(out_dir)
+    E = Env(args.ecu, args.lib)
+    body = Report(out_dir)
+    for sec in (section_paper, section_exact, section_trends, section_reference, section_limits):
+        sec(body, E)
+        print(f"validate: {sec.__name__} done ({time.monotonic() - t0:.0f} s)", file=sys.stderr)
+    R.checks = body.checks
+    n_ok = sum(c.ok for c in R.checks)
+    R.p("# Validation report")
+    R.p()
+    R.p("Generated by `make validate` (validation/run_validation.py); do not edit by hand. Every "
+        "number and figure below was produced by that command from this checkout: the offline "
+        "ECU `build/ecu/wetclutch-ecu` (the firmware's float model), the C library through "
+        "ctypes (`build/lib/libwetclutch_py.so`, float) and an independent SciPy reference.")
+    R.p()
+    real = "double" if E.lib.is_double else "float"
+    R.p(f"**{n_ok} of {len(R.checks)} checks pass.** Library real type: {real}; default step "
+        f"dt = {E.dt_s:g} s; {E.ecu_runs} offline-ECU runs.")
+    failed = [c for c in R.checks if not c.ok]
+    if failed:
+        R.p()
+        R.p("Failing checks:")
+        for c in failed:
+            R.p(f"- **FAIL** [{c.section}] {c.name}: expected {c.expected:.6g}, got {c.got:.6g} "
+                f"(rel. error {c.err:.2e} > {c.tol_rel:.0e})")
+    R.p()
+    R.p("Contents: 1. the paper's worked example · 2. exact checks · 3. the paper's trends · "
+        "4. agreement with a SciPy reference · 5. where the assumptions stop holding · "
+        "6. all checks.")
+    R.lines += body.lines
+    R.h("6. All checks")
+    R.table(["section", "check", "expected", "got", "rel. error", "tolerance", ""],
+            [[c.section, c.name, f"{c.expected:.6g}", f"{c.got:.6g}", f"{c.err:.1e}",
+              f"{c.tol_rel:.0e}", "ok" if c.ok else "**FAIL**"] for c in R.checks])
+    R.p("Rows \"(1 = yes)\" are yes/no claims: expected 1, got 1 or 0, tolerance 0.")
+    (out_dir / "validation.md").write_text("\n".join(R.lines).rstrip() + "\n", encoding="utf-8")
+    print(f"validate: wrote {out_dir / 'validation.md'}: {n_ok}/{len(R.checks)} checks pass, "
+          f"{E.ecu_runs} ECU runs, {time.monotonic() - t0:.0f} s", file=sys.stderr)
+    return 0 if not failed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
