@@ -14,9 +14,8 @@ MEMORY
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
 }
 
-/* Stack size reserved for the main stack (MSP). The check in the size report compares the worst-case
- * stack of the library against it; 8 KiB is ample for the test image. */
-__stack_size = DEFINED(__stack_size) ? __stack_size : 8K;
+/* The main stack (MSP) is a fixed 8 KiB block at the end of .bss (see .stack below): ample for the
+ * test image; the library's own worst case is in the size report. */
 
 SECTIONS
 {
@@ -84,7 +83,7 @@ SECTIONS
     {
         . = ALIGN(8);
         arm_stack_limit = .;
-        . = . + __stack_size;
+        . = . + 8K;
         . = ALIGN(8);
         arm_stack_top = .;
     } > RAM

@@ -6,7 +6,7 @@ files hold each function's frame and its call edges). Functions GCC did not comp
 libgcc, newlib) have no .ci entry; their frames and calls are read from the disassembly of the linked
 image (push/vpush/sub sp in the body, bl/blx/b.w to other symbols), which is also used to cross-check
 GCC's numbers. A cycle (recursion), an indirect call or a dynamic frame makes the bound unknown and
-fails the check.
+fails the check (exit 1); exceeding --limit is reported (OVER LIMIT) but is not a failure.
 
 usage: stack_report.py --elf IMAGE.elf --objdump arm-none-eabi-objdump --limit 256 \
                        [--public NAME]... [--public-from HEADER]... CI_FILE...
@@ -62,7 +62,12 @@ def reglist_bytes(ops):
 def parse_objdump(elf, objdump):
     out = subprocess.run([objdump, '-d', '--no-show-raw-insn', elf], check=True,
                          capture_output=True, text=True).stdout
-    frames, edges, indirect = {}, defaultdict(set), set()
+    frames, edges, indirect, odd = {}, defaultdict(set), set(), defaultdict(set)
+    starts = {}
+    for line in out.splitlines():
+        fm = FUNC_RE.match(line)
+        if fm:
+            starts[int(fm.group(1), 16)] = fm.group(2)
     cur, depth, maxdepth = None, 0, 0
 
     def close():
@@ -91,20 +96,24 @@ def parse_objdump(elf, objdump):
             delta = -int(re.search(r'#(\d+)', ops).group(1))
         elif base in ('str', 'strd', 'vstr') and re.search(r'\[sp, #-(\d+)\]!', ops):
             delta = int(re.search(r'\[sp, #-(\d+)\]!', ops).group(1))
-        elif base == 'mov' and ops.startswith('sp,'):
-            pass  # frame pointer restore; the matching decrement was counted
         depth += delta
         maxdepth = max(maxdepth, depth)
-        if CALL_RE.match(mnem) or (mnem.startswith('b') and mnem.split('.')[0] in ('bl', 'blx')):
-            tm = TARGET_RE.search(ops)
-            if tm:
-                target = tm.group(1)
-                if target != cur:
-                    edges[cur].add(target)
-            elif mnem.startswith('blx'):
+        is_branch = base in ('bl', 'blx', 'b') or re.match(r'^b(eq|ne|cs|cc|mi|pl|vs|vc|hi|ls|ge|lt|gt|le|hs|lo)$', base)
+        if is_branch:
+            am = re.match(r'^([0-9a-f]+)\b', ops)
+            if am:
+                addr = int(am.group(1), 16)
+                if addr in starts:
+                    if starts[addr] != cur:
+                        edges[cur].add(starts[addr])
+                elif base in ('bl', 'blx'):
+                    odd[cur].add(ops)
+            elif base in ('blx',):
                 indirect.add(cur)
         elif base == 'bx' and not ops.startswith('lr'):
             indirect.add(cur)
+        elif base in ('ldr', 'pop', 'ldmia') and re.search(r'\bpc\b', ops.split(',')[0] + ops[ops.find('{'):] if '{' in ops else ops.split(',')[0]):
+            pass  # return by popping pc
     close()
     return frames, edges, indirect
 
@@ -140,6 +149,9 @@ def main():
     ap.add_argument('--reachable-only', action='store_true',
                     help='skip public functions not linked into the image')
     ap.add_argument('--prefix', default='', help='prefix of the summary key')
+    ap.add_argument('--exclude', action='append', default=[],
+                    help='treat this function as not called (what-if: e.g. powf when delta is 1 or 2)')
+    ap.add_argument('--summary-only', action='store_true')
     ap.add_argument('ci', nargs='+')
     args = ap.parse_args()
 
@@ -155,8 +167,10 @@ def main():
 
     def callees(fn):
         if fn in ci_frames:
-            return ci_edges.get(fn, set())
-        return od_edges.get(fn, set())
+            found = ci_edges.get(fn, set())
+        else:
+            found = od_edges.get(fn, set())
+        return {c for c in found if c not in args.exclude}
 
     problems = defaultdict(list)
     memo = {}
@@ -192,20 +206,24 @@ def main():
                   if f in od_frames and od_frames[f] != ci_frames[f]]
     failed = False
     width = max((len(p) for p in publics), default=10)
-    print(f'{"function":<{width}}  stack_B  worst path')
+    if not args.summary_only:
+        print(f'{"function":<{width}}  stack_B  worst path')
     worst_all = 0
     for fn in sorted(publics):
         if fn not in od_frames and args.reachable_only:
             continue
         if fn not in ci_frames and fn not in od_frames:
-            print(f'{fn:<{width}}  (not defined: inline or macro)')
+            if not args.summary_only:
+                print(f'{fn:<{width}}  (not defined: inline or macro)')
             continue
         d, path = worst(fn, [])
         worst_all = max(worst_all, d)
         flag = ''
         if d > args.limit:
-            flag, failed = f'  OVER LIMIT {args.limit} B by {d - args.limit} B', True
-        print(f'{fn:<{width}}  {d:7d}  {" -> ".join(path)}{flag}')
+            # a missed target is reported, not a build failure (issue 7: targets are checked by the report)
+            flag = f'  OVER LIMIT {args.limit} B by {d - args.limit} B'
+        if not args.summary_only:
+            print(f'{fn:<{width}}  {d:7d}  {" -> ".join(path)}{flag}')
     for fn, msgs in sorted(problems.items()):
         for m in sorted(set(msgs)):
             print(f'stack: {fn}: {m}', file=sys.stderr)

@@ -12,7 +12,9 @@
 #include "scenarios.h"
 #include "semihost.h"
 
+#ifndef GOLDEN_TOL
 #define GOLDEN_TOL 1e-4f
+#endif
 #define GOLDEN_FLOOR 1e-12f
 
 typedef struct {

@@ -1,0 +1,26 @@
+# Benchmarks (PERF engineer): `make bench` prints `key: value` lines and writes build/bench.txt.
+# Not part of `make test` (timing is machine-dependent; targets are reported, not asserted).
+#   make bench                       everything (~2 min: callgrind, offline, NumPy, 30 s real-time run)
+#   make bench BENCH_ONLY=instructions,python     a subset
+.PHONY: bench
+BENCH_OUT      := $(BUILD)/bench
+BENCH_BIN      := $(BENCH_OUT)/wc_bench
+BENCH_PROBE    := $(BENCH_OUT)/rt_probe.so
+BENCH_BASELINE := $(BENCH_OUT)/rt_baseline
+BENCH_ONLY     ?= instructions,offline,python,rt
+BENCH_CONFIG   ?= $(ROOT)/firmware_sim/config/default.ini
+
+$(BENCH_BIN): $(ROOT)/bench/wc_bench.c $(BUILD)/lib/libwetclutch.a $(wildcard $(ROOT)/include/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(STRICT_CFLAGS) -O2 -g -I$(ROOT)/include -o $@ $< $(BUILD)/lib/libwetclutch.a -lm
+$(BENCH_PROBE): $(ROOT)/bench/rt_probe.c
+	@mkdir -p $(@D)
+	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -shared -fPIC -o $@ $< -ldl
+$(BENCH_BASELINE): $(ROOT)/bench/rt_baseline.c
+	@mkdir -p $(@D)
+	$(CC) $(STRICT_CFLAGS) -O2 -o $@ $<
+
+bench: venv lib ecu $(BENCH_BIN) $(BENCH_PROBE) $(BENCH_BASELINE)
+	$(PY) $(ROOT)/bench/bench.py --bench $(BENCH_BIN) --ecu $(BUILD)/ecu/wetclutch-ecu \
+	  --config $(BENCH_CONFIG) --dbc $(DBC) --probe $(BENCH_PROBE) --baseline $(BENCH_BASELINE) \
+	  --only $(BENCH_ONLY) --out $(BUILD)/bench.txt
