@@ -44,6 +44,8 @@ typedef struct {
     wc_real_t lag_alpha;              ///< dt/(pressure_lag_s + dt) (derived at init)
     wc_real_t drag_coef_m3;           ///< n*pi*(Ro^4-Ri^4)/(2h), 0 = drag off (derived at init)
     wc_real_t last_in[4];             ///< last valid inputs: pressure, speed in, speed out, oil temperature
+    wc_real_t scratch_[WC_MAX_RINGS]; ///< per-step work area (ring torques, tridiagonal sweep); no meaning
+                                      ///< between steps, kept here to bound the stack of the step functions
     uint32_t engagements;             ///< engagement starts since init
     uint32_t faults_nonfinite;        ///< steps with a NaN/Inf input (saturating)
     uint32_t faults_range;            ///< steps with a finite out-of-range input (saturating)

@@ -1,0 +1,272 @@
+// wetclutch -- engagement dynamics: two rotating sides, stick/slip state machine, exact lock-up.
+//
+// Within a step every torque is held constant over each part of the step, so the speeds are linear in
+// time and the dissipated energy is torque x mean slip x duration, exactly the kinetic-energy loss plus
+// the work of the drive/load torques. Slip dynamics: d(slip)/dt = a0 - inv_j * Tc, with a0 the slip
+// acceleration without clutch torque and inv_j = sum of 1/J of the free sides.
+#include "wc_internal.h"
+
+// The engage module feeds wc_clutch_t.last_in[1..2] with the last valid drive/load torques (the clutch-
+// only step, which uses them for speeds, is never called on an engagement state).
+#define WC_LAST_DRIVE 1
+#define WC_LAST_LOAD 2
+
+wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_params_t *r, wc_real_t dt_s,
+                           wc_field_t *bad_field) {
+    wc_field_t dummy = WC_FIELD_NONE;
+    wc_field_t *bad = (bad_field != NULL) ? bad_field : &dummy;
+    *bad = WC_FIELD_NONE;
+    if (s == NULL || p == NULL || r == NULL) {
+        return WC_ERR_NULL;
+    }
+    s->initialised = 0u;
+    wc_status_t st = wc_clutch_init(&s->clutch, p, dt_s, bad);
+    if (st != WC_OK) {
+        return st;
+    }
+    st = wc_rig_params_validate(r, p, bad);
+    if (st != WC_OK) {
+        s->clutch.initialised = 0u;
+        return st;
+    }
+    s->rig = r;
+    s->omega_in_rad_s = wc_rpm_to_rad_s(r->speed_in_rpm);
+    s->omega_out_rad_s = wc_rpm_to_rad_s(r->speed_out_rpm);
+    s->state = (uint8_t)WC_STATE_OPEN;
+    s->initialised = WC_INIT_MAGIC;
+    s->reserved_[0] = 0u;
+    s->reserved_[1] = 0u;
+    return WC_OK;
+}
+
+#if defined(__GNUC__) || defined(__clang__)
+#define WC_NOINLINE __attribute__((noinline))
+#else
+#define WC_NOINLINE
+#endif
+
+// The rig within one step: which sides are free, their accelerations without clutch torque, 1/J.
+typedef struct {
+    bool free_in, free_out;
+    wc_real_t acc_in0, acc_out0; // side accelerations without clutch torque, rad/s^2
+    wc_real_t inv_j_in, inv_j_out;
+    wc_real_t t_in, t_out;       // end-of-step speeds of imposed sides, rad/s
+} wc__rig_t;
+
+// Result of the dynamics of one step.
+typedef struct {
+    wc_real_t w_in, w_out;       // speeds (in: start of step, out: end of step), rad/s
+    wc_real_t fric_J, drag_J;    // dissipated energies of the step, J
+    wc_real_t tc_mean, td;       // step-mean friction torque, drag torque, N m
+    wc_clutch_state_t st;
+} wc__dyn_t;
+
+// Advances both sides by tau seconds with constant clutch torque tc.
+static void wc__advance(const wc__rig_t *k, wc_real_t tc, wc_real_t tau, wc_real_t *w_in, wc_real_t *w_out) {
+    *w_in += tau * (k->acc_in0 - tc * k->inv_j_in);
+    *w_out += tau * (k->acc_out0 + tc * k->inv_j_out);
+}
+
+// The stick/slip dynamics of one step (kept out of wc_engage_step so that its floating-point
+// temporaries are not live during the friction evaluation: bounds the stack of the deepest call chain).
+static WC_NOINLINE void wc__dynamics(const wc__rig_t *k, const wc__eval_t *e, wc_real_t dt, bool engaged,
+                                     wc_real_t lock, wc__dyn_t *d) {
+    const bool imp_in = !k->free_in, imp_out = !k->free_out;
+    wc_real_t w_in = d->w_in, w_out = d->w_out;
+    const wc_real_t t_in = k->t_in, t_out = k->t_out;
+    const wc_real_t slip0 = w_in - w_out;
+    const wc_real_t inv_j = k->inv_j_in + k->inv_j_out;
+    const wc_real_t a0 = k->acc_in0 - k->acc_out0;
+    wc_clutch_state_t st;
+    wc_real_t fric_J = WC_R(0.0), drag_J = WC_R(0.0);
+    wc_real_t tc_mean = WC_R(0.0); // step-mean friction torque on the output
+    wc_real_t td = WC_R(0.0);      // drag torque
+    if (imp_in && imp_out) {
+        // Both speeds imposed: the slip is given; the clutch only dissipates.
+        const wc_real_t slip1 = t_in - t_out;
+        w_in = t_in;
+        w_out = t_out;
+        if (!engaged) {
+            st = WC_STATE_OPEN;
+            const wc_real_t sm = WC_R(0.5) * (slip0 + slip1);
+            td = e->drag_c_Nms * sm;
+            drag_J = td * sm * dt;
+        } else {
+            st = (WC_FABS(slip1) <= lock) ? WC_STATE_LOCKED : WC_STATE_SLIPPING;
+            if (!(st == WC_STATE_LOCKED && WC_FABS(slip0) <= lock)) {
+                fric_J = e->tf_Nm * WC_R(0.5) * (WC_FABS(slip0) + WC_FABS(slip1)) * dt;
+            }
+            tc_mean = (st == WC_STATE_SLIPPING) ? wc__sgn(slip1) * e->tf_Nm : WC_R(0.0);
+        }
+    } else if (!engaged) {
+        // Open: implicit viscous drag, Tc = c * slip1 (stable for any dt).
+        st = WC_STATE_OPEN;
+        const wc_real_t cd = e->drag_c_Nms;
+        wc_real_t slip1 = (slip0 + dt * a0) / (WC_R(1.0) + dt * inv_j * cd);
+        td = cd * slip1;
+        drag_J = td * WC_R(0.5) * (slip0 + slip1) * dt;
+        if (drag_J < WC_R(0.0)) {
+            // The slip changes sign within the step: drop the (tiny) drag for this step rather than
+            // book negative heat.
+            td = WC_R(0.0);
+            drag_J = WC_R(0.0);
+        }
+        wc__advance(k, td, dt, &w_in, &w_out);
+    } else {
+        // Engaged with at least one free side.
+        const wc_real_t t_need = a0 / inv_j; // torque that keeps the slip at zero
+        wc_real_t dir;
+        bool slipping = true;
+        if (wc__eq(slip0, WC_R(0.0))) {
+            if (WC_FABS(t_need) <= e->cap_Nm) {
+                slipping = false;
+            }
+            dir = wc__sgn(t_need);
+        } else {
+            dir = wc__sgn(slip0);
+        }
+        if (!slipping || wc__eq(dir, WC_R(0.0))) {
+            st = WC_STATE_LOCKED;
+            tc_mean = t_need;
+            wc__advance(k, t_need, dt, &w_in, &w_out);
+            if (k->free_in) {
+                w_in = w_out; // exactly zero slip (both free: they agree up to rounding)
+            } else {
+                w_out = w_in;
+            }
+        } else {
+            const wc_real_t tc = dir * e->tf_Nm;
+            const wc_real_t slip1 = slip0 + dt * (a0 - inv_j * tc);
+            if (!wc__eq(slip0, WC_R(0.0)) && dir * slip1 <= WC_R(0.0)) {
+                // Lock-up inside the step, exactly at zero slip, at fraction f of the step.
+                const wc_real_t f = wc__clamp(slip0 / (slip0 - slip1), WC_R(0.0), WC_R(1.0));
+                wc__advance(k, tc, f * dt, &w_in, &w_out);
+                wc__advance(k, t_need, (WC_R(1.0) - f) * dt, &w_in, &w_out);
+                if (k->free_in) {
+                    w_in = w_out;
+                } else {
+                    w_out = w_in;
+                }
+                fric_J = e->tf_Nm * WC_R(0.5) * WC_FABS(slip0) * f * dt;
+                tc_mean = f * tc + (WC_R(1.0) - f) * t_need;
+                st = WC_STATE_LOCKED;
+            } else {
+                wc__advance(k, tc, dt, &w_in, &w_out);
+                fric_J = e->tf_Nm * WC_R(0.5) * dir * (slip0 + slip1) * dt;
+                if (fric_J < WC_R(0.0)) {
+                    fric_J = WC_R(0.0);
+                }
+                tc_mean = tc;
+                st = WC_STATE_SLIPPING;
+            }
+        }
+    }
+    d->w_in = w_in;
+    d->w_out = w_out;
+    d->st = st;
+    d->fric_J = fric_J;
+    d->drag_J = drag_J;
+    d->tc_mean = tc_mean;
+    d->td = td;
+}
+
+// Step phase 1: input checks, rig set-up (k.acc_*0 temporarily hold the drive/load torques),
+// actuation. Returns the axial force; *oil_C receives the oil temperature used.
+static WC_NOINLINE wc_real_t wc__engage_inputs(wc_engage_t *s, const wc_engage_in_t *in, wc__rig_t *k,
+                                               wc_real_t *oil_C, unsigned *flags) {
+    wc_clutch_t *c = &s->clutch;
+    const wc_params_t *p = c->params;
+    const wc_rig_params_t *r = s->rig;
+    const wc_real_t wmax = wc_rpm_to_rad_s(p->clutch.max_speed_rpm);
+    const wc_real_t cmd = wc__sanitize(in->pressure_kPa, WC_R(0.0), p->clutch.max_pressure_kPa, &c->last_in[0], flags);
+    const wc_real_t oil = wc__sanitize(in->oil_temp_C, WC_OIL_MIN_C, WC_OIL_MAX_C, &c->last_in[3], flags);
+    k->free_in = (r->type != WC_RIG_SPEED_CONTROLLED) && !in->impose_in;
+    k->free_out = (r->type == WC_RIG_TWO_INERTIA) && !in->impose_out;
+    // Imposed end-of-step speeds; a non-finite imposed speed keeps the current one. Sides imposed without
+    // a given value (inertia_stop's output) are held.
+    k->t_in = s->omega_in_rad_s;
+    k->t_out = s->omega_out_rad_s;
+    if (!k->free_in && (in->impose_in || r->type == WC_RIG_SPEED_CONTROLLED)) {
+        wc_real_t last = k->t_in;
+        k->t_in = wc__sanitize(wc_rpm_to_rad_s(in->speed_in_rpm), -wmax, wmax, &last, flags);
+    }
+    if (!k->free_out && (in->impose_out || r->type == WC_RIG_SPEED_CONTROLLED)) {
+        wc_real_t last = k->t_out;
+        k->t_out = wc__sanitize(wc_rpm_to_rad_s(in->speed_out_rpm), -wmax, wmax, &last, flags);
+    }
+    k->acc_in0 = WC_R(0.0);
+    k->acc_out0 = WC_R(0.0);
+    if (k->free_in) {
+        k->acc_in0 = wc__sanitize(in->drive_torque_Nm, -WC_TORQUE_MAX_NM, WC_TORQUE_MAX_NM,
+                                  &c->last_in[WC_LAST_DRIVE], flags);
+    }
+    if (k->free_out) {
+        k->acc_out0 = wc__sanitize(in->load_torque_Nm, -WC_TORQUE_MAX_NM, WC_TORQUE_MAX_NM,
+                                   &c->last_in[WC_LAST_LOAD], flags);
+    }
+    wc__count_faults(c, *flags);
+    *oil_C = oil;
+    return wc__actuate(c, cmd, oil);
+}
+
+// Step phase 3: dynamics, thermal update, outputs.
+static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc__eval_t *e, wc_real_t w,
+                                          wc_real_t oil, unsigned flags, wc_out_t *out) {
+    wc_clutch_t *c = &s->clutch;
+    const wc_params_t *p = c->params;
+    const wc_rig_params_t *r = s->rig;
+    const wc_real_t dt = c->dt_s;
+    const wc_real_t wmax = wc_rpm_to_rad_s(p->clutch.max_speed_rpm);
+    k->inv_j_in = k->free_in ? WC_R(1.0) / r->j_in_kgm2 : WC_R(0.0);
+    k->inv_j_out = k->free_out ? WC_R(1.0) / r->j_out_kgm2 : WC_R(0.0);
+    k->acc_in0 = k->free_in ? k->acc_in0 * k->inv_j_in : (k->t_in - s->omega_in_rad_s) / dt;
+    k->acc_out0 = k->free_out ? -k->acc_out0 * k->inv_j_out : (k->t_out - s->omega_out_rad_s) / dt;
+
+    wc__dyn_t d;
+    d.w_in = s->omega_in_rad_s;
+    d.w_out = s->omega_out_rad_s;
+    const wc_real_t slip0 = d.w_in - d.w_out;
+    wc__dynamics(k, e, dt, w > WC_R(0.0), wc_rpm_to_rad_s(p->clutch.lock_slip_rpm), &d);
+    s->omega_in_rad_s = wc__clamp(d.w_in, -wmax, wmax);
+    s->omega_out_rad_s = wc__clamp(d.w_out, -wmax, wmax);
+    s->state = (uint8_t)d.st;
+    c->state = (uint8_t)d.st;
+
+    const wc_real_t qf = d.fric_J / dt, qd = d.drag_J / dt;
+    const wc_real_t scale = (e->tf_Nm > WC_R(0.0)) ? qf / e->tf_Nm : WC_R(0.0);
+    wc__thermal(c, c->scratch_, scale, qd, oil);
+    wc__account(c, d.fric_J, d.drag_J);
+
+    const wc_real_t slip_end = s->omega_in_rad_s - s->omega_out_rad_s;
+    out->state = d.st;
+    out->speed_in_rpm = wc_rad_s_to_rpm(s->omega_in_rad_s);
+    out->speed_out_rpm = wc_rad_s_to_rpm(s->omega_out_rad_s);
+    out->slip_rpm = wc_rad_s_to_rpm(slip_end);
+    out->slip_rad_s = slip_end;
+    out->sliding_speed_m_s = c->rm_m * WC_FABS(slip_end);
+    out->friction_torque_Nm = d.tc_mean;
+    out->drag_torque_Nm = d.td;
+    out->torque_Nm = d.tc_mean + d.td;
+    out->heat_W = qf + qd;
+    out->input_fault = flags != 0u;
+    wc__fill_out(c, w, slip0, e, oil, out);
+}
+
+wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out) {
+    if (s == NULL || in == NULL || out == NULL) {
+        return WC_ERR_NULL;
+    }
+    wc_clutch_t *c = &s->clutch;
+    if (s->initialised != WC_INIT_MAGIC || c->initialised != WC_INIT_MAGIC || s->rig == NULL || c->params == NULL) {
+        return WC_ERR_NOT_INIT;
+    }
+    // Three phases so that no phase's temporaries are on the stack during the friction evaluation.
+    unsigned flags = 0u;
+    wc__rig_t k;
+    wc_real_t oil;
+    const wc_real_t w = wc__engage_inputs(s, in, &k, &oil, &flags);
+    wc__eval_t e;
+    wc__eval(c, w, s->omega_in_rad_s - s->omega_out_rad_s, c->scratch_, &e);
+    wc__engage_finish(s, &k, &e, w, oil, flags, out);
+    return wc__flags_status(flags);
+}

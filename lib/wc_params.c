@@ -1,0 +1,302 @@
+// wetclutch -- parameter defaults, validation and names.
+#include "wc_internal.h"
+
+// A 2-D char array (not an array of pointers) so the table sits in .rodata even when built PIC/PIE.
+static const char wc__field_names[WC_FIELD_COUNT_][36] = {
+    [WC_FIELD_NONE] = "none",
+    [WC_FIELD_CLUTCH_FACES] = "clutch.faces",
+    [WC_FIELD_CLUTCH_R_INNER_M] = "clutch.r_inner_m",
+    [WC_FIELD_CLUTCH_R_OUTER_M] = "clutch.r_outer_m",
+    [WC_FIELD_CLUTCH_PRESSURE_LAW] = "clutch.pressure_law",
+    [WC_FIELD_CLUTCH_PISTON_AREA_M2] = "clutch.piston_area_m2",
+    [WC_FIELD_CLUTCH_SPRING_FORCE_N] = "clutch.spring_force_N",
+    [WC_FIELD_CLUTCH_PRESSURE_LAG_S] = "clutch.pressure_lag_s",
+    [WC_FIELD_CLUTCH_LOCK_SLIP_RPM] = "clutch.lock_slip_rpm",
+    [WC_FIELD_CLUTCH_MAX_PRESSURE_KPA] = "clutch.max_pressure_kPa",
+    [WC_FIELD_CLUTCH_MAX_SPEED_RPM] = "clutch.max_speed_rpm",
+    [WC_FIELD_FRICTION_MODEL] = "friction.model",
+    [WC_FIELD_FRICTION_MU0] = "friction.mu0",
+    [WC_FIELD_FRICTION_K_PER_C] = "friction.k_per_C",
+    [WC_FIELD_FRICTION_T_REF_C] = "friction.t_ref_C",
+    [WC_FIELD_FRICTION_MU_MIN] = "friction.mu_min",
+    [WC_FIELD_FRICTION_MU_STATIC] = "friction.mu_static",
+    [WC_FIELD_FRICTION_MU_KINETIC] = "friction.mu_kinetic",
+    [WC_FIELD_FRICTION_V_STRIBECK_M_S] = "friction.v_stribeck_m_s",
+    [WC_FIELD_FRICTION_DELTA] = "friction.delta",
+    [WC_FIELD_FRICTION_VISCOUS_S_PER_M] = "friction.viscous_s_per_m",
+    [WC_FIELD_FRICTION_HERSEY_MIXED] = "friction.hersey_mixed",
+    [WC_FIELD_FRICTION_HERSEY_HYDRO] = "friction.hersey_hydro",
+    [WC_FIELD_FRICTION_TABLE] = "friction.table",
+    [WC_FIELD_THERMAL_MASS_KG] = "thermal.mass_kg",
+    [WC_FIELD_THERMAL_CP_J_KGK] = "thermal.cp_J_kgK",
+    [WC_FIELD_THERMAL_H_W_M2K] = "thermal.h_W_m2K",
+    [WC_FIELD_THERMAL_COOL_AREA_M2] = "thermal.cool_area_m2",
+    [WC_FIELD_THERMAL_RINGS] = "thermal.rings",
+    [WC_FIELD_THERMAL_CONDUCTIVITY_W_MK] = "thermal.conductivity_W_mK",
+    [WC_FIELD_THERMAL_THICKNESS_M] = "thermal.thickness_m",
+    [WC_FIELD_THERMAL_WARN_C] = "thermal.warn_C",
+    [WC_FIELD_THERMAL_CRIT_C] = "thermal.crit_C",
+    [WC_FIELD_OIL_TEMP_C] = "oil.temp_C",
+    [WC_FIELD_OIL_DRAG_GAP_M] = "oil.drag_gap_m",
+    [WC_FIELD_OIL_WALTHER_A] = "oil.walther_a",
+    [WC_FIELD_OIL_WALTHER_B] = "oil.walther_b",
+    [WC_FIELD_OIL_DENSITY_KG_M3] = "oil.density_kg_m3",
+    [WC_FIELD_WEAR_COEFF_M3_J] = "wear.coeff_m3_J",
+    [WC_FIELD_WEAR_ALLOWANCE_M] = "wear.allowance_m",
+    [WC_FIELD_SIM_DT_S] = "sim.dt_s",
+    [WC_FIELD_RIG_TYPE] = "rig.type",
+    [WC_FIELD_RIG_J_IN_KGM2] = "rig.j_in_kgm2",
+    [WC_FIELD_RIG_J_OUT_KGM2] = "rig.j_out_kgm2",
+    [WC_FIELD_RIG_SPEED_IN_RPM] = "rig.speed_in_rpm",
+    [WC_FIELD_RIG_SPEED_OUT_RPM] = "rig.speed_out_rpm",
+};
+
+const char *wc_field_name(wc_field_t field) {
+    if ((unsigned)field >= (unsigned)WC_FIELD_COUNT_) {
+        return "unknown";
+    }
+    return wc__field_names[field];
+}
+
+const char *wc_status_str(wc_status_t status) {
+    switch (status) {
+    case WC_OK: return "ok";
+    case WC_ERR_NULL: return "null pointer argument";
+    case WC_ERR_PARAM: return "invalid parameter";
+    case WC_ERR_NONFINITE: return "non-finite input";
+    case WC_ERR_RANGE: return "input out of range";
+    case WC_ERR_NOT_CONVERGED: return "not converged";
+    case WC_ERR_NOT_INIT: return "state not initialised";
+    default: return "unknown status";
+    }
+}
+
+void wc_params_default(wc_params_t *p) {
+    if (p == NULL) {
+        return;
+    }
+    wc_params_t d;
+    d.clutch.faces = 8;
+    d.clutch.r_inner_m = WC_R(0.064);
+    d.clutch.r_outer_m = WC_R(0.085);
+    d.clutch.pressure_law = WC_LAW_UNIFORM_WEAR;
+    d.clutch.piston_area_m2 = WC_R(0.006);
+    d.clutch.spring_force_N = WC_R(600.0);
+    d.clutch.pressure_lag_s = WC_R(0.02);
+    d.clutch.lock_slip_rpm = WC_R(1.0);
+    d.clutch.max_pressure_kPa = WC_R(3000.0);
+    d.clutch.max_speed_rpm = WC_R(10000.0);
+
+    d.friction.model = WC_MU_STRIBECK;
+    d.friction.mu0 = WC_R(0.12);
+    d.friction.k_per_C = WC_R(0.0005);
+    d.friction.t_ref_C = WC_R(80.0);
+    d.friction.mu_min = WC_R(0.05);
+    d.friction.mu_static = WC_R(0.11);
+    d.friction.mu_kinetic = WC_R(0.13);
+    d.friction.v_stribeck_m_s = WC_R(0.5);
+    d.friction.delta = WC_R(1.0);
+    d.friction.viscous_s_per_m = WC_R(0.0005);
+    d.friction.hersey_mixed = WC_R(1.0e-7);
+    d.friction.hersey_hydro = WC_R(1.0e-5);
+    d.friction.table = NULL;
+
+    d.thermal.mass_kg = WC_R(0.6);
+    d.thermal.cp_J_kgK = WC_R(480.0);
+    d.thermal.h_W_m2K = WC_R(400.0);
+    d.thermal.cool_area_m2 = WC_R(0.0787);
+    d.thermal.rings = (WC_MAX_RINGS >= 8) ? 8 : 0;
+    d.thermal.conductivity_W_mK = WC_R(45.0);
+    d.thermal.thickness_m = WC_R(0.008);
+    d.thermal.warn_C = WC_R(150.0);
+    d.thermal.crit_C = WC_R(200.0);
+
+    d.oil.temp_C = WC_R(80.0);
+    d.oil.drag_gap_m = WC_R(0.0001);
+    d.oil.walther_a = WC_R(8.472);
+    d.oil.walther_b = WC_R(3.326);
+    d.oil.density_kg_m3 = WC_R(850.0);
+
+    d.wear.coeff_m3_J = WC_R(5.0e-15);
+    d.wear.allowance_m = WC_R(0.0002);
+    *p = d;
+}
+
+void wc_params_paper_example(wc_params_t *p) {
+    if (p == NULL) {
+        return;
+    }
+    wc_params_default(p);
+    p->clutch.faces = 6;
+    p->clutch.r_inner_m = WC_R(0.06);
+    p->clutch.r_outer_m = WC_R(0.09);
+    p->clutch.pressure_law = WC_LAW_UNIFORM_WEAR;
+    p->clutch.piston_area_m2 = WC_R(0.01);
+    p->clutch.spring_force_N = WC_R(0.0);
+    p->clutch.pressure_lag_s = WC_R(0.0);
+    p->friction.model = WC_MU_CONSTANT;
+    p->friction.mu0 = WC_R(0.08);
+    p->friction.k_per_C = WC_R(0.0);
+    p->friction.mu_min = WC_R(0.0);
+    p->friction.mu_static = WC_R(0.08);
+    p->friction.mu_kinetic = WC_R(0.08);
+    p->thermal.mass_kg = WC_R(2.0);
+    p->thermal.cp_J_kgK = WC_R(460.0);
+    p->thermal.h_W_m2K = WC_R(200.0);
+    p->thermal.cool_area_m2 = WC_R(0.05);
+    p->thermal.rings = 0;
+    p->oil.drag_gap_m = WC_R(0.0);
+}
+
+void wc_rig_params_default(wc_rig_params_t *r) {
+    if (r == NULL) {
+        return;
+    }
+    r->type = WC_RIG_INERTIA_STOP;
+    r->j_in_kgm2 = WC_R(0.2);
+    r->j_out_kgm2 = WC_R(0.1);
+    r->speed_in_rpm = WC_R(3000.0);
+    r->speed_out_rpm = WC_R(0.0);
+}
+
+// x finite and lo <= x <= hi.
+static bool wc__in(wc_real_t x, wc_real_t lo, wc_real_t hi) { return wc__fin(x) && x >= lo && x <= hi; }
+
+#define WC_CHECK(cond, field)                                                                      \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            *bad = (field);                                                                        \
+            return WC_ERR_PARAM;                                                                   \
+        }                                                                                          \
+    } while (0)
+
+static wc_status_t wc__validate_table(const wc_friction_params_t *f, wc_field_t *bad) {
+    const wc_mu_table_t *t = f->table;
+    WC_CHECK(t != NULL && t->v_m_s != NULL && t->temp_C != NULL && t->mu != NULL, WC_FIELD_FRICTION_TABLE);
+    WC_CHECK(t->n_v >= 2u && t->n_v <= (uint16_t)WC_TABLE_MAX_DIM, WC_FIELD_FRICTION_TABLE);
+    WC_CHECK(t->n_temp >= 2u && t->n_temp <= (uint16_t)WC_TABLE_MAX_DIM, WC_FIELD_FRICTION_TABLE);
+    for (int i = 0; i < WC_TABLE_MAX_DIM; i++) {
+        if (i >= (int)t->n_v) {
+            break;
+        }
+        WC_CHECK(wc__in(t->v_m_s[i], WC_R(0.0), WC_R(1.0e3)), WC_FIELD_FRICTION_TABLE);
+        WC_CHECK(i == 0 || t->v_m_s[i] > t->v_m_s[i - 1], WC_FIELD_FRICTION_TABLE);
+    }
+    for (int i = 0; i < WC_TABLE_MAX_DIM; i++) {
+        if (i >= (int)t->n_temp) {
+            break;
+        }
+        WC_CHECK(wc__in(t->temp_C[i], WC_R(-100.0), WC_R(1000.0)), WC_FIELD_FRICTION_TABLE);
+        WC_CHECK(i == 0 || t->temp_C[i] > t->temp_C[i - 1], WC_FIELD_FRICTION_TABLE);
+    }
+    for (int i = 0; i < WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM; i++) {
+        if (i >= (int)t->n_v * (int)t->n_temp) {
+            break;
+        }
+        WC_CHECK(wc__in(t->mu[i], WC_R(0.0), WC_R(1.0)), WC_FIELD_FRICTION_TABLE);
+        WC_CHECK(t->mu[i] >= f->mu_min, WC_FIELD_FRICTION_MU_MIN);
+    }
+    return WC_OK;
+}
+
+static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
+    const wc_clutch_params_t *c = &p->clutch;
+    WC_CHECK(c->faces >= 1 && c->faces <= 64, WC_FIELD_CLUTCH_FACES);
+    WC_CHECK(wc__in(c->r_inner_m, WC_R(1.0e-4), WC_R(1.0)), WC_FIELD_CLUTCH_R_INNER_M);
+    WC_CHECK(wc__in(c->r_outer_m, WC_R(1.0e-4), WC_R(1.0)), WC_FIELD_CLUTCH_R_OUTER_M);
+    WC_CHECK(c->r_outer_m > c->r_inner_m * WC_R(1.0001), WC_FIELD_CLUTCH_R_OUTER_M);
+    WC_CHECK(c->pressure_law == WC_LAW_UNIFORM_WEAR || c->pressure_law == WC_LAW_UNIFORM_PRESSURE,
+             WC_FIELD_CLUTCH_PRESSURE_LAW);
+    WC_CHECK(wc__in(c->piston_area_m2, WC_R(1.0e-6), WC_R(1.0)) , WC_FIELD_CLUTCH_PISTON_AREA_M2);
+    WC_CHECK(wc__in(c->spring_force_N, WC_R(0.0), WC_R(1.0e6)), WC_FIELD_CLUTCH_SPRING_FORCE_N);
+    WC_CHECK(wc__in(c->pressure_lag_s, WC_R(0.0), WC_R(10.0)), WC_FIELD_CLUTCH_PRESSURE_LAG_S);
+    WC_CHECK(wc__in(c->lock_slip_rpm, WC_R(0.0), WC_R(1000.0)), WC_FIELD_CLUTCH_LOCK_SLIP_RPM);
+    WC_CHECK(wc__in(c->max_pressure_kPa, WC_R(1.0), WC_R(1.0e5)), WC_FIELD_CLUTCH_MAX_PRESSURE_KPA);
+    WC_CHECK(wc__in(c->max_speed_rpm, WC_R(1.0), WC_R(1.0e5)), WC_FIELD_CLUTCH_MAX_SPEED_RPM);
+
+    const wc_friction_params_t *f = &p->friction;
+    WC_CHECK(f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP || f->model == WC_MU_STRIBECK ||
+                 f->model == WC_MU_TABLE,
+             WC_FIELD_FRICTION_MODEL);
+    WC_CHECK(wc__in(f->mu_min, WC_R(0.0), WC_R(1.0)), WC_FIELD_FRICTION_MU_MIN);
+    if (f->model != WC_MU_CONSTANT) {
+        WC_CHECK(wc__in(f->k_per_C, WC_R(-0.05), WC_R(0.05)), WC_FIELD_FRICTION_K_PER_C);
+        WC_CHECK(wc__in(f->t_ref_C, WC_R(-100.0), WC_R(500.0)), WC_FIELD_FRICTION_T_REF_C);
+    }
+    if (f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP) {
+        WC_CHECK(wc__in(f->mu0, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_FRICTION_MU0);
+        WC_CHECK(f->mu_min <= f->mu0, WC_FIELD_FRICTION_MU_MIN);
+    } else if (f->model == WC_MU_STRIBECK) {
+        WC_CHECK(wc__in(f->mu_static, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_FRICTION_MU_STATIC);
+        WC_CHECK(wc__in(f->mu_kinetic, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_FRICTION_MU_KINETIC);
+        WC_CHECK(wc__in(f->v_stribeck_m_s, WC_R(1.0e-6), WC_R(1.0e3)), WC_FIELD_FRICTION_V_STRIBECK_M_S);
+        WC_CHECK(wc__in(f->delta, WC_R(0.01), WC_R(10.0)), WC_FIELD_FRICTION_DELTA);
+        WC_CHECK(wc__in(f->viscous_s_per_m, WC_R(-0.1), WC_R(0.1)), WC_FIELD_FRICTION_VISCOUS_S_PER_M);
+        WC_CHECK(f->mu_min <= f->mu_static, WC_FIELD_FRICTION_MU_MIN);
+        WC_CHECK(f->mu_min <= f->mu_kinetic, WC_FIELD_FRICTION_MU_MIN);
+    } else {
+        const wc_status_t st = wc__validate_table(f, bad);
+        if (st != WC_OK) {
+            return st;
+        }
+    }
+    WC_CHECK(wc__in(f->hersey_mixed, WC_R(1.0e-15), WC_R(1.0)), WC_FIELD_FRICTION_HERSEY_MIXED);
+    WC_CHECK(wc__in(f->hersey_hydro, WC_R(1.0e-15), WC_R(1.0)) && f->hersey_hydro > f->hersey_mixed,
+             WC_FIELD_FRICTION_HERSEY_HYDRO);
+
+    const wc_thermal_params_t *t = &p->thermal;
+    WC_CHECK(wc__in(t->mass_kg, WC_R(1.0e-4), WC_R(1.0e4)), WC_FIELD_THERMAL_MASS_KG);
+    WC_CHECK(wc__in(t->cp_J_kgK, WC_R(1.0), WC_R(1.0e5)), WC_FIELD_THERMAL_CP_J_KGK);
+    WC_CHECK(wc__in(t->h_W_m2K, WC_R(0.0), WC_R(1.0e6)), WC_FIELD_THERMAL_H_W_M2K);
+    WC_CHECK(wc__in(t->cool_area_m2, WC_R(0.0), WC_R(100.0)), WC_FIELD_THERMAL_COOL_AREA_M2);
+    WC_CHECK(t->rings >= 0 && t->rings <= WC_MAX_RINGS, WC_FIELD_THERMAL_RINGS);
+    if (t->rings >= 2) {
+        WC_CHECK(wc__in(t->conductivity_W_mK, WC_R(1.0e-3), WC_R(1.0e4)), WC_FIELD_THERMAL_CONDUCTIVITY_W_MK);
+        WC_CHECK(wc__in(t->thickness_m, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_THERMAL_THICKNESS_M);
+    }
+    WC_CHECK(wc__in(t->warn_C, WC_R(-100.0), WC_R(2000.0)), WC_FIELD_THERMAL_WARN_C);
+    WC_CHECK(wc__in(t->crit_C, WC_R(-100.0), WC_R(2000.0)) && t->crit_C > t->warn_C, WC_FIELD_THERMAL_CRIT_C);
+
+    const wc_oil_params_t *o = &p->oil;
+    WC_CHECK(wc__in(o->temp_C, WC_OIL_MIN_C, WC_OIL_MAX_C), WC_FIELD_OIL_TEMP_C);
+    WC_CHECK(wc__in(o->drag_gap_m, WC_R(0.0), WC_R(0.01)), WC_FIELD_OIL_DRAG_GAP_M);
+    WC_CHECK(wc__in(o->walther_a, WC_R(0.1), WC_R(20.0)), WC_FIELD_OIL_WALTHER_A);
+    WC_CHECK(wc__in(o->walther_b, WC_R(0.1), WC_R(10.0)), WC_FIELD_OIL_WALTHER_B);
+    WC_CHECK(wc__in(o->density_kg_m3, WC_R(100.0), WC_R(5000.0)), WC_FIELD_OIL_DENSITY_KG_M3);
+
+    WC_CHECK(wc__in(p->wear.coeff_m3_J, WC_R(0.0), WC_R(1.0e-6)), WC_FIELD_WEAR_COEFF_M3_J);
+    WC_CHECK(wc__in(p->wear.allowance_m, WC_R(1.0e-6), WC_R(0.1)), WC_FIELD_WEAR_ALLOWANCE_M);
+    return WC_OK;
+}
+
+wc_status_t wc_params_validate(const wc_params_t *p, wc_field_t *bad_field) {
+    wc_field_t dummy = WC_FIELD_NONE;
+    wc_field_t *bad = (bad_field != NULL) ? bad_field : &dummy;
+    *bad = WC_FIELD_NONE;
+    if (p == NULL) {
+        return WC_ERR_NULL;
+    }
+    return wc__validate(p, bad);
+}
+
+wc_status_t wc_rig_params_validate(const wc_rig_params_t *r, const wc_params_t *p, wc_field_t *bad_field) {
+    wc_field_t dummy = WC_FIELD_NONE;
+    wc_field_t *bad = (bad_field != NULL) ? bad_field : &dummy;
+    *bad = WC_FIELD_NONE;
+    if (r == NULL || p == NULL) {
+        return WC_ERR_NULL;
+    }
+    const wc_real_t vmax = p->clutch.max_speed_rpm;
+    WC_CHECK(wc__fin(vmax) && vmax > WC_R(0.0), WC_FIELD_CLUTCH_MAX_SPEED_RPM);
+    WC_CHECK(r->type == WC_RIG_INERTIA_STOP || r->type == WC_RIG_TWO_INERTIA || r->type == WC_RIG_SPEED_CONTROLLED,
+             WC_FIELD_RIG_TYPE);
+    if (r->type != WC_RIG_SPEED_CONTROLLED) {
+        WC_CHECK(wc__in(r->j_in_kgm2, WC_R(1.0e-6), WC_R(1.0e4)), WC_FIELD_RIG_J_IN_KGM2);
+    }
+    if (r->type == WC_RIG_TWO_INERTIA) {
+        WC_CHECK(wc__in(r->j_out_kgm2, WC_R(1.0e-6), WC_R(1.0e4)), WC_FIELD_RIG_J_OUT_KGM2);
+    }
+    WC_CHECK(wc__in(r->speed_in_rpm, -vmax, vmax), WC_FIELD_RIG_SPEED_IN_RPM);
+    WC_CHECK(wc__in(r->speed_out_rpm, -vmax, vmax), WC_FIELD_RIG_SPEED_OUT_RPM);
+    return WC_OK;
+}
