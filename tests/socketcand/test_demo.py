@@ -97,22 +97,38 @@ def test_log_decodes_into_an_engagement(demo_run):
     log = _printed_path(r.stdout, "log")
     assert log.is_file() and log.stat().st_size > 1000
     db = cantools.database.load_file(str(clone / "dbc" / "wetclutch.dbc"))
-    status, speeds, cmds = [], [], 0
+    status, speeds, energy_J, cmds = [], [], [], []
     with can.LogReader(str(log)) as reader:
         for m in reader:
-            if m.arbitration_id == 0x200:
-                status.append(db.decode_message(0x200, m.data, decode_choices=False))
-            elif m.arbitration_id == 0x201:
-                speeds.append(db.decode_message(0x201, m.data, decode_choices=False))
-            elif m.arbitration_id == 0x100:
-                cmds += 1
-    assert len(status) > 50 and len(speeds) > 50 and cmds > 10
+            if m.arbitration_id in (0x200, 0x201, 0x211, 0x100):
+                sig = db.decode_message(m.arbitration_id, m.data, decode_choices=False)
+                if m.arbitration_id == 0x200:
+                    status.append(sig)
+                elif m.arbitration_id == 0x201:
+                    speeds.append((m.timestamp, sig))
+                elif m.arbitration_id == 0x211:
+                    energy_J.append(sig["EnergyEngage_kJ"] * 1e3)
+                else:
+                    cmds.append((m.timestamp, sig))
+    assert len(status) > 50 and len(speeds) > 50 and len(cmds) > 10
     # The engagement: slipping with torque, then locked; the input was stopped by the clutch.
     assert any(s["ClutchState"] == 1 and s["Torque_Nm"] > 1.0 for s in status)
     assert status[-1]["ClutchState"] == 2 or any(s["ClutchState"] == 2 for s in status[-20:])
-    peak_in = max(s["SpeedIn_rpm"] for s in speeds)
+    peak_in = max(s["SpeedIn_rpm"] for _, s in speeds)
     assert peak_in > 100.0
-    assert abs(speeds[-1]["SpeedIn_rpm"] - speeds[-1]["SpeedOut_rpm"]) < 0.05 * peak_in
+    assert abs(speeds[-1][1]["SpeedIn_rpm"] - speeds[-1][1]["SpeedOut_rpm"]) < 0.05 * peak_in
+    # Energy balance (inertia_stop rig, output held): the clutch dissipates the input's kinetic
+    # energy 1/2 J w0^2 at the first pressure command; J from default.ini [rig] j_in_kgm2.
+    import configparser
+    import math
+
+    ini = configparser.ConfigParser()
+    ini.read(clone / "firmware_sim" / "config" / "default.ini")
+    j_in = ini.getfloat("rig", "j_in_kgm2")
+    t_cmd = next(t for t, c in cmds if c["Pressure_kPa"] > 0)
+    w0 = [s["SpeedIn_rpm"] for t, s in speeds if t <= t_cmd][-1] * 2 * math.pi / 60
+    e_kin = 0.5 * j_in * w0**2
+    assert max(energy_J) == pytest.approx(e_kin, rel=0.03), (max(energy_J), e_kin)
 
 
 def test_plot_is_a_real_png(demo_run):

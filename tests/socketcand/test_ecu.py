@@ -120,7 +120,8 @@ def test_handshake_and_cyclic_frames(ecu):
     # No command yet: the safe state.
     sig = DBC.decode_message(0x200, st[-1].data, decode_choices=False)
     assert sig["SafeState"] == 1 and sig["FaultCmdTimeout"] == 1
-    assert abs(sig["Torque_Nm"]) < 5.0  # open clutch: drag only
+    sp = DBC.decode_message(0x201, by_id[0x201][-1].data, decode_choices=False)
+    assert sp["PressureAct_kPa"] == 0 and sp["Force_N"] == 0  # open clutch (drag torque only)
     ts = [m.timestamp for m in st]
     assert abs(ts[-1] - time.time()) < 5.0, "wall-clock timestamps"
     assert 0.007 < (ts[-1] - ts[0]) / (len(ts) - 1) < 0.013
@@ -130,11 +131,24 @@ def test_valid_pressure_cmd_engages_then_timeout_restores_safe_state(ecu):
     bus = connect(ecu.port)
     try:
         with CyclicPressure(bus, 800.0):
-            sig = wait_decoded(bus, "Status", lambda s: s["SafeState"] == 0 and s["Torque_Nm"] > 5.0, 3.0)
-            assert sig is not None, "no torque under a valid PressureCmd"
+            sig = wait_decoded(bus, "Status", lambda s: s["SafeState"] == 0 and s["ClutchState"] == 1, 3.0)
+            assert sig is not None, "no slipping engagement under a valid PressureCmd"
             assert sig["FaultCmdTimeout"] == 0 and sig["FaultE2E"] == 0
-            sp = wait_decoded(bus, "Speeds", lambda s: s["PressureAct_kPa"] > 100.0, 2.0)
-            assert sp is not None and sp["Force_N"] > 0
+            window = collect(bus, 0.3)
+        # Torque over the bus against the paper's T = n mu W Rm (uniform wear, Rm = (Ro+Ri)/2)
+        # from the same cycle's Status (Mu) and Speeds (Force_N), plus at most the open-clutch drag.
+        n_faces, rm_m = 8, (0.064 + 0.085) / 2  # default.ini [clutch]
+        checked = 0
+        for a, b in zip(window, window[1:]):
+            if a.arbitration_id == 0x200 and b.arbitration_id == 0x201:
+                st = DBC.decode_message(0x200, a.data, decode_choices=False)
+                sp = DBC.decode_message(0x201, b.data, decode_choices=False)
+                if st["ClutchState"] != 1 or sp["Force_N"] < 1000:
+                    continue
+                t_paper = n_faces * st["Mu"] * sp["Force_N"] * rm_m
+                assert abs(st["Torque_Nm"] - t_paper) < 0.1 * t_paper + 15.0, (st, sp, t_paper)
+                checked += 1
+        assert checked >= 5, "too few slipping cycles with clamp force"
         t_stop = time.monotonic()
         sig = wait_decoded(bus, "Status", lambda s: s["SafeState"] == 1, 2.0)
         assert sig is not None and sig["FaultCmdTimeout"] == 1
@@ -157,7 +171,9 @@ def test_bad_crc_is_rejected_and_counted(ecu):
         rx = wait_decoded(bus, "DiagRx", lambda s: s["CrcErrors"] >= sent, 3.0)
         assert rx is not None and rx["CrcErrors"] == sent, (rx, sent)
         st = wait_decoded(bus, "Status", lambda s: True, 1.0)
-        assert st is not None and st["SafeState"] == 1 and abs(st["Torque_Nm"]) < 5.0
+        assert st is not None and st["SafeState"] == 1
+        sp = wait_decoded(bus, "Speeds", lambda s: True, 1.0)
+        assert sp is not None and sp["PressureAct_kPa"] == 0 and sp["Force_N"] == 0, "never applied"
     finally:
         bus.shutdown()
 
