@@ -123,7 +123,8 @@ $(ARM_OUT)/gobj/test_golden.o: $(ROOT)/arm/test_golden.c $(ROOT)/arm/scenarios.h
 $(ARM_TEST_ELF): $(ARM_RT_OBJS) $(ARM_OUT)/gobj/test_golden.o $(ARM_OUT)/obj/scenarios.o $(ARM_LIB)
 	$(ARM_CC) $(ARM_LDFLAGS) -Wl,-Map=$(ARM_OUT)/test_golden.map -o $@ $(filter %.o %.a,$^) -lm
 
-test-arm: $(ARM_TEST_ELF)
+# test-arm runs the footprint report first, so `make test` (and CI) fails on a heap/stdio symbol too.
+test-arm: cross $(ARM_TEST_ELF)
 	@echo "running $(notdir $(ARM_TEST_ELF)) on qemu-system-arm -M mps2-an386 (timeout $(ARM_QEMU_TIMEOUT_S) s)"
 	@set -o pipefail; timeout $(ARM_QEMU_TIMEOUT_S) $(ARM_QEMU) -kernel $(ARM_TEST_ELF) </dev/null 2>&1 \
 	  | tee $(ARM_OUT)/test-arm.log; rc=$$?; \
