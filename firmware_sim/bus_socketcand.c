@@ -384,9 +384,12 @@ static size_t format_frame(char *buf, size_t len, const ecu_frame_t *f)
     return k;
 }
 
-/* Delivers a frame to every raw-mode client except `from`. Returns the number of clients
- * for which it was dropped (buffer full). */
-static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t *from, uint64_t now_ns)
+/* Queues a frame for every raw-mode client except `from`, writing at once if flush (ECU frames:
+ * low latency); client echoes are written once per client at the end of service(), so a burst
+ * of N frames costs one send() per client, not N. Returns the number of clients for which the
+ * frame was dropped (buffer full). */
+static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t *from, bool flush,
+                          uint64_t now_ns)
 {
     char text[SCD_FRAME_TEXT_MAX];
     size_t len = 0;
@@ -408,7 +411,9 @@ static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t
             ++dropped;
             continue;
         }
-        (void)client_flush(b, c, now_ns);
+        if (flush) {
+            (void)client_flush(b, c, now_ns);
+        }
     }
     return dropped;
 }
@@ -501,7 +506,7 @@ static void client_frame_in(ecu_bus_t *b, scd_client_t *c, const ecu_frame_t *f,
     } else {
         inc(&b->st.rx_overflow);
     }
-    (void)broadcast(b, f, c, now_ns);
+    (void)broadcast(b, f, c, false, now_ns);
 }
 
 /* Handles one complete element in c->elem. Returns false if the client was closed. */
@@ -743,6 +748,11 @@ static void scd_service(ecu_bus_t *b, uint64_t now_ns_unused)
         }
         client_read(b, c, now_ns);
     }
+    for (size_t i = 0; i < SCD_MAX_CLIENTS; ++i) {
+        if (b->cl[i].fd >= 0 && b->cl[i].out_len > 0) {
+            (void)client_flush(b, &b->cl[i], now_ns);  /* the echoes queued above */
+        }
+    }
 }
 
 static int scd_recv(ecu_bus_t *b, ecu_frame_t *frame)
@@ -771,7 +781,7 @@ static int scd_send(ecu_bus_t *b, const ecu_frame_t *frame)
         return ECU_BUS_DROPPED;
     }
     inc(&b->st.tx_frames);
-    return broadcast(b, frame, NULL, mono_ns()) > 0 ? ECU_BUS_DROPPED : ECU_BUS_OK;
+    return broadcast(b, frame, NULL, true, mono_ns()) > 0 ? ECU_BUS_DROPPED : ECU_BUS_OK;
 }
 
 static void scd_stats(const ecu_bus_t *b, ecu_bus_stats_t *stats)
