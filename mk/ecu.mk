@@ -54,13 +54,17 @@ $(ECU_BUILD)/gen/e2e_vectors.h: $(ECU_TEST_DIR)/gen_e2e_vectors.py $(DBC) | venv
 
 $(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h
 	@mkdir -p $(@D)
-	$(CC) $(ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -c -o $@ $<
+	$(CC) $(ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -DECU_ROOT_DIR='"$(ROOT)"' -c -o $@ $<
 
 $(ECU_BUILD)/test_%: $(ECU_OBJ)/tests/test_%.o $(ECU_CORE_OBJS) $(ECU_SCD_OBJ) $(ECU_LIBA)
 	$(CC) -o $@ $(filter %.o,$^) -lcmocka $(ECU_LDLIBS)
 
-$(ECU_PACK): $(ECU_OBJ)/tests/pack_stdin.o $(ECU_OBJ)/wcf.o
-	$(CC) -o $@ $^ -lm
+# C-vs-Python packing: a program generated from the DBC that packs with the generated C code.
+$(ECU_BUILD)/gen/pack_stdin.c: $(ECU_TEST_DIR)/gen_pack_stdin.py $(DBC) | venv
+	@mkdir -p $(@D)
+	$(PY) $< $(DBC) $@
+$(ECU_PACK): $(ECU_BUILD)/gen/pack_stdin.c $(ECU_OBJ)/wcf.o $(GEN_WCF)
+	$(CC) $(ECU_CFLAGS) -o $@ $< $(ECU_OBJ)/wcf.o -lm
 
 test-ecu-unit: $(ECU_TEST_BINS)
 	@set -e; for t in $(ECU_TEST_BINS); do echo "--- $$t"; (cd $(ECU_BUILD) && $$t); done
@@ -71,4 +75,5 @@ test-ecu-py: $(ECU_BIN) $(ECU_PACK) | venv
 
 test-ecu: test-ecu-unit test-ecu-py
 
+.PRECIOUS: $(ECU_OBJ)/tests/%.o
 -include $(wildcard $(ECU_OBJ)/*.d $(ECU_OBJ)/tests/*.d)

@@ -1,0 +1,308 @@
+/* The ECU core with frames and time fed by the test: timeout/safe state end to end, fault bits,
+ * TX cadence and clamping, rig SPIN_UP ramp, own frames ignored. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "ecu.h"
+#include "wcf.h"
+#include "wcf_meta.h"
+
+#define MS ((uint64_t)1000000u)
+
+static ecu_config_t cfg;
+static ecu_t ecu;
+static uint8_t p_counter;
+
+static int setup(void **state)
+{
+    (void)state;
+    ecu_config_defaults(&cfg);
+    cfg.p.clutch.pressure_lag_s = WC_R(0.0);
+    assert_int_equal(ecu_config_validate(&cfg, stderr), 0);
+    wc_field_t bad = WC_FIELD_NONE;
+    assert_int_equal(ecu_init(&ecu, &cfg, &bad), WC_OK);
+    p_counter = 0;
+    return 0;
+}
+
+static ecu_frame_t pressure_cmd(float kPa, uint8_t clear)
+{
+    ecu_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = WCF_PRESSURE_CMD_FRAME_ID;
+    f.dlc = 8;
+    struct wcf_pressure_cmd_t m;
+    memset(&m, 0, sizeof m);
+    m.pressure_k_pa = wcf_pressure_cmd_pressure_k_pa_encode(kPa);
+    m.clear_faults = clear;
+    (void)wcf_pressure_cmd_pack(f.data, &m, 8);
+    ecu_e2e_p01_protect(f.data, WCF_META_PRESSURE_CMD_E2E_DATA_ID, p_counter);
+    p_counter = (uint8_t)((p_counter + 1u) % 15u);
+    return f;
+}
+
+static ecu_frame_t rig_cmd(uint8_t mode, float in_rpm, float out_rpm, uint8_t counter)
+{
+    ecu_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = WCF_RIG_CMD_FRAME_ID;
+    f.dlc = 8;
+    struct wcf_rig_cmd_t m;
+    memset(&m, 0, sizeof m);
+    m.rig_mode = mode;
+    m.rig_speed_in_rpm = wcf_rig_cmd_rig_speed_in_rpm_encode(in_rpm);
+    m.rig_speed_out_rpm = wcf_rig_cmd_rig_speed_out_rpm_encode(out_rpm);
+    (void)wcf_rig_cmd_pack(f.data, &m, 8);
+    ecu_e2e_p01_protect(f.data, WCF_META_RIG_CMD_E2E_DATA_ID, counter);
+    return f;
+}
+
+static struct wcf_status_t status_now(uint64_t t)
+{
+    ecu_frame_t f;
+    ecu_build(&ecu, ECU_TX_STATUS, t, &f);
+    assert_int_equal(f.id, WCF_STATUS_FRAME_ID);
+    assert_int_equal(f.dlc, 8);
+    /* every Status frame passes the receiver's E2E check */
+    ecu_e2e_rx_t rx = {0};
+    assert_int_equal(ecu_e2e_p01_check(&rx, f.data, WCF_META_STATUS_E2E_DATA_ID, NULL), ECU_E2E_INITIAL);
+    struct wcf_status_t m;
+    assert_int_equal(wcf_status_unpack(&m, f.data, 8), 0);
+    return m;
+}
+
+/* Steps every ms in [*t, t_end), sending a PressureCmd every 10 ms when kPa >= 0. */
+static void run(uint64_t *t, uint64_t t_end, float kPa)
+{
+    for (; *t < t_end; *t += MS) {
+        if (kPa >= 0.0f && *t % (10u * MS) == 0u) {
+            const ecu_frame_t f = pressure_cmd(kPa, 0);
+            ecu_receive(&ecu, &f, *t);
+        }
+        ecu_step(&ecu, *t);
+    }
+}
+
+static void timeout_safe_state_end_to_end(void **state)
+{
+    (void)state;
+    uint64_t t = 0;
+    struct wcf_status_t st = status_now(t);
+    assert_int_equal(st.safe_state, 1);
+    assert_int_equal(st.fault_cmd_timeout, 1);
+    run(&t, 200 * MS, -1.0f);   /* no commands */
+    assert_float_equal(ecu.applied_cmd_kPa, 0.0, 0);
+    assert_float_equal(ecu.out.force_N, 0.0, 0);
+    /* commands of 500 kPa: after the 3rd (t = 220 ms) the pressure is applied */
+    run(&t, 215 * MS, 500.0f);
+    assert_true(ecu.sup.safe);
+    assert_float_equal(ecu.applied_cmd_kPa, 0.0, 0);
+    run(&t, 221 * MS, 500.0f);
+    assert_false(ecu.sup.safe);
+    assert_float_equal(ecu.applied_cmd_kPa, 500.0, 1e-3);
+    run(&t, 1000 * MS, 500.0f);
+    st = status_now(t);
+    assert_int_equal(st.safe_state, 0);
+    assert_int_equal(st.fault_cmd_timeout, 0);
+    /* the model sees the command: force = p*A - F_spring = 500 kPa * 0.006 - 600 = 2400 N */
+    assert_float_equal(ecu.out.force_N, 2400.0, 0.5);
+    assert_int_not_equal(ecu.out.state, WC_STATE_OPEN);
+    /* commands stop (last at 990 ms): normal until 1039 ms, safe from 1040 ms */
+    run(&t, 1040 * MS, -1.0f);
+    assert_false(ecu.sup.safe);
+    run(&t, 1041 * MS, -1.0f);
+    assert_true(ecu.sup.safe);
+    assert_float_equal(ecu.applied_cmd_kPa, 0.0, 0);
+    assert_float_equal(ecu.out.force_N, 0.0, 0);
+    st = status_now(t);
+    assert_int_equal(st.safe_state, 1);
+    assert_int_equal(st.fault_cmd_timeout, 1);
+    ecu_frame_t f;
+    ecu_build(&ecu, ECU_TX_DIAG_RX, t, &f);
+    struct wcf_diag_rx_t d;
+    assert_int_equal(wcf_diag_rx_unpack(&d, f.data, 8), 0);
+    assert_int_equal(d.timeouts, 1);
+    /* a restarted tester (counter from 0 again) is not counted as lost frames */
+    p_counter = 0;
+    run(&t, 1200 * MS, 300.0f);
+    assert_false(ecu.sup.safe);
+    assert_int_equal(ecu.rx.lost_frames, 0);
+    assert_int_equal(ecu.rx.seq_errors, 0);
+}
+
+static void e2e_fault_bit_and_clear(void **state)
+{
+    (void)state;
+    uint64_t t = 0;
+    run(&t, 100 * MS, 200.0f);
+    assert_int_equal(status_now(t).fault_e2_e, 0);
+    ecu_frame_t bad = pressure_cmd(900.0f, 0);
+    bad.data[3] ^= 0x40u;
+    ecu_receive(&ecu, &bad, t);
+    assert_int_equal(ecu.rx.crc_errors, 1);
+    assert_float_equal(ecu.rx.pressure.pressure_kPa, 200.0, 1e-3);   /* not applied */
+    run(&t, 600 * MS, 200.0f);
+    assert_int_equal(status_now(t).fault_e2_e, 1);   /* held ... */
+    run(&t, 1200 * MS, 200.0f);
+    assert_int_equal(status_now(t).fault_e2_e, 0);   /* ... for one second */
+    ecu_receive(&ecu, &bad, t);                      /* same bad frame again */
+    assert_int_equal(status_now(t).fault_e2_e, 1);
+    const ecu_frame_t clear = pressure_cmd(200.0f, 1);
+    ecu_receive(&ecu, &clear, t + MS);
+    assert_int_equal(status_now(t + MS).fault_e2_e, 0);
+    assert_false(ecu.sup.safe);   /* the rejected frames broke no run while normal */
+}
+
+static void tx_cadence_follows_the_dbc(void **state)
+{
+    (void)state;
+    unsigned count[ECU_TX_COUNT] = {0};
+    uint8_t last_counter = 255;
+    for (uint64_t t = 0; t < 2000 * MS; t += MS) {
+        ecu_step(&ecu, t);
+        ecu_frame_t out[ECU_TX_COUNT];
+        const size_t n = ecu_tx_due(&ecu, t, out, ECU_TX_COUNT);
+        for (size_t i = 0; i < n; ++i) {
+            for (int k = 0; k < ECU_TX_COUNT; ++k) {
+                ecu_frame_t probe;
+                ecu_t copy = ecu;
+                ecu_build(&copy, (ecu_tx_msg_t)k, t, &probe);
+                if (probe.id == out[i].id) {
+                    ++count[k];
+                }
+            }
+            if (out[i].id == WCF_STATUS_FRAME_ID) {
+                const uint8_t c = (uint8_t)(out[i].data[1] & 0x0Fu);
+                if (last_counter != 255) {
+                    assert_int_equal(c, (last_counter + 1u) % 15u);
+                }
+                last_counter = c;
+            }
+        }
+    }
+    /* 2 s: 10 ms -> 200, 100 ms -> 20, 1000 ms -> 2 */
+    assert_int_equal(count[ECU_TX_STATUS], 2000 / WCF_META_STATUS_CYCLE_MS);
+    assert_int_equal(count[ECU_TX_SPEEDS], 2000 / WCF_META_SPEEDS_CYCLE_MS);
+    assert_int_equal(count[ECU_TX_THERMAL], 2000 / WCF_META_THERMAL_CYCLE_MS);
+    assert_int_equal(count[ECU_TX_ENERGY_WEAR], 2000 / WCF_META_ENERGY_WEAR_CYCLE_MS);
+    assert_int_equal(count[ECU_TX_DIAG_RX], 2);
+    assert_int_equal(count[ECU_TX_DIAG_RT], 2);
+    assert_int_equal(count[ECU_TX_DIAG_BUS], 2);
+}
+
+static void tx_values_are_clamped(void **state)
+{
+    (void)state;
+    ecu_frame_t f;
+    ecu.out.torque_Nm = -5000.0f;
+    ecu.out.slip_rpm = NAN;
+    ecu.out.mu = 2.0f;
+    ecu_build(&ecu, ECU_TX_STATUS, 0, &f);
+    struct wcf_status_t s;
+    (void)wcf_status_unpack(&s, f.data, 8);
+    assert_float_equal(wcf_status_torque_nm_decode(s.torque_nm), -1638.4, 1e-3);
+    assert_float_equal(wcf_status_slip_rpm_decode(s.slip_rpm), -16384.0, 1e-3);
+    assert_float_equal(wcf_status_mu_decode(s.mu), 0.51, 1e-4);
+    ecu.out.pressure_kPa = -3.0f;   /* negative into an unsigned field */
+    ecu.out.force_N = 1e9f;
+    ecu_build(&ecu, ECU_TX_SPEEDS, 0, &f);
+    struct wcf_speeds_t sp;
+    (void)wcf_speeds_unpack(&sp, f.data, 8);
+    assert_int_equal(sp.pressure_act_k_pa, 0);
+    assert_int_equal(sp.force_n, 65535);
+    ecu.out.energy_total_J = 1e12f;   /* top of the 24-bit field must not wrap to 0 */
+    ecu.out.lining_remaining = -1.0f;
+    ecu_build(&ecu, ECU_TX_ENERGY_WEAR, 0, &f);
+    struct wcf_energy_wear_t ew;
+    (void)wcf_energy_wear_unpack(&ew, f.data, 8);
+    assert_int_equal(ew.energy_total_k_j, 16777215u);
+    assert_int_equal(ew.lining_remaining_pct, 0);
+    ecu.out.temp_max_C = 5000.0f;
+    ecu.out.temp_C = -300.0f;
+    ecu.out.heat_W = -1.0f;
+    ecu_build(&ecu, ECU_TX_THERMAL, 0, &f);
+    struct wcf_thermal_t th;
+    (void)wcf_thermal_unpack(&th, f.data, 8);
+    assert_float_equal(wcf_thermal_temp_hot_c_decode(th.temp_hot_c), 1000.0, 0.01);
+    assert_float_equal(wcf_thermal_temp_bulk_c_decode(th.temp_bulk_c), -50.0, 0.01);
+    assert_int_equal(th.heat_power_w, 0);
+}
+
+static void spin_up_ramps_then_holds(void **state)
+{
+    (void)state;
+    /* default rig: inertia_stop from 3000 rpm, coasting; SPIN_UP to 1200 rpm at 3000 rpm/s */
+    uint64_t t = 0;
+    ecu_frame_t f = rig_cmd(1, 1200.0f, 0.0f, 0);
+    ecu_receive(&ecu, &f, t);
+    run(&t, 300 * MS, -1.0f);
+    /* 300 steps of 3 rpm: 3000 - 900 = 2100 rpm (imposed, so exact up to float rounding) */
+    assert_float_equal(ecu.out.speed_in_rpm, 2100.0, 0.5);
+    run(&t, 1000 * MS, -1.0f);
+    assert_float_equal(ecu.out.speed_in_rpm, 1200.0, 1e-3);
+    /* HOLD changes nothing; COAST releases the input (drag-only deceleration: slow) */
+    f = rig_cmd(0, 5000.0f, 0.0f, 1);
+    ecu_receive(&ecu, &f, t);
+    run(&t, 1100 * MS, -1.0f);
+    assert_float_equal(ecu.out.speed_in_rpm, 1200.0, 1e-3);
+    f = rig_cmd(2, 0.0f, 0.0f, 2);
+    ecu_receive(&ecu, &f, t);
+    run(&t, 1200 * MS, -1.0f);
+    assert_true(ecu.out.speed_in_rpm < 1200.0f && ecu.out.speed_in_rpm > 1100.0f);
+    /* SPEED_CONTROL imposes both */
+    f = rig_cmd(3, 800.0f, 700.0f, 3);
+    ecu_receive(&ecu, &f, t);
+    run(&t, 1201 * MS, -1.0f);
+    assert_float_equal(ecu.out.speed_in_rpm, 800.0, 1e-3);
+    assert_float_equal(ecu.out.speed_out_rpm, 700.0, 1e-3);
+    assert_float_equal(ecu.out.slip_rpm, 100.0, 1e-3);
+}
+
+static void own_status_frames_are_not_faults(void **state)
+{
+    (void)state;
+    for (int k = 0; k < ECU_TX_COUNT; ++k) {
+        ecu_frame_t f;
+        ecu_build(&ecu, (ecu_tx_msg_t)k, 0, &f);
+        ecu_receive(&ecu, &f, 0);
+    }
+    assert_int_equal(ecu.rx.ignored_own, ECU_TX_COUNT);
+    assert_int_equal(ecu.rx.malformed + ecu.rx.crc_errors + ecu.rx.seq_errors, 0);
+}
+
+static void model_fault_is_counted(void **state)
+{
+    (void)state;
+    cfg.p.clutch.max_pressure_kPa = WC_R(1000.0);   /* the DBC allows 3000 kPa; the model only 1000 */
+    wc_field_t bad;
+    assert_int_equal(ecu_init(&ecu, &cfg, &bad), WC_OK);
+    uint64_t t = 0;
+    run(&t, 100 * MS, 2000.0f);
+    assert_true(ecu.model_faults > 0u);
+    assert_int_equal(status_now(t).fault_model, 1);
+    ecu_frame_t f;
+    ecu_build(&ecu, ECU_TX_DIAG_BUS, t, &f);
+    struct wcf_diag_bus_t d;
+    (void)wcf_diag_bus_unpack(&d, f.data, 8);
+    assert_true(d.model_faults > 0u);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(timeout_safe_state_end_to_end, setup),
+        cmocka_unit_test_setup(e2e_fault_bit_and_clear, setup),
+        cmocka_unit_test_setup(tx_cadence_follows_the_dbc, setup),
+        cmocka_unit_test_setup(tx_values_are_clamped, setup),
+        cmocka_unit_test_setup(spin_up_ramps_then_holds, setup),
+        cmocka_unit_test_setup(own_status_frames_are_not_faults, setup),
+        cmocka_unit_test_setup(model_fault_is_counted, setup),
+    };
+    return cmocka_run_group_tests_name("ecu_core", tests, NULL, NULL);
+}

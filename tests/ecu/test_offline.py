@@ -1,0 +1,196 @@
+"""Offline mode against physics: the paper's worked example, the inertia stop energy, the
+adiabatic temperature rise; plus determinism, decimation and input errors.
+
+Expected values are computed here from the INI files (read with configparser) and closed forms,
+never from the ECU's own output."""
+import csv
+import math
+import pathlib
+
+import pytest
+
+from conftest import CONFIG_DIR, read_ini, write_ini
+
+PAPER = CONFIG_DIR / "paper_example.ini"
+DEFAULT = CONFIG_DIR / "default.ini"
+REQUIRED = ("t_s,pressure_kPa,force_N,state,speed_in_rpm,speed_out_rpm,slip_rpm,mu,torque_Nm,heat_W,"
+            "energy_J,temp_C,temp_max_C").split(",")
+SLIPPING, LOCKED = 1, 2
+
+
+def read_trace(path: pathlib.Path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [{k: float(v) for k, v in r.items()} for r in rows]
+
+
+def profile(tmp_path: pathlib.Path, text: str, name="profile.csv") -> pathlib.Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_trace_has_the_issue_columns(tmp_path, run_ecu):
+    prof = profile(tmp_path, "t_s,pressure_kPa\n0,0\n0.01,100\n")
+    out = tmp_path / "trace.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", PAPER, check_rc=0)
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[: len(REQUIRED)] == REQUIRED
+    rows = read_trace(out)
+    assert len(rows) == 11  # t = 0 plus 10 steps of 1 ms
+    assert rows[0]["t_s"] == 0.0 and rows[-1]["t_s"] == pytest.approx(0.01)
+
+
+def test_paper_example_gives_144_Nm_while_slipping(tmp_path, run_ecu):
+    cp = read_ini(PAPER)
+    n = cp.getint("clutch", "faces")
+    ri, ro = cp.getfloat("clutch", "r_inner_m"), cp.getfloat("clutch", "r_outer_m")
+    mu = cp.getfloat("friction", "mu0")
+    area = cp.getfloat("clutch", "piston_area_m2")
+    p_kPa = 4000.0 / area / 1000.0  # the example's 4000 N
+    t_expected = n * mu * 4000.0 * (ri + ro) / 2.0
+    assert t_expected == pytest.approx(144.0)  # the paper's figure, from the paper's inputs
+    prof = profile(tmp_path, f"t_s,pressure_kPa\n0,{p_kPa}\n0.3,{p_kPa}\n")
+    out = tmp_path / "trace.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", PAPER, check_rc=0)
+    slipping = [r for r in read_trace(out) if r["state"] == SLIPPING]
+    assert len(slipping) > 200
+    for r in slipping:
+        assert r["force_N"] == pytest.approx(4000.0, rel=1e-5)
+        assert r["torque_Nm"] == pytest.approx(144.0, rel=1e-5)
+        assert r["mu"] == pytest.approx(0.08, rel=1e-6)
+        # heat = T * omega (friction power) with the slip of the step
+        assert r["heat_W"] == pytest.approx(144.0 * 2 * math.pi * r["slip_rpm"] / 60.0, rel=5e-3)
+
+
+def inertia_stop(tmp_path, run_ecu, config, p_kPa=400.0, duration=1.0, every=1):
+    prof = profile(tmp_path, f"t_s,pressure_kPa\n0,{p_kPa}\n{duration},{p_kPa}\n")
+    out = tmp_path / "trace.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", config, "--every", every, check_rc=0)
+    return read_trace(out)
+
+
+def test_inertia_stop_dissipates_half_J_w0_squared(tmp_path, run_ecu):
+    cp = read_ini(PAPER)
+    j = cp.getfloat("rig", "j_in_kgm2")
+    w0 = cp.getfloat("rig", "speed_in_rpm") * 2 * math.pi / 60.0
+    e_expected = 0.5 * j * w0**2
+    rows = inertia_stop(tmp_path, run_ecu, PAPER)
+    end = rows[-1]
+    assert end["state"] == LOCKED and end["speed_in_rpm"] == 0.0
+    assert end["energy_J"] == pytest.approx(e_expected, rel=1e-4)
+    # constant torque: the stop time is J*w0/T
+    t_stop = j * w0 / 144.0
+    first_locked = next(r["t_s"] for r in rows if r["state"] == LOCKED)
+    assert first_locked == pytest.approx(t_stop, abs=0.0011)
+    # energy never decreases and never overshoots the kinetic energy
+    energies = [r["energy_J"] for r in rows]
+    assert all(b >= a for a, b in zip(energies, energies[1:]))
+    assert max(energies) <= e_expected * (1 + 1e-4)
+
+
+def test_inertia_stop_default_clutch(tmp_path, run_ecu):
+    """The realistic clutch (Stribeck, radial thermal model, drag, lag): drag before the kiss
+    point and friction after dissipate exactly the kinetic energy too."""
+    cp = read_ini(DEFAULT)
+    j = cp.getfloat("rig", "j_in_kgm2")
+    w0 = cp.getfloat("rig", "speed_in_rpm") * 2 * math.pi / 60.0
+    rows = inertia_stop(tmp_path, run_ecu, DEFAULT, p_kPa=800.0, duration=3.0, every=10)
+    assert rows[-1]["state"] == LOCKED and rows[-1]["speed_in_rpm"] == 0.0
+    assert rows[-1]["energy_J"] == pytest.approx(0.5 * j * w0**2, rel=1e-3)
+
+
+RADIAL_BUG = ("library: the radial model's tridiagonal solve (lib/wc_clutch.c wc__thermal, forward sweep "
+              "'m = ... - g_prev * cp_prev' should be '+') loses heat through conduction even with h = 0; "
+              "reported to the LIB engineer. strict: this fails once the library is fixed, then drop the mark.")
+
+
+@pytest.mark.parametrize("config", [PAPER, pytest.param(DEFAULT, marks=pytest.mark.xfail(strict=True, reason=RADIAL_BUG))],
+                         ids=["lumped", "radial"])
+def test_adiabatic_rise_is_E_over_m_cp(tmp_path, run_ecu, config):
+    cp = read_ini(config)
+    cp.set("thermal", "h_W_m2K", "0")
+    cfg = write_ini(cp, tmp_path / "adiabatic.ini")
+    m, c = cp.getfloat("thermal", "mass_kg"), cp.getfloat("thermal", "cp_J_kgK")
+    t_oil = cp.getfloat("oil", "temp_C")
+    rows = inertia_stop(tmp_path, run_ecu, cfg, p_kPa=800.0, duration=2.0, every=5)
+    for r in rows[1:]:
+        assert r["temp_C"] - t_oil == pytest.approx(r["energy_J"] / (m * c), rel=2e-3, abs=1e-3)
+    end = rows[-1]
+    assert end["state"] == LOCKED
+    assert end["temp_C"] - t_oil > 5.0  # a real rise, not a trivial pass
+    assert end["temp_max_C"] >= end["temp_C"] - 1e-4
+
+
+def test_output_is_deterministic(tmp_path, run_ecu):
+    prof = profile(tmp_path, "t_s,pressure_kPa,oil_temp_C\n0,0,80\n0.05,700,80\n0.4,700,95\n0.8,0,95\n1.2,0,95\n")
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    run_ecu("--offline", prof, "--out", a, "--config", DEFAULT, check_rc=0)
+    run_ecu("--offline", prof, "--out", b, "--config", DEFAULT, check_rc=0)
+    assert a.read_bytes() == b.read_bytes()
+    assert len(a.read_bytes()) > 10000
+
+
+def test_every_decimates_the_same_rows(tmp_path, run_ecu):
+    prof = profile(tmp_path, "t_s,pressure_kPa\n0,500\n0.257,500\n")
+    full, dec = tmp_path / "full.csv", tmp_path / "dec.csv"
+    run_ecu("--offline", prof, "--out", full, "--config", DEFAULT, check_rc=0)
+    run_ecu("--offline", prof, "--out", dec, "--config", DEFAULT, "--every", 10, check_rc=0)
+    fl = full.read_text().splitlines()
+    dl = dec.read_text().splitlines()
+    assert dl[0] == fl[0]
+    # rows 0, 10, ..., 250 and the last (257)
+    assert dl[1:] == fl[1:252:10] + [fl[-1]]
+
+
+def test_profile_values_are_held_and_speeds_imposed(tmp_path, run_ecu):
+    prof = profile(tmp_path, "t_s,pressure_kPa,speed_in_rpm,speed_out_rpm,oil_temp_C\n"
+                             "0,0,1000,400,60\n0.02,300,1500,400,70\n")
+    out = tmp_path / "t.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", PAPER, "--duration", 0.05, check_rc=0)
+    rows = read_trace(out)
+    assert len(rows) == 51
+    by_t = {round(r["t_s"], 6): r for r in rows}
+    assert by_t[0.01]["speed_in_rpm"] == 1000.0 and by_t[0.01]["slip_rpm"] == 600.0
+    assert by_t[0.01]["pressure_kPa"] == 0.0 and by_t[0.01]["oil_temp_C"] == 60.0
+    # the row at 0.02 s applies to the step from 0.02 s on and is held to the end (--duration)
+    assert by_t[0.021]["speed_in_rpm"] == 1500.0 and by_t[0.05]["speed_in_rpm"] == 1500.0
+    assert by_t[0.05]["pressure_kPa"] == 300.0 and by_t[0.05]["oil_temp_C"] == 70.0
+    assert by_t[0.05]["torque_Nm"] == pytest.approx(6 * 0.08 * 3000.0 * 0.075, rel=1e-5)
+
+
+@pytest.mark.parametrize("text,line,msg", [
+    ("t_s,pressure_kPa\n0,100\n0.1,abc\n", 3, "pressure_kPa: bad number 'abc'"),
+    ("t_s,pressure_kPa\n0,100\n0.1,3000.5\n", 3, "pressure_kPa: 3000.5 is out of range [0, 3000]"),
+    ("t_s,pressure_kPa\n0,100\n0.1\n", 3, "1 fields, the header has 2"),
+    ("t_s,pressure_kPa\n0,100\n0.2,100\n0.1,100\n", 4, "t_s 0.1 does not increase"),
+    ("t_s,pressure\n0,100\n", 1, "unknown column 'pressure'"),
+    ("t_s,speed_in_rpm\n0,100\n", 1, "the header needs the columns t_s and pressure_kPa"),
+    ("t_s,pressure_kPa,t_s\n0,100,0\n", 1, "column 't_s' appears twice"),
+    ("t_s,pressure_kPa\n0,nan\n", 2, "pressure_kPa: bad number 'nan'"),
+    ("t_s,pressure_kPa,oil_temp_C\n0,100,80\n1,100,-41\n", 3, "oil_temp_C: -41 is out of range"),
+    ("t_s,pressure_kPa\n", 1, "the profile has a header but no data rows"),
+])
+def test_bad_profile_rows_name_file_and_line(tmp_path, run_ecu, text, line, msg):
+    prof = profile(tmp_path, text)
+    out = tmp_path / "trace.csv"
+    p = run_ecu("--offline", prof, "--out", out, check_rc=3)
+    assert f"{prof}:{line}: {msg}" in p.stderr
+    assert not out.exists()
+    assert list(tmp_path.glob("trace.csv*")) == []  # no temporary file left behind
+
+
+def test_existing_trace_is_replaced_only_when_complete(tmp_path, run_ecu):
+    out = tmp_path / "trace.csv"
+    out.write_text("old\n")
+    run_ecu("--offline", profile(tmp_path, "t_s,pressure_kPa\n0,x\n"), "--out", out, check_rc=3)
+    assert out.read_text() == "old\n"
+    run_ecu("--offline", profile(tmp_path, "t_s,pressure_kPa\n0,1\n0.002,1\n"), "--out", out, check_rc=0)
+    assert out.read_text().startswith("t_s,")
+    assert list(tmp_path.glob("trace.csv.tmp*")) == []
+
+
+def test_unwritable_output_is_an_io_error(tmp_path, run_ecu):
+    prof = profile(tmp_path, "t_s,pressure_kPa\n0,1\n0.01,1\n")
+    p = run_ecu("--offline", prof, "--out", tmp_path / "no" / "such" / "dir.csv", check_rc=5)
+    assert "cannot create the trace" in p.stderr
