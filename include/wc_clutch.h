@@ -87,7 +87,7 @@ typedef struct {
     wc_real_t energy_total_J;     ///< total heat since init, J
     wc_real_t temp_C;             ///< bulk (mass-weighted mean) pack temperature, degC
     wc_real_t temp_max_C;         ///< hottest ring temperature (lumped: = temp_C), degC
-    wc_real_t hot_radius_m;       ///< centre radius of the hottest ring (lumped: Rm), m
+    wc_real_t hot_radius_m;       ///< mean friction radius of the hottest ring (lumped: Rm), m
     wc_real_t oil_temp_C;         ///< oil temperature used in this step, degC
     wc_real_t eta_Pa_s;           ///< oil dynamic viscosity at oil_temp_C, Pa s
     wc_real_t hersey;             ///< Hersey number eta*|omega|/p (1e30 when p = 0)

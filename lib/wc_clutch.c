@@ -198,7 +198,7 @@ void wc__thermal(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t dr
         const wc_real_t lo4 = g.r_lo * g.r_lo * g.r_lo * g.r_lo, hi4 = g.r_hi * g.r_hi * g.r_hi * g.r_hi;
         const wc_real_t q = share[i] * scale + drag_heat_W * (hi4 - lo4) / r4;
         const wc_real_t d = ci * s->temp_C[i] + q + hi * oil_C;
-        const wc_real_t m = ci + hi + g_prev + gi - g_prev * cp_prev;
+        const wc_real_t m = ci + hi + g_prev + gi + g_prev * cp_prev; // b_i - a_i c'_(i-1), a_i = -g_prev
         const wc_real_t cpi = -gi / m;
         const wc_real_t dpi = (d + g_prev * dp_prev) / m;
         share[i] = cpi;
@@ -277,7 +277,7 @@ void wc__fill_out(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s
         wc__ring_t g;
         wc__ring(&p->clutch, n, hot, &g);
         out->temp_max_C = s->temp_C[hot];
-        out->hot_radius_m = WC_R(0.5) * (g.r_lo + g.r_hi);
+        out->hot_radius_m = g.r_eff;
     }
     out->wear_energy_J_m2 = s->wear_energy_J_m2;
     out->wear_depth_m = p->wear.coeff_m3_J * s->wear_energy_J_m2;
