@@ -172,9 +172,12 @@ def bench_rt(args):
     if not (args.ecu and os.access(args.ecu, os.X_OK)):
         emit('rt_lateness_p99_us', f'n/a (no ECU binary at {args.ecu})')
         return
+    import logging
+
     import can
     import cantools
     import e2e.p01
+    logging.getLogger('can').setLevel(logging.ERROR)  # the socketcand client logs partial TCP reads
     db = cantools.database.load_file(args.dbc)
     port = free_port()
     out = os.path.join(args.work, 'rt_ecu.txt')
