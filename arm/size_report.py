@@ -66,6 +66,7 @@ def map_breakdown(map_path, lib_name):
     start = text.find('Linker script and memory map')
     lines = text[start:].splitlines()
     flash, ram = defaultdict(int), defaultdict(int)
+    per_obj = defaultdict(int)
     out_sec = None
     pending = None
     in_re = re.compile(r'^ (\.\S+|COMMON)\s*$')
@@ -84,6 +85,9 @@ def map_breakdown(map_path, lib_name):
 
     def add(size, src):
         comp = component(src)
+        if comp in ('libm', 'libc') and (out_sec in FLASH_OUT or out_sec == '.data'):
+            m = re.search(r'\((?:lib_a-)?([^)]+)\.o\)$', src)
+            per_obj[f'{comp}:{m.group(1) if m else src}'] += size
         if out_sec in FLASH_OUT:
             flash[comp] += size
         elif out_sec == '.data':
@@ -113,7 +117,7 @@ def map_breakdown(map_path, lib_name):
             if m:
                 add(int(m.group(2), 16), m.group(3))
             pending = None
-    return flash, ram
+    return flash, ram, per_obj
 
 
 def forbidden_defined(nm_tool, path):
@@ -199,9 +203,11 @@ def main():
     print(f'fw_min_bss_B: {bss}  (includes the reserved main stack)')
     print(f'fw_min_flash_B: {img_flash}  (target <= {args.flash_limit_image}: '
           f'{"met" if img_flash <= args.flash_limit_image else "MISSED by %d B" % (img_flash - args.flash_limit_image)})')
-    flash, ram = map_breakdown(args.map, args.lib_name)
+    flash, ram, per_obj = map_breakdown(args.map, args.lib_name)
     for comp in sorted(flash):
         print(f'fw_min_flash_{comp.replace("+", "_")}_B: {flash[comp]}')
+    print('fw_min_libm_libc_objects_B: ' + ', '.join(
+        f'{k} {v}' for k, v in sorted(per_obj.items(), key=lambda x: -x[1])))
     for comp in sorted(ram):
         print(f'fw_min_ram_{comp.replace("+", "_")}_B: {ram[comp]}')
 
