@@ -32,7 +32,11 @@ class FakeEcu:
                  piston_area_m2: float = 0.01, spring_force_N: float = 0.0,
                  r_mean_m: float = 0.075, pressure_lag_s: float = 0.0,
                  spinup_rpm_s: float = 20000.0, dt_s: float = 0.01, m_cp_J_K: float = 500.0,
-                 hA_W_K: float = 2.0, r_hot_K_W: float = 0.002, oil_temp_C: float = 40.0) -> None:
+                 hA_W_K: float = 2.0, r_hot_K_W: float = 0.002, oil_temp_C: float = 40.0,
+                 timeout_cycles: int = 50) -> None:
+        # timeout_cycles: the contract says 5; the default is looser because this Python thread
+        # and the bench's share a loaded CPU (tens of ms of scheduling stalls were measured).
+        self.timeout_cycles = timeout_cycles
         self.db = cantools.database.load_file(str(DBC_PATH))
         self.channel = channel
         self.j, self.n, self.mu_k = j_in_kgm2, faces, mu
@@ -50,7 +54,7 @@ class FakeEcu:
         self.p_cmd = 0.0
         self.p_act = 0.0
         self.rig_mode, self.rig_target_rpm = 2, 0.0
-        self.safe, self.missed, self.consecutive = True, 5, 0
+        self.safe, self.missed, self.consecutive = True, timeout_cycles, 0
         self.last_counter: dict[str, int] = {}
         self.crc_errors = self.seq_errors = 0
         self.locked = False
@@ -62,7 +66,8 @@ class FakeEcu:
         self.status_counter = 0
         self.cycle = 0
         self.valid_pressure_frames = 0
-        # fault injection on the next Status frames
+        # fault injection on the next Status frames: corrupt the CRC, repeat the previous
+        # counter, drop the frame (counter consumed, as a frame lost on the bus)
         self.corrupt_status = 0
         self.repeat_status = 0
         self.skip_status = 0
@@ -120,7 +125,7 @@ class FakeEcu:
                 self.safe = False
         else:
             self.missed, self.consecutive = self.missed + 1, 0
-            if self.missed >= 5:
+            if self.missed >= self.timeout_cycles:
                 self.safe = True
         p_target = 0.0 if self.safe else self.p_cmd
         if self.lag > 0:
@@ -180,17 +185,18 @@ class FakeEcu:
                 self.repeat_status -= 1
                 counter = (counter - 1) % 15
             else:
-                if self.skip_status > 0:
-                    counter = (counter + self.skip_status) % 15
-                    self.skip_status = 0
                 self.status_counter = (counter + 1) % 15
+                if self.skip_status > 0:  # lost on the way: counter used, frame never arrives
+                    self.skip_status -= 1
+                    return
             data[1] = (data[1] & 0xF0) | counter
             p01.e2e_p01_protect(data, self.did[name], increment_counter=False)
             if self.corrupt_status > 0:
                 self.corrupt_status -= 1
                 data[0] ^= 0x5A
-        self.bus.send(can.Message(arbitration_id=m.frame_id, data=bytes(data),
-                                  is_extended_id=False))
+        # stamped with the wall clock at send, like wetclutch-ecu (CLOCK_REALTIME) and SocketCAN
+        self.bus.send(can.Message(timestamp=time.time(), arbitration_id=m.frame_id,
+                                  data=bytes(data), is_extended_id=False))
 
     def _publish(self) -> None:
         slip_rpm = self.w_in / RPM
@@ -218,6 +224,7 @@ class FakeEcu:
 
     def _run(self) -> None:
         next_due = time.monotonic()
+        self.t_start = time.time()
         while not self._stop.is_set():
             valid = self._receive()
             self._step(valid)
@@ -227,11 +234,13 @@ class FakeEcu:
             delay = next_due - time.monotonic()
             if delay > 0:
                 self._stop.wait(delay)
-            elif delay < -0.1:
+            elif delay < -0.2:  # hopelessly behind: restart the clock
                 next_due = time.monotonic()
+                self.t_start = time.time() - self.cycle * self.dt
 
     def start(self) -> "FakeEcu":
-        self.bus = can.Bus(interface="virtual", channel=self.channel)
+        self.t_start = time.time()
+        self.bus = can.Bus(interface="virtual", channel=self.channel, preserve_timestamps=True)
         self._thread = threading.Thread(target=self._run, name="fake-ecu", daemon=True)
         self._thread.start()
         return self

@@ -40,8 +40,8 @@ class Rejection:
 
 @dataclass
 class Latest:
-    t_rx_s: float      # host monotonic time of reception
-    timestamp: float   # the frame's own timestamp
+    t_rx_s: float      # host monotonic time of reception (for waits and ages)
+    t_frame_s: float   # the frame's own timestamp on the host's wall clock (for analysis)
     signals: dict[str, float]
 
 
@@ -79,7 +79,7 @@ class Bench:
         self._cond = threading.Condition()
         self._latest: dict[str, Latest] = {}
         self._listeners: list[FrameListener] = []
-        self._decoded_listeners: list[Callable[[str, dict, float], None]] = []
+        self._decoded_listeners: list[Callable[[str, dict, float], None]] = []  # (name, sig, t_frame)
         self.rejections: list[Rejection] = []
         self.frames_received = 0
         self.frames_sent = 0
@@ -87,8 +87,10 @@ class Bench:
         self.malformed_frames = 0
         self.error_frames = 0
         self.tx_failures = 0
+        self.tx_worst_late_s = 0.0   # worst lateness of a cyclic PressureCmd against its slot
         self.last_tx_error: Optional[Exception] = None
         self._rx_error: Optional[Exception] = None
+        self._clock_offset_s: Optional[float] = None
         self._stop = threading.Event()
         self._rx_thread: Optional[threading.Thread] = None
 
@@ -96,6 +98,9 @@ class Bench:
         self._p_lock = threading.Lock()
         self._pressure_fn: Optional[Callable[[float], float]] = None
         self._pressure_t0 = 0.0
+        self._profile_pending = False
+        self._profile_started = threading.Event()
+        self.profile_t0_wall_s = 0.0
         self._clear_faults_cycles = 0
         self.pressure_cmd_kPa = 0.0
         self._tx_thread: Optional[threading.Thread] = None
@@ -152,7 +157,8 @@ class Bench:
             self._listeners = [x for x in self._listeners if x is not listener]
 
     def add_decoded_listener(self, listener: Callable[[str, dict, float], None]) -> None:
-        """``listener(message_name, signals, t_rx_s)`` for every trusted, decoded frame."""
+        """``listener(message_name, signals, t_frame_s)`` for every trusted, decoded frame;
+        ``t_frame_s`` is the frame's timestamp on the host's wall clock (see frame_time)."""
         with self._cond:
             self._decoded_listeners = self._decoded_listeners + [listener]
 
@@ -176,6 +182,21 @@ class Bench:
             if msg is None:
                 continue
             self._handle(msg, time.monotonic())
+
+    def frame_time(self, msg: Any) -> float:
+        """The frame's timestamp on the host wall clock (time.time()).
+
+        socketcan, virtual and socketcand on this host stamp frames with the wall clock, so
+        the frame's own timestamp (free of this process's scheduling delays) is used. Another
+        clock (a remote socketcand, an interface counting from 0) is mapped with the smallest
+        observed reception delay."""
+        wall = time.time()
+        delay = wall - float(msg.timestamp)
+        est = self._clock_offset_s
+        # running minimum that relaxes slowly (0.1 ms per frame) to follow a changed clock
+        self._clock_offset_s = delay if est is None else min(est + 1e-4, delay)
+        offset = self._clock_offset_s
+        return float(msg.timestamp) + (offset if abs(offset) > 0.5 else 0.0)
 
     def _handle(self, msg: Any, t_rx_s: float) -> None:
         self.frames_received += 1
@@ -202,12 +223,13 @@ class Bench:
         except Exception:  # wrong length or bits the DBC cannot decode
             self.malformed_frames += 1
             return
+        t_frame = self.frame_time(msg)
         with self._cond:
-            self._latest[m.name] = Latest(t_rx_s, float(msg.timestamp), signals)
+            self._latest[m.name] = Latest(t_rx_s, t_frame, signals)
             listeners = self._decoded_listeners
             self._cond.notify_all()
         for listener in listeners:
-            listener(m.name, signals, t_rx_s)
+            listener(m.name, signals, t_frame)
 
     def _check_rx(self) -> None:
         if self._rx_error is not None:
@@ -309,17 +331,29 @@ class Bench:
         period = self.pressure_period_s
         next_due = time.monotonic()
         while not self._tx_stop.is_set():
+            now = time.monotonic()
             with self._p_lock:
+                starting = self._profile_pending
+                if starting:  # the profile's t = 0 is this frame
+                    self._pressure_t0, self._profile_pending = now, False
                 fn, t0 = self._pressure_fn, self._pressure_t0
                 clear = self._clear_faults_cycles > 0
                 if clear:
                     self._clear_faults_cycles -= 1
-            now = time.monotonic()
             p = 0.0 if fn is None else fn(now - t0)
             lo, hi = self.pressure_limits_kPa
             p = min(max(p, lo), hi)
             self.pressure_cmd_kPa = p
-            self.send(_dbc.PRESSURE_CMD, {"Pressure_kPa": p, "ClearFaults": 1 if clear else 0})
+            msg = self.encode(_dbc.PRESSURE_CMD, {"Pressure_kPa": p,
+                                                  "ClearFaults": 1 if clear else 0})
+            if starting:
+                self.profile_t0_wall_s = time.time()
+            self._send(msg)
+            if starting:
+                self._profile_started.set()
+            late = now - next_due
+            if late > self.tx_worst_late_s:
+                self.tx_worst_late_s = late
             next_due += period
             delay = next_due - time.monotonic()
             if delay < -period:  # fell behind (a stalled process): restart the grid
@@ -345,16 +379,19 @@ class Bench:
             self._pressure_t0 = time.monotonic()
         self._ensure_pressure_thread()
 
-    def apply_profile(self, profile: Callable[[float], float], t0: Optional[float] = None) -> float:
-        """Follows ``profile(t_s)`` (kPa) from ``t0`` (monotonic, default now); returns t0."""
+    def apply_profile(self, profile: Callable[[float], float]) -> float:
+        """Follows ``profile(t_s)`` (kPa); t = 0 is the next cyclic frame. Waits for that frame
+        and returns its wall-clock send time (also in ``profile_t0_wall_s``)."""
         if isinstance(profile, Profile):
             for p in profile.pressures_kPa:
                 check_pressure(p, f"profile {profile.name}: pressure", self.pressure_limits_kPa)
-        t0 = time.monotonic() if t0 is None else t0
+        self._profile_started.clear()
         with self._p_lock:
-            self._pressure_fn, self._pressure_t0 = profile, t0
+            self._pressure_fn, self._profile_pending = profile, True
         self._ensure_pressure_thread()
-        return t0
+        if not self._profile_started.wait(1.0 + 10 * self.pressure_period_s):
+            raise BusError(f"the pressure command thread stalled on {self.channel_info}")
+        return self.profile_t0_wall_s
 
     def clear_faults(self, cycles: int = 3) -> None:
         """Sets ClearFaults in the next ``cycles`` pressure commands."""
@@ -448,10 +485,10 @@ class Bench:
         try:
             self.add_decoded_listener(recorder.on_decoded)
             self.rig(RIG_COAST, 0.0)
-            t0 = self.apply_profile(profile)
-            recorder.start(t0)
+            t_apply = time.monotonic()
+            recorder.start(self.apply_profile(profile))
             locked = self.wait_for(_dbc.STATUS, lambda s: s["ClutchState"] == _dbc.CLUTCH_LOCKED,
-                                   timeout_s, after_s=t0)
+                                   timeout_s, after_s=t_apply)
             if locked is not None:
                 end = time.monotonic() + post_lock_s
                 while time.monotonic() < end:

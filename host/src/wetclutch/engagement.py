@@ -22,7 +22,8 @@ SAMPLE_SIGNALS = (
 
 @dataclass
 class EngagementResult:
-    """One engagement. Times are seconds since the pressure profile started (host clock)."""
+    """One engagement. Times are seconds on the ECU's step clock since the profile started
+    (see EngagementRecorder)."""
 
     index: int
     profile: str
@@ -116,51 +117,85 @@ def series_table(results: list[EngagementResult]) -> str:
 
 
 class EngagementRecorder:
-    """Samples the bench at every trusted Status frame while recording."""
+    """Samples the bench at every trusted Status frame.
+
+    The time axis is the ECU's own step clock: the Status alive counter (with the lost frames
+    it reveals) times the DBC cycle time, so transport and host scheduling jitter do not enter
+    lock-up times or energy integrals. t = 0 is the last Status stamped before the profile's
+    first PressureCmd went out (the ECU's next step is the first that can apply it)."""
 
     def __init__(self, bench: Any, profile: Any, speed_rpm: float, index: int = 1) -> None:
         self.bench = bench
         self.profile = profile
         self.speed_rpm = speed_rpm
         self.index = index
+        self.cycle_s = _dbc.cycle_time_s(bench.db.get_message_by_name(_dbc.STATUS)) or 0.01
         self._lock = threading.Lock()
-        self._t0: Optional[float] = None
+        self._t0_wall: Optional[float] = None
         self._held: dict[str, float] = {}
-        self.samples: dict[str, list[float]] = {"t_s": []}
-        for name in SAMPLE_SIGNALS:
-            self.samples[name] = []
-        self._e2e_start = E2EStats()
+        self._rows: list[tuple[float, dict[str, float]]] = []  # (frame time, signals)
+        self._e2e_start = bench.e2e_stats()[_dbc.STATUS]
         self._temp_start: Optional[float] = None
+        for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR):
+            latest = bench.latest(name)
+            if latest is not None:
+                self._held.update(latest.signals)
+        seed = bench.latest(_dbc.STATUS)
+        if seed is not None:
+            self._add(seed.signals, seed.t_frame_s)
 
-    def start(self, t0: float) -> None:
+    def start(self, t0_wall_s: float) -> None:
+        """t0: wall-clock send time of the profile's first PressureCmd."""
         with self._lock:
             thermal = self.bench.latest(_dbc.THERMAL)
             self._temp_start = None if thermal is None else thermal.signals["TempBulk_C"]
-            for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR):
-                latest = self.bench.latest(name)
-                if latest is not None:
-                    self._held.update(latest.signals)
-            self._e2e_start = self.bench.e2e_stats()[_dbc.STATUS]
-            self._t0 = t0
+            self._t0_wall = t0_wall_s
 
-    def on_decoded(self, message: str, signals: dict, t_rx_s: float) -> None:
+    def _add(self, signals: dict, t_frame_s: float) -> None:
+        row = dict(self._held)
+        row.update(signals)
+        if self._rows and t_frame_s <= self._rows[-1][0]:
+            return
+        self._rows.append((t_frame_s, row))
+
+    def on_decoded(self, message: str, signals: dict, t_frame_s: float) -> None:
         with self._lock:
             if message != _dbc.STATUS:
                 self._held.update(signals)
-                return
-            if self._t0 is None or t_rx_s < self._t0:
-                return
-            row = dict(self._held)
-            row.update(signals)
-            row["Pressure_kPa"] = self.bench.pressure_cmd_kPa
-            self.samples["t_s"].append(t_rx_s - self._t0)
-            for name in SAMPLE_SIGNALS:
-                self.samples[name].append(float(row.get(name, math.nan)))
+            else:
+                self._add(signals, t_frame_s)
+
+    def _ecu_times(self) -> list[float]:
+        """Step clock of the recorded Status frames from their alive counters."""
+        times = [0.0]
+        for (ts_a, a), (ts_b, b) in zip(self._rows, self._rows[1:]):
+            k = int(b.get("Status_Counter", 0) - a.get("Status_Counter", 0)) % 15 or 15
+            k_time = round((ts_b - ts_a) / self.cycle_s)
+            if k_time >= 15:  # a gap longer than the counter can tell
+                k += 15 * round((k_time - k) / 15)
+            times.append(times[-1] + k * self.cycle_s)
+        return times
 
     def result(self) -> EngagementResult:
         with self._lock:
             e2e = self.bench.e2e_stats()[_dbc.STATUS].minus(self._e2e_start)
-            return summarise(self.samples, index=self.index,
+            ecu_t = self._ecu_times()
+            t0_wall = self._t0_wall if self._t0_wall is not None else -math.inf
+            i0 = 0
+            for i, (ts, _) in enumerate(self._rows):
+                if ts <= t0_wall:
+                    i0 = i
+            samples: dict[str, list[float]] = {"t_s": []}
+            for name in SAMPLE_SIGNALS:
+                samples[name] = []
+            for i in range(i0, len(self._rows)):
+                t = ecu_t[i] - ecu_t[i0]
+                row = self._rows[i][1]
+                row["Pressure_kPa"] = float(self.profile(t)) if i > i0 else 0.0
+                samples["t_s"].append(t)
+                for name in SAMPLE_SIGNALS:
+                    samples[name].append(float(row.get(name, math.nan)))
+            return summarise(samples, index=self.index,
                              profile=getattr(self.profile, "name", str(self.profile)),
                              speed_rpm=self.speed_rpm, temp_start_C=self._temp_start, e2e=e2e)
 
@@ -192,9 +227,9 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
         power_W = torque[i] * 0.5 * (slip_rad_s[i - 1] + slip_rad_s[i])
         if math.isfinite(power_W):
             energy_J += power_W * dt
-        # mean torque over the slipping interval up to lock-up
-        if i <= end and state[i - 1] == _dbc.CLUTCH_SLIPPING and math.isfinite(torque[i - 1]):
-            torque_area += 0.5 * (torque[i - 1] + torque[i]) * dt
+        # mean torque over the slipping intervals up to lock-up (same torque convention)
+        if i <= end and state[i] == _dbc.CLUTCH_SLIPPING and math.isfinite(torque[i]):
+            torque_area += torque[i] * dt
             slip_time += dt
     window = torque[: end + 1] if n else []
     peak = max((abs(x) for x in _finite(window)), default=math.nan)

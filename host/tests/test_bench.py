@@ -1,0 +1,156 @@
+"""The Bench API against the fake ECU: engagement results vs closed forms, E2E handling."""
+import math
+import time
+
+import can
+import pytest
+
+import wetclutch
+from wetclutch import profile
+from wetclutch.errors import NoResponseError, UsageError
+from wetclutch.protection import E2EStatus, protect
+
+from fake_ecu import FakeEcu
+
+RPM = 2 * math.pi / 60
+J, N_FACES, MU, AREA, RM = 0.05, 4, 0.1, 0.01, 0.075   # FakeEcu defaults
+
+
+def torque_Nm(p_kPa):
+    return N_FACES * MU * p_kPa * 1e3 * AREA * RM
+
+
+def test_step_engagement_matches_closed_form(channel):
+    m_cp = 50.0
+    w0 = 1000 * RPM
+    with FakeEcu(channel, m_cp_J_K=m_cp) as ecu, \
+            wetclutch.Bench(interface="virtual", channel=channel) as bench:
+        r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0)
+    T = torque_Nm(100.0)                       # 30 N m
+    assert r.locked
+    # t = J w0 / T, on the ECU's 10 ms step clock, plus at most one cycle to reach the ECU
+    assert J * w0 / T <= r.lockup_time_s <= J * w0 / T + 0.0201
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.05)  # E = 1/2 J w0^2
+    assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
+    assert r.peak_torque_Nm == pytest.approx(T, rel=0.01)
+    assert r.mean_torque_Nm == pytest.approx(T, rel=0.02)
+    assert r.mu_min == pytest.approx(MU, abs=0.002) and r.mu_max == pytest.approx(MU, abs=0.002)
+    # adiabatic bulk rise E/(m cp) (the cooling over 0.2 s is < 1 %), 0.1 K DBC resolution
+    assert r.temp_rise_C == pytest.approx(0.5 * J * w0 ** 2 / m_cp, abs=0.25)
+    assert r.peak_hot_C >= r.temp_start_C + r.temp_rise_C - 0.1
+    assert r.faults == ()
+    assert r.e2e.rejected == 0 and r.e2e.lost == 0
+    n = len(r.samples["t_s"])
+    assert n >= 15 and all(len(v) == n for v in r.samples.values())
+    assert ecu.crc_errors == 0 and ecu.seq_errors == 0
+
+
+def test_ramp_engagement_matches_closed_form(channel):
+    # T(t) = k t with k = T(200 kPa)/0.5 s; J w0 = k t^2 / 2 -> t = sqrt(2 J w0 / k)
+    w0 = 1000 * RPM
+    k = torque_Nm(200.0) / 0.5
+    t_lock = math.sqrt(2 * J * w0 / k)
+    with FakeEcu(channel), wetclutch.Bench(interface="virtual", channel=channel) as bench:
+        r = bench.engage(profile.ramp(200.0, 0.5), speed_rpm=1000.0, timeout_s=3.0)
+    assert r.locked
+    assert t_lock - 0.0101 <= r.lockup_time_s <= t_lock + 0.0201
+    assert r.peak_torque_Nm == pytest.approx(k * t_lock, rel=0.1)
+    assert r.mean_torque_Nm == pytest.approx(J * w0 / t_lock, rel=0.1)   # impulse J w0
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.05)
+
+
+def test_no_lockup_is_reported_not_raised(channel, ecu, bench):
+    r = bench.engage(profile.step(1.0), speed_rpm=500.0, timeout_s=0.3)
+    assert not r.locked and r.lockup_time_s is None
+    assert "not locked" in wetclutch.summary_table(r)
+
+
+def test_bad_status_frames_are_counted_in_the_engagement(channel, ecu, bench):
+    injected = []
+
+    def inject(name, signals, _t):
+        if name == "Status" and signals["ClutchState"] == 1 and not injected:
+            injected.append(1)
+            ecu.corrupt_status, ecu.skip_status = 3, 2
+
+    bench.add_decoded_listener(inject)
+    r = bench.engage(profile.step(100.0), speed_rpm=800.0, timeout_s=3.0)
+    assert r.e2e.crc_errors == 3
+    assert r.e2e.lost == 3 + 2     # the counters of the 3 rejected frames plus the 2 dropped
+    assert "E2E: 3 bad CRC" in r.faults_text()
+    assert sum(1 for x in bench.rejections if x.status is E2EStatus.WRONG_CRC) == 3
+    # the step clock still counts every ECU cycle: the lock-up time is unaffected
+    w0, T = 800 * RPM, torque_Nm(100.0)
+    assert J * w0 / T <= r.lockup_time_s <= J * w0 / T + 0.0201
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.1)
+
+
+def test_untrusted_status_never_becomes_the_latest(channel, bench):
+    with can.Bus(interface="virtual", channel=channel) as ecu_bus:
+        msg = bench.db.get_message_by_name("Status")
+
+        def status(counter, torque, crc_ok=True):
+            data = msg.encode({s.name: 0 for s in msg.signals} | {"Torque_Nm": torque,
+                                                                  "ClutchState": 1})
+            data = bytearray(protect(data, 0x1200, counter))
+            if not crc_ok:
+                data[0] ^= 0xFF
+            ecu_bus.send(can.Message(arbitration_id=0x200, data=bytes(data), is_extended_id=False))
+            time.sleep(0.05)
+            return bench.status()["Torque_Nm"]
+
+        assert status(0, 1.0) == 1.0
+        assert status(1, 2.0) == 2.0
+        assert status(1, 99.0) == 2.0                 # repeated counter: rejected
+        assert status(2, 98.0, crc_ok=False) == 2.0   # wrong CRC: rejected
+        assert status(5, 5.0) == 5.0                  # jump: accepted, 3 lost (2, 3, 4)
+    st = bench.e2e_stats()["Status"]
+    assert (st.ok, st.repeated, st.crc_errors, st.lost) == (3, 1, 1, 3)
+    assert [x.status for x in bench.rejections] == [E2EStatus.REPEATED, E2EStatus.WRONG_CRC]
+
+
+def test_silent_bus_gives_a_clear_error(bench):
+    bench.status_timeout_s = 0.2
+    with pytest.raises(NoResponseError, match="no valid Status frame .* is wetclutch-ecu running"):
+        bench.engage(profile.step(100.0), speed_rpm=500.0)
+
+
+def test_spin_up_timeout(channel):
+    with FakeEcu(channel, spinup_rpm_s=100.0), \
+            wetclutch.Bench(interface="virtual", channel=channel) as bench:
+        with pytest.raises(NoResponseError, match="did not reach 1000 rpm"):
+            bench.engage(profile.step(100.0), speed_rpm=1000.0, spinup_timeout_s=0.3)
+
+
+def test_out_of_range_commands(channel, bench):
+    with pytest.raises(UsageError, match=r"3500 kPa out of range \[0, 3000\]"):
+        bench.set_pressure(3500.0)
+    with pytest.raises(UsageError, match="out of range"):
+        bench.set_pressure(float("nan"))
+    with pytest.raises(UsageError, match="RigSpeedIn_rpm 20000 rpm out of range"):
+        bench.rig("spin_up", 20000.0)
+    with pytest.raises(UsageError, match="unknown rig mode"):
+        bench.rig("fly")
+    with pytest.raises(UsageError, match="OilTempCmd_C 300 out of range"):
+        bench.rig_load(oil_temp_C=300.0)
+
+
+def test_close_stops_commands_and_the_ecu_goes_safe(channel):
+    with FakeEcu(channel, timeout_cycles=5) as ecu:
+        with wetclutch.Bench(interface="virtual", channel=channel) as bench:
+            bench.set_pressure(50.0)
+            assert bench.wait_for("Status", lambda s: s["SafeState"] == 0, 1.0) is not None
+            assert bench.wait_for("Speeds", lambda s: abs(s["PressureAct_kPa"] - 50.0) < 0.2, 1.0)
+            sent = bench.frames_sent
+        assert bench.frames_sent >= sent + 2          # close() commanded 0 kPa before stopping
+        time.sleep(0.3)
+        assert ecu.safe and ecu.p_act == 0.0
+
+
+def test_rig_commands_reach_the_ecu_with_a_stale_counter(channel, ecu, bench):
+    """A second session starts its counter at 0 again; the repeated send still gets through."""
+    bench.wait_status()
+    ecu.last_counter["RigCmd"] = 0      # as if a previous session ended on counter 0
+    bench.rig("spin_up", 600.0)
+    assert bench.wait_for("Speeds", lambda s: abs(s["SpeedIn_rpm"] - 600.0) < 1.0, 1.0)
+    assert ecu.seq_errors == 1
