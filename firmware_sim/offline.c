@@ -222,7 +222,9 @@ static const double pow10_tab[10] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8
 static char *put_fixed(char *p, double v, int decimals)
 {
     if (!isfinite(v)) {
-        memcpy(p, "nan", 3);
+        p[0] = 'n';   /* not reached with the library's finite outputs; kept parseable */
+        p[1] = 'a';
+        p[2] = 'n';
         return p + 3;
     }
     const double scale = pow10_tab[decimals];
