@@ -110,6 +110,106 @@ __attribute__((noinline)) static uint32_t stack_used_B(void (*fn)(void))
     return 4u * (PAINT_WORDS - i);
 }
 
+/* --- instructions per step on the target ------------------------------------------------------
+ * Under `qemu -icount shift=0` each instruction advances virtual time by 1 ns and SysTick (processor
+ * clock) counts virtual time, so ticks are proportional to executed instructions. The ratio is
+ * calibrated with a loop of known length; without -icount the figures are meaningless and skipped. */
+#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+
+static uint32_t ticks_now(void)
+{
+    return SYST_CVR;
+}
+
+static uint32_t ticks_since(uint32_t start)
+{
+    return (start - SYST_CVR) & 0xFFFFFFu; /* down-counter, 24 bits */
+}
+
+/* 2 instructions per iteration (subs, bne) */
+__attribute__((noinline)) static void spin(uint32_t n)
+{
+    __asm__ volatile("1: subs %0, %0, #1\n\tbne 1b" : "+r"(n) : : "cc");
+}
+
+static void nothing(void)
+{
+}
+
+static float instr_per_tick;
+
+static float instructions_per_call(void (*fn)(void), uint32_t n)
+{
+    uint32_t t0 = ticks_now();
+    for (uint32_t i = 0; i < n; ++i) {
+        nothing();
+    }
+    const uint32_t base = ticks_since(t0);
+    t0 = ticks_now();
+    for (uint32_t i = 0; i < n; ++i) {
+        fn();
+    }
+    const uint32_t used = ticks_since(t0);
+    return ((float)used - (float)base) * instr_per_tick / (float)n;
+}
+
+static void clutch_lumped(void)
+{
+    wc_clutch_in_t in = {500.0f, 2000.0f, 500.0f, 80.0f};
+    (void)wc_clutch_step(&probe_clutch, &in, &probe_out);
+}
+
+static void clutch_lumped_open(void)
+{
+    wc_clutch_in_t in = {0.0f, 2000.0f, 500.0f, 80.0f};
+    (void)wc_clutch_step(&probe_clutch, &in, &probe_out);
+}
+
+static void report_target_instructions(void)
+{
+    SYST_RVR = 0xFFFFFFu;
+    SYST_CVR = 0u;
+    SYST_CSR = 5u; /* processor clock, enabled, no interrupt */
+    const uint32_t t0 = ticks_now();
+    spin(100000u);
+    const uint32_t cal = ticks_since(t0);
+    if (cal == 0u) {
+        sh_write0("arm_step_instructions: n/a (SysTick not running)\n");
+        return;
+    }
+    instr_per_tick = 200000.0f / (float)cal;
+    /* exactly 40 instructions per tick when QEMU runs with -icount shift=0 at 25 MHz */
+    if (!(instr_per_tick > 39.0f && instr_per_tick < 41.0f)) {
+        sh_write0("arm_step_instructions: n/a (run QEMU with -icount shift=0)\n");
+        return;
+    }
+    static const struct {
+        const char *name;
+        int rings;
+        void (*fn)(void);
+    } cases[] = {
+        {"arm_step_instructions_lumped_slip", 0, clutch_lumped},
+        {"arm_step_instructions_lumped_open", 0, clutch_lumped_open},
+        {"arm_step_instructions_rings16_slip", 16, clutch_lumped},
+        {"arm_step_instructions_rings16_open", 16, clutch_lumped_open},
+    };
+    for (unsigned i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        wc_params_default(&probe_params);
+        probe_params.thermal.rings = cases[i].rings;
+        if (wc_clutch_init(&probe_clutch, &probe_params, 0.001f, 0) != WC_OK) {
+            sh_write0("instruction probe: init failed\n");
+            return;
+        }
+        const float ins = instructions_per_call(cases[i].fn, 1000u);
+        sh_write0(cases[i].name);
+        sh_write0(": ");
+        sh_write_u32((uint32_t)(ins + 0.5f));
+        sh_write0("  (Cortex-M4F Thumb-2 -Os, wc_clutch_step, qemu -icount)\n");
+    }
+}
+
 int main(void);
 int main(void)
 {
@@ -208,6 +308,8 @@ int main(void)
     sh_write0(" B, wc_clutch_step ");
     sh_write_u32(stack_used_B(call_clutch_step));
     sh_write0(" B (including the probe's call wrapper)\n");
+
+    report_target_instructions();
 
     sh_write0("sizeof(wc_clutch_t) ");
     sh_write_u32((uint32_t)sizeof(wc_clutch_t));

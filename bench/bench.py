@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """`make bench`: the performance figures of issue 7 as `key: value` lines (also written to --out).
 
+  arm_step_instructions_*  the same step on the Cortex-M4F test image (qemu -icount, from make test-arm)
   step_instructions_*   valgrind --tool=callgrind --toggle-collect=wc_clutch_step on bench/wc_bench.c
                         (host gcc -O2 library): instructions collected inside the step (inclusive of
                         libm) divided by the number of steps. Reported per operating phase; the
@@ -82,6 +83,18 @@ def bench_instructions(args):
         emit(f'step_profile_{name}_slip', f'inclusive per step: {prof}')
         eng = callgrind_per_step(args.valgrind, args.bench, 'wc_engage_step', 'engage_step', rings, 4 * n, args.work)
         emit(f'engage_step_instructions_{name}', f'{eng:.0f}  (wc_engage_step, mean over inertia-stop cycles)')
+
+
+def bench_arm(args):
+    """Instructions per step on the Cortex-M4F image (from make test-arm's log, qemu -icount)."""
+    if not (args.arm_log and os.path.exists(args.arm_log)):
+        emit('arm_step_instructions', f'n/a (no {args.arm_log}; run make test-arm)')
+        return
+    with open(args.arm_log, encoding='utf-8') as fh:
+        for line in fh:
+            if line.startswith('arm_step_instructions'):
+                key, _, val = line.partition(':')
+                emit(key.strip(), val.strip())
 
 
 def make_profile(path, seconds):
@@ -277,10 +290,11 @@ def main():
     ap.add_argument('--pressure', type=float, default=500.0)
     ap.add_argument('--t-end', type=float, default=1.5)
     ap.add_argument('--rt-seconds', type=float, default=30.0)
-    ap.add_argument('--only', default='instructions,offline,python,rt')
+    ap.add_argument('--arm-log')
+    ap.add_argument('--only', default='instructions,arm,offline,python,rt')
     args = ap.parse_args()
     args.work = tempfile.mkdtemp(prefix='wc-bench-')
-    parts = {'instructions': bench_instructions, 'offline': bench_offline, 'python': bench_python, 'rt': bench_rt}
+    parts = {'instructions': bench_instructions, 'arm': bench_arm, 'offline': bench_offline, 'python': bench_python, 'rt': bench_rt}
     failed = False
     for name in args.only.split(','):
         try:

@@ -21,8 +21,9 @@ ARM_OPT     := -Os -ffunction-sections -fdata-sections
 ARM_CFLAGS  := $(ARM_CPU) $(ARM_OPT) -g $(STRICT_CFLAGS) -I$(ROOT)/include -I$(ROOT)/arm
 ARM_LDFLAGS := $(ARM_CPU) -nostartfiles --specs=nano.specs --specs=nosys.specs \
                -T$(ROOT)/arm/mps2_an386.ld -Wl,--gc-sections
+# -icount shift=0: virtual time advances 1 ns per instruction, so SysTick counts instructions
 ARM_QEMU    := $(QEMU_ARM) -M mps2-an386 -nographic -monitor none -serial none \
-               -semihosting-config enable=on,target=native
+               -semihosting-config enable=on,target=native -icount shift=0
 
 ARM_OUT      := $(BUILD)/arm
 ARM_HDRS     := $(wildcard $(ROOT)/include/*.h $(ROOT)/lib/*.h)

@@ -7,7 +7,7 @@ BENCH_OUT      := $(BUILD)/bench
 BENCH_BIN      := $(BENCH_OUT)/wc_bench
 BENCH_PROBE    := $(BENCH_OUT)/rt_probe.so
 BENCH_BASELINE := $(BENCH_OUT)/rt_baseline
-BENCH_ONLY     ?= instructions,offline,python,rt
+BENCH_ONLY     ?= instructions,arm,offline,python,rt
 BENCH_CONFIG   ?= $(ROOT)/firmware_sim/config/default.ini
 
 $(BENCH_BIN): $(ROOT)/bench/wc_bench.c $(BUILD)/lib/libwetclutch.a $(wildcard $(ROOT)/include/*.h)
@@ -20,7 +20,7 @@ $(BENCH_BASELINE): $(ROOT)/bench/rt_baseline.c
 	@mkdir -p $(@D)
 	$(CC) $(STRICT_CFLAGS) -O2 -o $@ $<
 
-bench: venv lib ecu $(BENCH_BIN) $(BENCH_PROBE) $(BENCH_BASELINE)
+bench: venv lib ecu test-arm $(BENCH_BIN) $(BENCH_PROBE) $(BENCH_BASELINE)
 	$(PY) $(ROOT)/bench/bench.py --bench $(BENCH_BIN) --ecu $(BUILD)/ecu/wetclutch-ecu \
 	  --config $(BENCH_CONFIG) --dbc $(DBC) --probe $(BENCH_PROBE) --baseline $(BENCH_BASELINE) \
-	  --only $(BENCH_ONLY) --out $(BUILD)/bench.txt
+	  --arm-log $(BUILD)/arm/test-arm.log --only $(BENCH_ONLY) --out $(BUILD)/bench.txt
