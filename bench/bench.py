@@ -291,9 +291,13 @@ def main():
     ap.add_argument('--t-end', type=float, default=1.5)
     ap.add_argument('--rt-seconds', type=float, default=30.0)
     ap.add_argument('--arm-log')
+    ap.add_argument('--work', help='directory for callgrind outputs, profiles and traces')
     ap.add_argument('--only', default='instructions,arm,offline,python,rt')
     args = ap.parse_args()
-    args.work = tempfile.mkdtemp(prefix='wc-bench-')
+    if args.work:
+        os.makedirs(args.work, exist_ok=True)
+    else:
+        args.work = tempfile.mkdtemp(prefix='wc-bench-')
     parts = {'instructions': bench_instructions, 'arm': bench_arm, 'offline': bench_offline, 'python': bench_python, 'rt': bench_rt}
     failed = False
     for name in args.only.split(','):

@@ -23,4 +23,4 @@ $(BENCH_BASELINE): $(ROOT)/bench/rt_baseline.c
 bench: venv lib ecu test-arm $(BENCH_BIN) $(BENCH_PROBE) $(BENCH_BASELINE)
 	$(PY) $(ROOT)/bench/bench.py --bench $(BENCH_BIN) --ecu $(BUILD)/ecu/wetclutch-ecu \
 	  --config $(BENCH_CONFIG) --dbc $(DBC) --probe $(BENCH_PROBE) --baseline $(BENCH_BASELINE) \
-	  --arm-log $(BUILD)/arm/test-arm.log --only $(BENCH_ONLY) --out $(BUILD)/bench.txt
+	  --arm-log $(BUILD)/arm/test-arm.log --work $(BENCH_OUT)/work --only $(BENCH_ONLY) --out $(BUILD)/bench.txt
