@@ -1,7 +1,8 @@
 """Conservative lower bounds on the endpoint's throughput (figures: throughput.py).
 
-The ECU needs about 450 frames/s out (Status + Speeds every 10 ms, the rest slower) and 100-200
-frames/s in; these bounds sit an order of magnitude above that so a loaded machine still passes.
+The ECU sends about 223 frames/s (Status + Speeds every 10 ms, 2 frames every 100 ms, 3 every s) and
+takes 100-200 frames/s; these bounds sit an order of magnitude above that so a loaded machine
+still passes.
 """
 
 from __future__ import annotations
