@@ -51,6 +51,7 @@ static void cooling_time_constant_and_order(void **st) {
         assert_true(err < 100.0 * 0.5 / n); // O(dt/tau)
         if (k > 0) {
             const double ratio = err_prev / err;
+            print_message("cooling: dt = tau/%d, |error| %.4g K, ratio %.3f\n", n, err, ratio);
             if (ratio < 1.8 || ratio > 2.2) {
                 print_error("cooling: error ratio %g for halved dt (expected ~2, first order)\n", ratio);
                 fail();
@@ -371,7 +372,8 @@ static void reset_restores_init(void **st) {
     (void)run_const(&a, 300, WC_R(900.0), WC_R(3000.0), WC_R(0.0), WC_R(90.0));
     assert_true(a.energy_total_J > WC_R(0.0));
     assert_int_equal(wc_clutch_reset(&a), WC_OK);
-    assert_memory_equal(&a, &b, sizeof a);
+    // Every byte up to the last field (tail padding excluded).
+    assert_memory_equal(&a, &b, offsetof(wc_clutch_t, reserved_) + 1);
 }
 
 static void steady_solver_linear_temp_closed_form(void **st) {
