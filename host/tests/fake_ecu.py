@@ -52,6 +52,7 @@ class FakeEcu:
         # state
         self.w_in = 0.0  # rad/s
         self.p_cmd = 0.0
+        self.p_cmd_max = 0.0
         self.p_act = 0.0
         self.rig_mode, self.rig_target_rpm = 2, 0.0
         self.safe, self.missed, self.consecutive = True, timeout_cycles, 0
@@ -101,6 +102,7 @@ class FakeEcu:
                     sig = self.msg[name].decode(bytes(msg.data), decode_choices=False)
                     if name == "PressureCmd":
                         self.p_cmd = sig["Pressure_kPa"]
+                        self.p_cmd_max = max(self.p_cmd_max, self.p_cmd)
                         got_pressure = True
                         self.valid_pressure_frames += 1
                     elif name == "RigCmd":

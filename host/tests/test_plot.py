@@ -1,0 +1,85 @@
+"""Plots: panels with units on a shared time axis and a mu-v scatter that follows the ECU's curve."""
+import math
+import sys
+
+import pytest
+
+import wetclutch
+from wetclutch import plot, profile
+
+from fake_ecu import FakeEcu
+
+
+@pytest.fixture(scope="module")
+def stribeck_run(tmp_path_factory):
+    """An engagement against a fake ECU whose mu falls from 0.14 to 0.10 with slip speed."""
+    tmp = tmp_path_factory.mktemp("plot")
+    log = tmp / "run.blf"
+    with FakeEcu("wc-plot", mu=0.10, mu_static=0.14, v_stribeck_rpm=300.0), \
+            wetclutch.Bench(interface="virtual", channel="wc-plot") as bench, \
+            wetclutch.FrameLogger(log) as logger:
+        bench.add_listener(logger)
+        result = bench.engage(profile.step(100.0), speed_rpm=1200.0, timeout_s=3.0)
+    return result, log
+
+
+def mu_expected(slip_rpm):
+    return 0.10 + 0.04 * math.exp(-abs(slip_rpm) / 300.0)
+
+
+def labels(fig):
+    return [ax.get_ylabel() for ax in fig.axes], [ax.get_xlabel() for ax in fig.axes]
+
+
+def test_figure_from_engagement(stribeck_run, tmp_path):
+    result, _ = stribeck_run
+    out = tmp_path / "eng.png"
+    fig = plot.save(plot.series_from_samples([result]), out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    ylabels, xlabels = labels(fig)
+    assert ylabels == ["pressure [kPa]", "torque [N m]", "speed [rpm]",
+                       "friction coefficient mu [-]", "temperature [degC]",
+                       "friction coefficient mu [-]"]
+    assert xlabels[4] == "time [s]" and xlabels[5] == plot.STRIBECK_X_LABEL
+    time_axes = fig.axes[:5]
+    assert all(time_axes[0].get_shared_x_axes().joined(time_axes[0], ax) for ax in time_axes)
+    # the mu-v scatter points lie on the ECU's curve (DBC resolution 0.002). The ECU uses the
+    # mu of the slip at the start of its step and reports the slip at the end: at most one
+    # step of deceleration, n mu_s F Rm / J dt = 4*0.14*1000*0.075/0.05*0.01 rad/s = 80 rpm
+    offsets = fig.axes[5].collections[0].get_offsets()
+    assert len(offsets) >= 10
+    for slip, mu in offsets:
+        assert mu_expected(slip + 80.3) - 0.0021 <= mu <= mu_expected(slip) + 0.0021
+    # and span the falling curve: high mu at low slip, low at high slip
+    assert max(m for _, m in offsets) - min(m for _, m in offsets) > 0.02
+
+
+def test_plot_from_log_and_from_decoded_csv_as_svg(stribeck_run, tmp_path):
+    from wetclutch import decode, logio
+
+    _, log = stribeck_run
+    svg = tmp_path / "log.svg"
+    fig = plot.save(plot.series_from_file(log), svg, title="from log")
+    text = svg.read_text()
+    for label in ("pressure [kPa]", "torque [N m]", "speed [rpm]", "temperature [degC]",
+                  "time [s]", plot.STRIBECK_X_LABEL, "from log"):
+        assert label in text
+    ax_p = fig.axes[0]
+    assert {line.get_label() for line in ax_p.get_lines()} == {"commanded", "acting"}
+    csv_path = tmp_path / "dec.csv"
+    decode.write_csv(decode.decode_frames(logio.read_frames(log)), csv_path)
+    fig2 = plot.save(plot.series_from_file(csv_path), tmp_path / "csv.png")
+    assert labels(fig2) == labels(fig)
+    # the same data: the torque traces agree point for point
+    a = fig.axes[1].get_lines()[0].get_ydata()
+    b = fig2.axes[1].get_lines()[0].get_ydata()
+    assert list(a) == pytest.approx(list(b))
+
+
+def test_import_is_light():
+    import subprocess
+
+    code = ("import sys, wetclutch, wetclutch.cli, wetclutch.bench; "
+            "print(','.join(m for m in ('numpy', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
