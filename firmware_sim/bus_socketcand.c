@@ -695,8 +695,12 @@ static void accept_clients(ecu_bus_t *b, uint64_t now_ns)
         const int one = 1;
         const int sndbuf = SCD_SNDBUF;
         if (c == NULL || !set_nonblock(fd) || setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0) {
-            fprintf(stderr, "socketcand: client %s refused: %s\n", peer,
-                    c == NULL ? "all " "16" " client slots in use" : strerror(errno));
+            if (c == NULL) {
+                fprintf(stderr, "socketcand: client %s refused: all %d client slots in use\n", peer,
+                        SCD_MAX_CLIENTS);
+            } else {
+                fprintf(stderr, "socketcand: client %s refused: %s\n", peer, strerror(errno));
+            }
             inc(&b->st.net_dropped);
             close(fd);
             continue;
