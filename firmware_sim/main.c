@@ -15,8 +15,8 @@
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_CONFIG = 3, EXIT_BUS = 4, EXIT_IO = 5 };
 
-#define RX_PER_STEP 64          /* bounded work per step; the rest waits for the next step */
-#define MAX_BEHIND_STEPS 100u   /* further behind than this: skip ahead instead of catching up */
+#define RX_PER_STEP 128         /* bounded work per step; the rest waits for the next step */
+#define MAX_BEHIND_STEPS 100u   /* model steps caught up at once after a stall; beyond: skipped */
 
 static volatile sig_atomic_t stop_signal = 0;
 
@@ -153,7 +153,8 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
     fprintf(stderr, "wetclutch-ecu: running on %s, step %llu us, config %s\n", spec,
             (unsigned long long)(step_ns / 1000u), cfg->path);
     const uint64_t t0 = mono_ns();
-    uint64_t deadline = t0;
+    uint64_t deadline = t0;   /* absolute wake-up time of the next step */
+    uint64_t model_ns = 0;    /* time (since t0) of the next model step */
     while (stop_signal == 0) {
         const struct timespec ts = to_ts(deadline);
         const int sr = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);
@@ -162,7 +163,9 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
         }
         const uint64_t wake = mono_ns();
         const uint64_t lateness = wake > deadline ? wake - deadline : 0u;
-        const uint64_t now = deadline - t0;   /* scheduled time: an even cadence for the model */
+        /* Wall time since start: frames are stamped, supervised and sent by it, so a stalled
+         * loop neither fakes a command timeout nor sends frames late in bursts. */
+        const uint64_t now = wake - t0;
         if (now >= end_ns) {
             break;
         }
@@ -174,7 +177,19 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
             ++lc.frames_in;
             ecu_receive(&ecu, &f, now);
         }
-        ecu_step(&ecu, now);
+        /* The model keeps its fixed step: normally one step per wake-up; after a stall it
+         * catches up (at most MAX_BEHIND_STEPS at once, the rest is skipped and counted). */
+        uint32_t n_steps = 0;
+        while (model_ns <= now && n_steps < MAX_BEHIND_STEPS) {
+            ecu_step(&ecu, now);
+            model_ns += step_ns;
+            ++n_steps;
+        }
+        if (model_ns <= now) {
+            const uint64_t behind = (now - model_ns) / step_ns + 1u;
+            lc.skipped_steps += behind;
+            model_ns += behind * step_ns;
+        }
         ecu_frame_t out[ECU_TX_COUNT];
         const size_t n = ecu_tx_due(&ecu, now, out, ECU_TX_COUNT);
         for (size_t i = 0; i < n; ++i) {
@@ -187,17 +202,16 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
                 ++lc.send_down;
             }
         }
-        ecu_bus_service(&bus, wake - t0);
+        ecu_bus_service(&bus, now);
         ecu_bus_stats_t bst;
         ecu_bus_stats(&bus, &bst);
         ecu_note_bus(&ecu, &bst, now);
         const uint64_t done = mono_ns();
         deadline += step_ns;
         ecu_note_overrun(&ecu, lateness, done > deadline, now);
-        if (done > deadline + MAX_BEHIND_STEPS * step_ns) {
-            const uint64_t behind = (done - deadline) / step_ns;
-            lc.skipped_steps += behind;
-            deadline += behind * step_ns;
+        if (done > deadline) {
+            /* Missed wake-ups are not replayed: sleep to the next step boundary after now. */
+            deadline = t0 + ((done - t0) / step_ns + 1u) * step_ns;
         }
     }
     const double wall_s = (double)(mono_ns() - t0) * 1e-9;

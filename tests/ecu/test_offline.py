@@ -100,13 +100,7 @@ def test_inertia_stop_default_clutch(tmp_path, run_ecu):
     assert rows[-1]["energy_J"] == pytest.approx(0.5 * j * w0**2, rel=1e-3)
 
 
-RADIAL_BUG = ("library: the radial model's tridiagonal solve (lib/wc_clutch.c wc__thermal, forward sweep "
-              "'m = ... - g_prev * cp_prev' should be '+') loses heat through conduction even with h = 0; "
-              "reported to the LIB engineer. strict: this fails once the library is fixed, then drop the mark.")
-
-
-@pytest.mark.parametrize("config", [PAPER, pytest.param(DEFAULT, marks=pytest.mark.xfail(strict=True, reason=RADIAL_BUG))],
-                         ids=["lumped", "radial"])
+@pytest.mark.parametrize("config", [PAPER, DEFAULT], ids=["lumped", "radial"])
 def test_adiabatic_rise_is_E_over_m_cp(tmp_path, run_ecu, config):
     cp = read_ini(config)
     cp.set("thermal", "h_W_m2K", "0")
