@@ -181,7 +181,12 @@ def bench_rt(args):
                    env=dict(os.environ, LD_PRELOAD=probe, WC_RT_PROBE_OUT=out))
     base = kv(open(out, encoding='utf-8').read())
     emit('rt_baseline_p99_us', f'{base["p99_us"]}  (a loop that only sleeps to 1 ms deadlines, {base["samples"]} wake-ups; '
-         f'max {base["max_us"]} us)')
+         f'p50 {base["p50_us"]} us, max {base["max_us"]} us)')
+    subprocess.run([args.baseline, '10', '1'], check=True,
+                   env=dict(os.environ, LD_PRELOAD=probe, WC_RT_PROBE_OUT=out))
+    base = kv(open(out, encoding='utf-8').read())
+    emit('rt_baseline_slack1ns_p50_us', f'{base["p50_us"]}  (the same for 10 s with prctl(PR_SET_TIMERSLACK, 1): '
+         f'p99 {base["p99_us"]} us, max {base["max_us"]} us)')
     if not (args.ecu and os.access(args.ecu, os.X_OK)):
         emit('rt_lateness_p99_us', f'n/a (no ECU binary at {args.ecu})')
         return
@@ -262,6 +267,7 @@ def bench_rt(args):
     r = kv(open(out, encoding='utf-8').read())
     p99 = float(r['p99_us'])
     verdict = 'met' if p99 <= 200 else f'MISSED by {p99 - 200:.0f} us'
+    emit('rt_lateness_p50_us', r['p50_us'])
     emit('rt_lateness_p99_us', f'{r["p99_us"]}  ({r["samples"]} steps over {args.rt_seconds} s at 1 ms, socketcand; '
          f'target <= 200 on an idle machine: {verdict})')
     emit('rt_lateness_max_us', f'{r["max_us"]}  (ECU DiagRt WorstLateness_us {diag.get("WorstLateness_us", "n/a")})')
