@@ -11,8 +11,13 @@
 
 int main(int argc, char **argv)
 {
-    const long steps = (argc > 1 ? atol(argv[1]) : 30) * 1000L;
-    if (argc > 2 && prctl(PR_SET_TIMERSLACK, (unsigned long)atol(argv[2]), 0UL, 0UL, 0UL) != 0) {
+    const long seconds = argc > 1 ? strtol(argv[1], NULL, 10) : 30;
+    if (seconds < 1 || seconds > 3600) {
+        fprintf(stderr, "usage: rt_baseline SECONDS(1..3600) [TIMER_SLACK_NS]\n");
+        return 2;
+    }
+    const long steps = seconds * 1000L;
+    if (argc > 2 && prctl(PR_SET_TIMERSLACK, strtoul(argv[2], NULL, 10), 0UL, 0UL, 0UL) != 0) {
         perror("prctl(PR_SET_TIMERSLACK)");
         return 1;
     }

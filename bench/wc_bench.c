@@ -102,7 +102,7 @@ static int engage_once(const wc_params_t *p, const wc_rig_params_t *r, float p_k
         return 1;
     }
     summary_t m = {NAN, 0.0, 0.0, 0.0, 0.0, n};
-    wc_out_t out;
+    wc_out_t out = {0};
     for (long k = 0; k < n; ++k) {
         wc_engage_in_t in = {0};
         in.pressure_kPa = k >= 20 ? p_kpa : 0.0f;
@@ -152,13 +152,47 @@ static int engage(int rings, float p_kpa, double t_end_s, int repeat)
     return 0;
 }
 
+/* Strict number parsing: the whole argument must be a number within [lo, hi]. */
+static int arg_long(const char *s, long lo, long hi, long *v)
+{
+    char *end = NULL;
+    const long x = strtol(s, &end, 10);
+    if (end == s || *end != '\0' || x < lo || x > hi) {
+        fprintf(stderr, "wc_bench: bad integer '%s' (expected %ld..%ld)\n", s, lo, hi);
+        return 0;
+    }
+    *v = x;
+    return 1;
+}
+
+static int arg_double(const char *s, double lo, double hi, double *v)
+{
+    char *end = NULL;
+    const double x = strtod(s, &end);
+    if (end == s || *end != '\0' || !(x >= lo && x <= hi)) {
+        fprintf(stderr, "wc_bench: bad number '%s' (expected %g..%g)\n", s, lo, hi);
+        return 0;
+    }
+    *v = x;
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
+    long rings = 0, n = 0, repeat = 0;
+    double p_kpa = 0.0, t_end = 0.0;
     if (argc == 5 && strcmp(argv[1], "count") == 0) {
-        return count(argv[2], atoi(argv[3]), atol(argv[4]));
+        if (!arg_long(argv[3], 0, WC_MAX_RINGS, &rings) || !arg_long(argv[4], 1, 100000000L, &n)) {
+            return 2;
+        }
+        return count(argv[2], (int)rings, n);
     }
     if (argc == 6 && strcmp(argv[1], "engage") == 0) {
-        return engage(atoi(argv[2]), (float)atof(argv[3]), atof(argv[4]), atoi(argv[5]));
+        if (!arg_long(argv[2], 0, WC_MAX_RINGS, &rings) || !arg_double(argv[3], 0.0, 3000.0, &p_kpa) ||
+            !arg_double(argv[4], 0.001, 3600.0, &t_end) || !arg_long(argv[5], 1, 100000L, &repeat)) {
+            return 2;
+        }
+        return engage((int)rings, (float)p_kpa, t_end, (int)repeat);
     }
     return usage();
 }
