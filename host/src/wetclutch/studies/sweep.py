@@ -269,6 +269,15 @@ def make_sweep_figure(res: SweepResult, title: str | None = None):  # type: igno
             x = [r[key0] if numeric else cats.index(r[key0]) for r in ok]
             y = [float(r[metric]) for r in ok]  # type: ignore[arg-type]
             ax.plot(x, y, "o-", label=name or None, ms=4)
+        ys = [float(r[metric]) for r in res.rows if not r["error"]  # type: ignore[arg-type]
+              and math.isfinite(float(r[metric]))]  # type: ignore[arg-type]
+        if ys:
+            lo, hi = min(ys), max(ys)
+            mid = 0.5 * (lo + hi)
+            if hi - lo <= 1e-3 * abs(mid) and mid != 0:
+                # flat within 0.1 %: show it flat instead of magnifying rounding
+                ax.set_ylim(mid - 0.05 * abs(mid), mid + 0.05 * abs(mid))
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.set_xlabel(key0)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)

@@ -56,7 +56,7 @@ def _isnum(s: str) -> bool:
 
 @dataclass(frozen=True)
 class EngagementSummary:
-    lockup_time_s: float      # first time the state is LOCKED (nan if it never locks)
+    lockup_time_s: float      # lock-up instant (nan if it never locks), see summarise()
     peak_torque_Nm: float     # max |torque|
     mean_mu: float            # mean mu while SLIPPING
     peak_heat_W: float        # max heat power
@@ -79,13 +79,22 @@ def summarise(tr: dict[str, np.ndarray]) -> EngagementSummary:
     state = tr["state"]
     locked = np.nonzero(state == STATE_CODES["LOCKED"])[0]
     slipping = state == STATE_CODES["SLIPPING"]
-    # a lock-up is the first LOCKED row after the clutch has been slipping
+    # a lock-up is the first LOCKED row after the clutch has been slipping; the instant itself
+    # lies between that row and the previous one, where the slip reaches zero: extrapolate the
+    # slip of the last two slipping rows linearly (exact for a constant torque, which is what
+    # the library holds over a step), capped to that interval
     lock_t = math.nan
     if slipping.any():
         first_slip = int(np.argmax(slipping))
         after = locked[locked > first_slip]
         if after.size:
-            lock_t = float(t[after[0]])
+            k = int(after[0])
+            lock_t = float(t[k])
+            if k >= 2 and slipping[k - 1] and slipping[k - 2]:
+                s1, s2 = abs(float(tr["slip_rpm"][k - 1])), abs(float(tr["slip_rpm"][k - 2]))
+                rate = (s2 - s1) / float(t[k - 1] - t[k - 2])
+                if rate > 0:
+                    lock_t = min(lock_t, float(t[k - 1]) + s1 / rate)
     t0_C = float(tr["temp_C"][0])
     return EngagementSummary(
         lockup_time_s=lock_t,
