@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Manual check of wetclutch-ecu on a real SocketCAN vcan0 (run it where vcan0 exists, e.g. in the
-HIL guest:  tests/hil/vm/run.sh -r /tmp/ecuvm -- .venv/bin/python tests/ecu/vcan_manual.py /tmp/ecuvm).
+HIL guest: tests/hil/vm/run.sh -q -r $PWD/build/ecu/vm -- $PWD/.venv/bin/python
+tests/ecu/vcan_manual.py $PWD/build/ecu/vm ; the results directory must not be under /tmp).
 
 Starts the ECU on socketcan:vcan0, then with a raw CAN socket (stdlib only, plus autosar-e2e for
 the CRC, so it starts fast under emulation):
