@@ -19,19 +19,19 @@ static const char *const col_names[C_COUNT] = {"t_s", "pressure_kPa", "speed_in_
                                                "drive_torque_Nm", "load_torque_Nm", "oil_temp_C"};
 /* Ranges of the matching DBC command signals (t_s: any non-negative time). */
 static const double col_min[C_COUNT] = {0.0,
-                                        WCF_META_PRESSURE_CMD_PRESSURE_K_PA_MIN,
-                                        WCF_META_RIG_CMD_RIG_SPEED_IN_RPM_MIN,
-                                        WCF_META_RIG_CMD_RIG_SPEED_OUT_RPM_MIN,
-                                        WCF_META_RIG_LOAD_CMD_DRIVE_TORQUE_NM_MIN,
-                                        WCF_META_RIG_LOAD_CMD_LOAD_TORQUE_NM_MIN,
-                                        WCF_META_RIG_LOAD_CMD_OIL_TEMP_CMD_C_MIN};
+                                        (double)WCF_META_PRESSURE_CMD_PRESSURE_K_PA_MIN,
+                                        (double)WCF_META_RIG_CMD_RIG_SPEED_IN_RPM_MIN,
+                                        (double)WCF_META_RIG_CMD_RIG_SPEED_OUT_RPM_MIN,
+                                        (double)WCF_META_RIG_LOAD_CMD_DRIVE_TORQUE_NM_MIN,
+                                        (double)WCF_META_RIG_LOAD_CMD_LOAD_TORQUE_NM_MIN,
+                                        (double)WCF_META_RIG_LOAD_CMD_OIL_TEMP_CMD_C_MIN};
 static const double col_max[C_COUNT] = {1e7,
-                                        WCF_META_PRESSURE_CMD_PRESSURE_K_PA_MAX,
-                                        WCF_META_RIG_CMD_RIG_SPEED_IN_RPM_MAX,
-                                        WCF_META_RIG_CMD_RIG_SPEED_OUT_RPM_MAX,
-                                        WCF_META_RIG_LOAD_CMD_DRIVE_TORQUE_NM_MAX,
-                                        WCF_META_RIG_LOAD_CMD_LOAD_TORQUE_NM_MAX,
-                                        WCF_META_RIG_LOAD_CMD_OIL_TEMP_CMD_C_MAX};
+                                        (double)WCF_META_PRESSURE_CMD_PRESSURE_K_PA_MAX,
+                                        (double)WCF_META_RIG_CMD_RIG_SPEED_IN_RPM_MAX,
+                                        (double)WCF_META_RIG_CMD_RIG_SPEED_OUT_RPM_MAX,
+                                        (double)WCF_META_RIG_LOAD_CMD_DRIVE_TORQUE_NM_MAX,
+                                        (double)WCF_META_RIG_LOAD_CMD_LOAD_TORQUE_NM_MAX,
+                                        (double)WCF_META_RIG_LOAD_CMD_OIL_TEMP_CMD_C_MAX};
 
 typedef struct {
     double v[C_COUNT];

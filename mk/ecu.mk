@@ -37,7 +37,7 @@ $(ECU_OBJ)/wcf.o: $(GEN_DIR)/wcf.c $(GEN_DIR)/wcf.h
 $(ECU_BIN): $(ECU_OBJ)/main.o $(ECU_CORE_OBJS) $(ECU_SCD_OBJ) $(ECU_LIBA)
 	$(CC) -o $@ $(filter %.o,$^) $(ECU_LDLIBS)
 
-.PHONY: ecu test-ecu test-ecu-unit test-ecu-py
+.PHONY: ecu test-ecu test-ecu-unit test-ecu-py test-ecu-clang
 ecu: $(ECU_BIN)
 ALL_TARGETS  += ecu
 TEST_TARGETS += test-ecu
@@ -73,7 +73,15 @@ test-ecu-py: $(ECU_BIN) $(ECU_PACK) | venv
 	cd $(ROOT) && WETCLUTCH_ECU=$(ECU_BIN) WETCLUTCH_PACK=$(ECU_PACK) \
 	  $(PY) -m pytest -q -p no:cacheprovider $(ECU_TEST_DIR)
 
-test-ecu: test-ecu-unit test-ecu-py
+# The ECU sources must also be clean under clang with a few more warnings than the strict set.
+ECU_ALL_SRCS := $(addprefix $(ROOT)/firmware_sim/,main.c $(ECU_CORE_SRCS))
+test-ecu-clang: $(GEN_WCF)
+	@for f in $(ECU_ALL_SRCS); do \
+	  clang $(filter-out -MMD -MP,$(ECU_CFLAGS)) -Wswitch-enum -Wcast-align -Wmissing-declarations \
+	    -fsyntax-only $$f || exit 1; done
+	@echo "clang: $(words $(ECU_ALL_SRCS)) ECU sources clean"
+
+test-ecu: test-ecu-clang test-ecu-unit test-ecu-py
 
 .PRECIOUS: $(ECU_OBJ)/tests/%.o
 -include $(wildcard $(ECU_OBJ)/*.d $(ECU_OBJ)/tests/*.d)
