@@ -99,3 +99,33 @@ def test_failed_point_reported_not_fatal(default_ini, ecu, tmp_path):
     assert "r_inner_m" in rows[1]["error"] or "r_outer_m" in rows[1]["error"]
     assert "point 1 failed" in proc.stderr and "Traceback" not in proc.stderr
     assert (tmp_path / "s.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_lockup_time_and_energy_closed_form_over_inertia(paper_ini, ecu):
+    """Constant torque (paper example, 144 N m): t = J w0/T and E = 1/2 J w0^2 at every point,
+    also from a decimated trace (the lock-up instant is recovered inside the row interval)."""
+    cfg = load_config(paper_ini)
+    w0 = get_float(cfg, "rig.speed_in_rpm") * RPM
+    for every in (1, 10):
+        res = run_sweep(paper_ini, [("rig.j_in_kgm2", "0.1,0.2,0.4")], profile="step:400",
+                        duration_s=2.0, every=every, ecu=ecu, progress=False)
+        for r in res.rows:
+            J = r["rig.j_in_kgm2"]
+            assert r["lockup_time_s"] == pytest.approx(J * w0 / 144.0, rel=1e-4)
+            # float accumulation of ~1000 step energies into ~2e4 J: a few 1e-5
+            assert r["energy_J"] == pytest.approx(0.5 * J * w0**2, rel=5e-5)
+            assert r["peak_torque_Nm"] == pytest.approx(144.0, rel=1e-6)
+
+
+def test_word_valued_key(default_ini, ecu):
+    """A list of words (pressure law): uniform pressure has the larger mean radius, so more
+    torque at the same force, Rm_up/Rm_uw = 4/3 (Ro^3-Ri^3)/((Ro^2-Ri^2)(Ro+Ri))."""
+    cfg = load_config(default_ini)
+    ri, ro = get_float(cfg, "clutch.r_inner_m"), get_float(cfg, "clutch.r_outer_m")
+    ratio = 4.0 / 3.0 * (ro**3 - ri**3) / ((ro**2 - ri**2) * (ro + ri))
+    res = run_sweep(default_ini, [("clutch.pressure_law", "uniform_wear,uniform_pressure")],
+                    profile="step:800", duration_s=1.0, every=5, ecu=ecu, progress=False,
+                    overrides=[("friction.model", "constant"), ("thermal.rings", 0)])
+    assert [r["clutch.pressure_law"] for r in res.rows] == ["uniform_wear", "uniform_pressure"]
+    uw, up = res.rows
+    assert up["peak_torque_Nm"] / uw["peak_torque_Nm"] == pytest.approx(ratio, rel=1e-5)
