@@ -79,6 +79,18 @@ def bench_instructions(args):
         emit(f'step_instructions_{name}', f'{head:.0f}  (wc_clutch_step, max of open/slip/lock; target <= {lim}: {verdict})')
         for phase, v in per.items():
             emit(f'step_instructions_{name}_{phase}', f'{v:.0f}')
+        # cross-check without toggling: whole-program instructions for 2N minus N steps, over N
+        # (includes the driver loop's few instructions per step)
+        whole = []
+        for k in (n, 2 * n):
+            out = os.path.join(args.work, f'cg.whole.{rings}.{k}.out')
+            subprocess.run([args.valgrind, '--tool=callgrind', f'--callgrind-out-file={out}', args.bench,
+                            'count', 'slip', str(rings), str(k)], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            with open(out, encoding='utf-8') as fh:
+                whole.append(int(re.search(r'^summary:\s+(\d+)', fh.read(), re.M).group(1)))
+        emit(f'step_instructions_{name}_slip_check', f'{(whole[1] - whole[0]) / n:.0f}  '
+             f'(whole program, (I(2N) - I(N)) / N, driver loop included)')
         prof = callgrind_profile(os.path.join(args.work, f'cg.wc_clutch_step.slip.{rings}.out'), n)
         emit(f'step_profile_{name}_slip', f'inclusive per step: {prof}')
         eng = callgrind_per_step(args.valgrind, args.bench, 'wc_engage_step', 'engage_step', rings, 4 * n, args.work)
