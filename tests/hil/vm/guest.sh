@@ -5,7 +5,7 @@
 res="$1"
 export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
 export HOME=/tmp TMPDIR=/tmp MPLCONFIGDIR=/tmp/mpl PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg
-poweroff_now() { sync; echo o > /proc/sysrq-trigger; sleep 30; }
+poweroff_now() { sync; echo o > /proc/sysrq-trigger; sleep 30 2>/dev/null; }
 echo "HIL-GUEST: up, kernel $(uname -r), $(nproc) cpus, uptime $(cut -d' ' -f1 /proc/uptime) s"
 ip link set lo up
 if ! ip link add dev vcan0 type vcan || ! ip link set vcan0 up; then

@@ -6,11 +6,15 @@
 #   tests/hil/vm/run.sh                        # the HIL suite; junit in build/hil/results/junit.xml
 #   tests/hil/vm/run.sh -- python3 x.py ARGS   # any command, run from the repo root in the guest
 #   tests/hil/vm/run.sh -q -- ip -d link show vcan0
+# The guest sees the host's files read-only at the same paths (so build outputs and .venv work
+# as they are), except /tmp, /run and /dev, which are fresh in the guest: keep scripts and
+# inputs in the repo or under build/. Only the results dir (-r) is writable and comes back.
+# Concurrent runs are fine with distinct -r dirs (console: DIR.console.log).
 #
 # Options: -q  do not stream the guest console (its tail is printed on failure)
 #          -t S  overall timeout in seconds (default $HIL_TIMEOUT_S or 2400); qemu is killed after it
 #          -b S  boot timeout in seconds (default $HIL_BOOT_TIMEOUT_S or 300)
-#          -r DIR  results directory (default build/hil/results; emptied first)
+#          -r DIR  results directory (default build/hil/results, console build/hil/console.log; emptied first)
 #          --prepare  only fetch/unpack the kernel and build the initramfs (CI's install step)
 # Environment: HIL_KERNEL_VERSION (e.g. 6.1.0-58; default from `apt-cache depends linux-image-amd64`),
 #              HIL_SMP (2), HIL_MEM_MB (1024), BUILD (build/).
@@ -45,6 +49,12 @@ while [[ $# -gt 0 ]]; do
     esac
 done
 if [[ $# -gt 0 ]]; then cmd=("$@"); else cmd=(bash "$ROOT/tests/hil/pytest.sh" "$RES"); fi
+# Several runs may share the machine: each results dir gets its own console and qemu log.
+if [[ "$RES" == "$HILDIR/results" ]]; then
+    CONSOLE=$HILDIR/console.log; QERR=$HILDIR/qemu.stderr
+else
+    CONSOLE=$RES.console.log; QERR=$RES.qemu.stderr
+fi
 
 say()  { echo "HIL-VM: $*"; }
 die()  { local code=$1; shift; echo "HIL-VM: FAILED: $*" >&2; exit "$code"; }
@@ -59,6 +69,9 @@ done
 mkdir -p "$VMDIR" "$HILDIR"
 
 # ---- kernel: linux-image-<version>-amd64 from Debian, cached in build/vm -----------------------
+# One run at a time fetches/unpacks/packs (concurrent runs wait here, then use the cache).
+exec 9>"$VMDIR/.lock"
+flock -w 600 9 || die 101 "build/vm is locked by another run for 600 s"
 kver=${HIL_KERNEL_VERSION:-}
 if [[ -z "$kver" ]]; then
     kver=$(apt-cache depends linux-image-amd64 2>/dev/null \
@@ -94,7 +107,7 @@ if [[ ! -f "$KDIR/.unpacked" ]]; then
         [[ -n "$deb" ]] || die 101 "apt-get download $pkg left no .deb in $VMDIR"
     fi
     say "unpacking $(basename "$deb")"
-    rm -rf "$KDIR.tmp" && mkdir -p "$KDIR.tmp"
+    rm -rf "$KDIR.tmp" && mkdir -p "$KDIR.tmp"  # (under the lock)
     dpkg -x "$deb" "$KDIR.tmp" || die 101 "dpkg -x $deb failed"
     depmod -b "$KDIR.tmp" "$KREL" || die 101 "depmod -b failed for $KREL"
     rm -rf "$KDIR" && mv "$KDIR.tmp" "$KDIR" && touch "$KDIR/.unpacked"
@@ -154,6 +167,8 @@ if [[ $prepare -eq 1 ]]; then
     exit 0
 fi
 
+flock -u 9; exec 9>&-
+
 # ---- results share and the command -------------------------------------------------------------
 mkdir -p "$RES" && find "$RES" -mindepth 1 -delete
 {
@@ -177,7 +192,7 @@ qemu-system-x86_64 -accel tcg -cpu max -smp "$SMP" -m "$MEM_MB" -nodefaults -dis
     -device "virtio-9p-pci,fsdev=r,mount_tag=hostroot" \
     -fsdev "local,id=w,path=$RES,security_model=passthrough,multidevs=remap" \
     -device "virtio-9p-pci,fsdev=w,mount_tag=results" \
-    > "$HILDIR/qemu.stderr" 2>&1 &
+    > "$QERR" 2>&1 &
 qpid=$!
 tpid=""
 if [[ $quiet -eq 0 ]]; then
@@ -206,7 +221,7 @@ t1=$(date +%s.%N)
 total_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN{printf "%.1f", b-a}')
 [[ $booted -eq 0 ]] && grep -q '^HIL-GUEST: up' "$CONSOLE" 2>/dev/null && booted=1
 tail_console() { echo "---- last 40 lines of $CONSOLE ----" >&2; tail -n 40 "$CONSOLE" >&2; \
-                 [[ -s "$HILDIR/qemu.stderr" ]] && { echo "---- qemu stderr ----" >&2; cat "$HILDIR/qemu.stderr" >&2; }; }
+                 [[ -s "$QERR" ]] && { echo "---- qemu stderr ----" >&2; cat "$QERR" >&2; }; }
 if [[ "$verdict" == boot ]]; then
     tail_console; die 103 "guest did not boot within $BOOT_TIMEOUT_S s (no 'HIL-GUEST: up' on its console); qemu killed"
 fi
