@@ -3,5 +3,5 @@
 #                  no real CAN needed). host/tests/studies runs in test-studies.
 .PHONY: test-py
 test-py: venv
-	cd $(ROOT)/host && MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider --ignore=tests/studies tests
+	cd $(ROOT)/host && PYTHONPATH=$(ROOT)/host/src MPLBACKEND=Agg $(PY) -m pytest -q -p no:cacheprovider --ignore=tests/studies tests
 TEST_TARGETS += test-py

@@ -1,7 +1,7 @@
 """Test scaffolding: a small, honest stand-in for wetclutch-ecu on python-can's virtual bus.
 
 Physics: an inertia_stop rig (input inertia J spun up by the rig motor, output held at 0), an
-apply pressure with an optional first-order lag, F = max(0, p A - F_spring), clutch torque
+apply pressure with a first-order lag (20 ms, 0 = none), model steps of dt/substeps (1 ms), F = max(0, p A - F_spring), clutch torque
 T = n mu F Rm opposing the slip, Euler steps of dt, a lumped bulk temperature
 m cp dT/dt = P - hA (T - T_oil) and a hot spot T_hot = T_bulk + r_hot P. The command side follows
 the ECU contract: E2E Profile 1 checks (autosar-e2e used directly), safe state after 5 cycles
@@ -30,8 +30,9 @@ class FakeEcu:
     def __init__(self, channel: str, *, j_in_kgm2: float = 0.05, faces: int = 4,
                  mu: float = 0.1, mu_static: float | None = None, v_stribeck_rpm: float = 200.0,
                  piston_area_m2: float = 0.01, spring_force_N: float = 0.0,
-                 r_mean_m: float = 0.075, pressure_lag_s: float = 0.0,
-                 spinup_rpm_s: float = 20000.0, dt_s: float = 0.01, m_cp_J_K: float = 500.0,
+                 r_mean_m: float = 0.075, pressure_lag_s: float = 0.02,
+                 spinup_rpm_s: float = 20000.0, dt_s: float = 0.01, substeps: int = 10,
+                 m_cp_J_K: float = 500.0,
                  hA_W_K: float = 2.0, r_hot_K_W: float = 0.002, oil_temp_C: float = 40.0,
                  timeout_cycles: int = 50) -> None:
         # timeout_cycles: the contract says 5; the default is looser because this Python thread
@@ -44,6 +45,7 @@ class FakeEcu:
         self.v_s_rpm = v_stribeck_rpm
         self.area, self.f_spring, self.rm = piston_area_m2, spring_force_N, r_mean_m
         self.lag, self.spinup, self.dt = pressure_lag_s, spinup_rpm_s, dt_s
+        self.substeps = substeps  # model steps per frame cycle (the real ECU: 1 ms in 10 ms)
         self.m_cp, self.hA, self.r_hot, self.oil = m_cp_J_K, hA_W_K, r_hot_K_W, oil_temp_C
         ids = {m.name: m for m in self.db.messages}
         self.msg = ids
@@ -121,6 +123,7 @@ class FakeEcu:
         return self.mu_k + (self.mu_s - self.mu_k) * math.exp(-v / self.v_s_rpm)
 
     def _step(self, valid: bool) -> None:
+        """One frame cycle: the command supervision, then ``substeps`` model steps."""
         if valid:
             self.missed, self.consecutive = 0, self.consecutive + 1
             if self.safe and self.consecutive >= 3:
@@ -130,15 +133,17 @@ class FakeEcu:
             if self.missed >= self.timeout_cycles:
                 self.safe = True
         p_target = 0.0 if self.safe else self.p_cmd
+        for _ in range(self.substeps):
+            self._model_step(p_target, self.dt / self.substeps)
+
+    def _model_step(self, p_target: float, dt: float) -> None:
         if self.lag > 0:
-            self.p_act += (p_target - self.p_act) * min(1.0, self.dt / self.lag)
+            self.p_act += (p_target - self.p_act) * min(1.0, dt / self.lag)
         else:
             self.p_act = p_target
         force = max(0.0, self.p_act * 1000.0 * self.area - self.f_spring)
-        slip_rpm = self.w_in / RPM
-        self.mu_now = self.mu_of(slip_rpm)
+        self.mu_now = self.mu_of(self.w_in / RPM)
         capacity = self.n * self.mu_now * force * self.rm
-        dt = self.dt
         if self.rig_mode == 1:  # SPIN_UP: the motor imposes the speed ramp
             self.locked = False
             target = self.rig_target_rpm * RPM
@@ -146,34 +151,31 @@ class FakeEcu:
             self.w_in = target if abs(target - self.w_in) <= step else \
                 self.w_in + math.copysign(step, target - self.w_in)
             self.torque = math.copysign(capacity, self.w_in) if self.w_in else 0.0
+            self.heat_W = self.torque * self.w_in
+        elif self.locked and force > 0:  # COAST, locked to the held output: nothing moves
+            self.torque = 0.0
+            self.heat_W = 0.0
         else:  # COAST: free input inertia against the held output
-            if self.locked and force > 0:
-                self.torque = 0.0
+            self.locked = False
+            self.torque = math.copysign(capacity, self.w_in) if self.w_in else 0.0
+            dw = -self.torque / self.j * dt
+            if self.w_in != 0 and abs(dw) >= abs(self.w_in):
+                # stops within this step: exactly the remaining kinetic energy is dissipated
+                e = 0.5 * self.j * self.w_in ** 2
+                self.heat_W = e / dt
+                self.w_in = 0.0
+                self.locked = force > 0
             else:
-                self.locked = False
-                self.torque = math.copysign(capacity, self.w_in) if self.w_in else 0.0
-                dw = -self.torque / self.j * dt
-                if self.w_in != 0 and abs(dw) >= abs(self.w_in):
-                    # stops within this step: dissipate exactly the remaining kinetic energy
-                    self.energy_J += 0.5 * self.j * self.w_in ** 2
-                    self.energy_total_J += 0.5 * self.j * self.w_in ** 2
-                    self.heat_W = 0.5 * self.j * self.w_in ** 2 / dt
-                    self.w_in = 0.0
-                    self.locked = force > 0
-                    self._thermal()
-                    return
                 w_mid = self.w_in + 0.5 * dw
-                self.energy_J += self.torque * w_mid * dt
-                self.energy_total_J += self.torque * w_mid * dt
+                e = self.torque * w_mid * dt
                 self.heat_W = self.torque * w_mid
                 self.w_in += dw
-                self._thermal()
-                return
-        self.heat_W = self.torque * self.w_in
-        self._thermal()
+            self.energy_J += e
+            self.energy_total_J += e
+        self._thermal(dt)
 
-    def _thermal(self) -> None:
-        self.temp += (self.heat_W - self.hA * (self.temp - self.oil)) / self.m_cp * self.dt
+    def _thermal(self, dt: float) -> None:
+        self.temp += (self.heat_W - self.hA * (self.temp - self.oil)) / self.m_cp * dt
 
     # ------------------------------------------------------------------ frames
     def _send(self, name: str, signals: dict, e2e: bool = False) -> None:

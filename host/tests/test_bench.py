@@ -13,11 +13,28 @@ from wetclutch.protection import E2EStatus, protect
 from fake_ecu import FakeEcu
 
 RPM = 2 * math.pi / 60
-J, N_FACES, MU, AREA, RM = 0.05, 4, 0.1, 0.01, 0.075   # FakeEcu defaults
+J, N_FACES, MU, AREA, RM, TAU = 0.05, 4, 0.1, 0.01, 0.075, 0.02   # FakeEcu defaults
 
 
 def torque_Nm(p_kPa):
     return N_FACES * MU * p_kPa * 1e3 * AREA * RM
+
+
+def solve(f, lo, hi):
+    """Root of an increasing f on [lo, hi] by bisection."""
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def step_lockup_s(T, w0):
+    # T(t) = T (1 - exp(-t/tau)) behind the first-order lag; stop when its impulse is J w0
+    return solve(lambda t: T * (t - TAU * (1 - math.exp(-t / TAU))) - J * w0, 0.0, 10.0)
+
+
+# the ECU's 10 ms status cycle, plus at most one cycle for the command to reach it
+LATE_S = 0.0201
 
 
 def test_step_engagement_matches_closed_form(channel):
@@ -28,12 +45,12 @@ def test_step_engagement_matches_closed_form(channel):
         r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0)
     T = torque_Nm(100.0)                       # 30 N m
     assert r.locked
-    # t = J w0 / T, on the ECU's 10 ms step clock, plus at most one cycle to reach the ECU
-    assert J * w0 / T <= r.lockup_time_s <= J * w0 / T + 0.0201
-    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.05)  # E = 1/2 J w0^2
+    t_lock = step_lockup_s(T, w0)              # J w0 / T = 0.175 s, + tau (1 - e^-t/tau)
+    assert t_lock <= r.lockup_time_s <= t_lock + LATE_S
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)  # E = 1/2 J w0^2
     assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
     assert r.peak_torque_Nm == pytest.approx(T, rel=0.01)
-    assert r.mean_torque_Nm == pytest.approx(T, rel=0.02)
+    assert r.mean_torque_Nm == pytest.approx(J * w0 / r.lockup_time_s, rel=0.06)  # impulse
     assert r.mu_min == pytest.approx(MU, abs=0.002) and r.mu_max == pytest.approx(MU, abs=0.002)
     # adiabatic bulk rise E/(m cp) (the cooling over 0.2 s is < 1 %), 0.1 K DBC resolution
     assert r.temp_rise_C == pytest.approx(0.5 * J * w0 ** 2 / m_cp, abs=0.25)
@@ -46,17 +63,23 @@ def test_step_engagement_matches_closed_form(channel):
 
 
 def test_ramp_engagement_matches_closed_form(channel):
-    # T(t) = k t with k = T(200 kPa)/0.5 s; J w0 = k t^2 / 2 -> t = sqrt(2 J w0 / k)
+    # a ramp T = k t behind the lag: T(t) = k (t - tau (1 - e^-t/tau)); impulse J w0 =
+    # k (t^2/2 - tau t + tau^2 (1 - e^-t/tau)) (without lag t = sqrt(2 J w0 / k) = 0.295 s)
     w0 = 1000 * RPM
     k = torque_Nm(200.0) / 0.5
-    t_lock = math.sqrt(2 * J * w0 / k)
+    t_lock = solve(lambda t: k * (t * t / 2 - TAU * t + TAU ** 2 * (1 - math.exp(-t / TAU)))
+                   - J * w0, 0.0, 0.5)
     with FakeEcu(channel), wetclutch.Bench(interface="virtual", channel=channel) as bench:
         r = bench.engage(profile.ramp(200.0, 0.5), speed_rpm=1000.0, timeout_s=3.0)
     assert r.locked
-    assert t_lock - 0.0101 <= r.lockup_time_s <= t_lock + 0.0201
-    assert r.peak_torque_Nm == pytest.approx(k * t_lock, rel=0.1)
-    assert r.mean_torque_Nm == pytest.approx(J * w0 / t_lock, rel=0.1)   # impulse J w0
-    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.05)
+    assert t_lock <= r.lockup_time_s <= t_lock + LATE_S
+    def torque_at(t):
+        return k * (t - TAU * (1 - math.exp(-t / TAU)))
+    # the torque rises to lock-up; the peak is the last slipping sample (up to one cycle before
+    # it), of a command that reached the ECU up to one cycle late and was held for a cycle
+    assert torque_at(r.lockup_time_s - 0.0301) <= r.peak_torque_Nm <= torque_at(r.lockup_time_s)
+    assert r.mean_torque_Nm == pytest.approx(J * w0 / r.lockup_time_s, rel=0.06)  # impulse J w0
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
 
 
 def test_no_lockup_is_reported_not_raised(channel, ecu, bench):
@@ -68,8 +91,8 @@ def test_no_lockup_is_reported_not_raised(channel, ecu, bench):
 def test_bad_status_frames_are_counted_in_the_engagement(channel, ecu, bench):
     injected = []
 
-    def inject(name, signals, _t):
-        if name == "Status" and signals["ClutchState"] == 1 and not injected:
+    def inject(name, signals, _t):   # once the torque is steady (no rise lost in the gap)
+        if name == "Status" and signals["Torque_Nm"] > 0.95 * torque_Nm(100.0) and not injected:
             injected.append(1)
             ecu.corrupt_status, ecu.skip_status = 3, 2
 
@@ -81,8 +104,9 @@ def test_bad_status_frames_are_counted_in_the_engagement(channel, ecu, bench):
     assert sum(1 for x in bench.rejections if x.status is E2EStatus.WRONG_CRC) == 3
     # the step clock still counts every ECU cycle: the lock-up time is unaffected
     w0, T = 800 * RPM, torque_Nm(100.0)
-    assert J * w0 / T <= r.lockup_time_s <= J * w0 / T + 0.0201
-    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.1)
+    assert step_lockup_s(T, w0) <= r.lockup_time_s <= step_lockup_s(T, w0) + LATE_S
+    # 5 of ~16 samples missing, bridged by the trapezoid (exact for T constant, omega linear)
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.03)
 
 
 def test_untrusted_status_never_becomes_the_latest(channel, bench):
@@ -144,7 +168,7 @@ def test_close_stops_commands_and_the_ecu_goes_safe(channel):
             sent = bench.frames_sent
         assert bench.frames_sent >= sent + 2          # close() commanded 0 kPa before stopping
         time.sleep(0.3)
-        assert ecu.safe and ecu.p_act == 0.0
+        assert ecu.safe and ecu.p_act < 0.01
 
 
 def test_rig_commands_reach_the_ecu_with_a_stale_counter(channel, ecu, bench):

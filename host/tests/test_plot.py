@@ -44,12 +44,13 @@ def test_figure_from_engagement(stribeck_run, tmp_path):
     time_axes = fig.axes[:5]
     assert all(time_axes[0].get_shared_x_axes().joined(time_axes[0], ax) for ax in time_axes)
     # the mu-v scatter points lie on the ECU's curve (DBC resolution 0.002). The ECU uses the
-    # mu of the slip at the start of its step and reports the slip at the end: at most one
-    # step of deceleration, n mu_s F Rm / J dt = 4*0.14*1000*0.075/0.05*0.01 rad/s = 80 rpm
+    # mu of the slip at the start of its 1 ms model step and reports the slip at the end: at
+    # most one step of deceleration, n mu_s F Rm / J dt = 4*0.14*1000*0.075/0.05*0.001 rad/s
+    # = 8 rpm
     offsets = fig.axes[5].collections[0].get_offsets()
     assert len(offsets) >= 10
     for slip, mu in offsets:
-        assert mu_expected(slip + 80.3) - 0.0021 <= mu <= mu_expected(slip) + 0.0021
+        assert mu_expected(slip + 8.1) - 0.0011 <= mu <= mu_expected(slip) + 0.0011
     # and span the falling curve: high mu at low slip, low at high slip
     assert max(m for _, m in offsets) - min(m for _, m in offsets) > 0.02
 

@@ -96,6 +96,10 @@ def open_bus(interface: Optional[str] = None, channel: Optional[str] = None,
             raise UsageError("socketcand needs the CAN channel served by the daemon: -c vcan0")
         bus_kwargs["host"], bus_kwargs["port"] = host, port
         _wait_for_tcp(host, port, connect_timeout_s)
+        import logging
+        quiet = logging.getLogger("can.socketcand")
+        if quiet.level == logging.NOTSET:  # it warns on every frame split across TCP segments
+            quiet.setLevel(logging.ERROR)
     elif host is not None or port is not None:
         raise UsageError(f"--host/--port apply to -i socketcand only (interface is {iface})")
     if iface == "socketcan" and not chan:

@@ -35,7 +35,7 @@ class EngagementResult:
     mu_min: float
     mu_max: float
     energy_J: float                 # host integral of Torque * slip speed over the record
-                                    # (torque held over each sample interval, speed linear)
+                                    # (trapezoid rule on the 10 ms status samples)
     ecu_energy_J: Optional[float]   # the ECU's EnergyEngage at the end
     temp_start_C: Optional[float]
     temp_rise_C: Optional[float]    # max bulk temperature minus the value at the start
@@ -134,6 +134,7 @@ class EngagementRecorder:
         self._t0_wall: Optional[float] = None
         self._held: dict[str, float] = {}
         self._rows: list[tuple[float, dict[str, float]]] = []  # (frame time, signals)
+        self._fresh: set[str] = set()  # messages already merged into the newest row
         self._e2e_start = bench.e2e_stats()[_dbc.STATUS]
         self._temp_start: Optional[float] = None
         for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR):
@@ -152,18 +153,24 @@ class EngagementRecorder:
             self._t0_wall = t0_wall_s
 
     def _add(self, signals: dict, t_frame_s: float) -> None:
-        row = dict(self._held)
-        row.update(signals)
         if self._rows and t_frame_s <= self._rows[-1][0]:
             return
+        row = dict(self._held)
+        row.update(signals)
         self._rows.append((t_frame_s, row))
+        self._fresh: set[str] = set()
 
     def on_decoded(self, message: str, signals: dict, t_frame_s: float) -> None:
+        """The ECU sends Status first in each cycle: the Speeds (and Thermal, EnergyWear) frame
+        that follows a Status belongs to that Status's row; later ones are held for the next."""
         with self._lock:
-            if message != _dbc.STATUS:
-                self._held.update(signals)
-            else:
+            if message == _dbc.STATUS:
                 self._add(signals, t_frame_s)
+                return
+            self._held.update(signals)
+            if self._rows and message not in self._fresh:
+                self._fresh.add(message)
+                self._rows[-1][1].update(signals)
 
     def _ecu_times(self) -> list[float]:
         """Step clock of the recorded Status frames from their alive counters."""
@@ -222,14 +229,15 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
     slip_time = 0.0
     for i in range(1, n):
         dt = t[i] - t[i - 1]
-        # The ECU reports the torque of the step just finished and the speed at its end: hold
-        # the torque over the interval, take the speed linear (the model's own Euler scheme).
-        power_W = torque[i] * 0.5 * (slip_rad_s[i - 1] + slip_rad_s[i])
-        if math.isfinite(power_W):
-            energy_J += power_W * dt
-        # mean torque over the slipping intervals up to lock-up (same torque convention)
-        if i <= end and state[i] == _dbc.CLUTCH_SLIPPING and math.isfinite(torque[i]):
-            torque_area += torque[i] * dt
+        # trapezoid rule on the sampled power T * omega_slip (the ECU's model steps are finer
+        # than the 10 ms status period)
+        power_a, power_b = torque[i - 1] * slip_rad_s[i - 1], torque[i] * slip_rad_s[i]
+        if math.isfinite(power_a) and math.isfinite(power_b):
+            energy_J += 0.5 * (power_a + power_b) * dt
+        # mean torque over the slipping intervals up to lock-up
+        slipping = _dbc.CLUTCH_SLIPPING in (state[i - 1], state[i])
+        if i <= end and slipping and math.isfinite(torque[i - 1]) and math.isfinite(torque[i]):
+            torque_area += 0.5 * (torque[i - 1] + torque[i]) * dt
             slip_time += dt
     window = torque[: end + 1] if n else []
     peak = max((abs(x) for x in _finite(window)), default=math.nan)
