@@ -17,17 +17,30 @@ lint: lint-cppcheck lint-clang-tidy
 	@echo "lint: cppcheck and clang-tidy clean over $(words $(LINT_SRCS)) files"
 
 lint-cppcheck: $(LINT_GEN)
-	@mkdir -p $(LINT_DIR)/cppcheck
+	@mkdir -p $(LINT_DIR)/cppcheck $(LINT_DIR)/cppcheck-double
 	$(CPPCHECK) --quiet --std=c99 --platform=unix64 --library=posix \
 	  --enable=warning,performance,portability --inline-suppr --error-exitcode=1 \
 	  --suppress=missingIncludeSystem --cppcheck-build-dir=$(LINT_DIR)/cppcheck \
 	  --template='{file}:{line}:{column}: {severity}: {message} [{id}]' \
 	  $(LINT_INC) $(LINT_DEFS) $(LINT_SRCS)
+	$(CPPCHECK) --quiet --std=c99 --platform=unix64 \
+	  --enable=warning,performance,portability --inline-suppr --error-exitcode=1 \
+	  --suppress=missingIncludeSystem --cppcheck-build-dir=$(LINT_DIR)/cppcheck-double \
+	  --template='{file}:{line}:{column}: {severity}: {message} [{id}]' \
+	  -I$(ROOT)/include -DWC_REAL_DOUBLE $(wildcard $(ROOT)/lib/*.c)
 
-# One clang-tidy run per file, so -j2 parallelises and a log names the failing file.
-LINT_TIDY_STAMPS := $(patsubst $(ROOT)/%.c,$(LINT_DIR)/tidy/%.ok,$(LINT_SRCS))
+# One clang-tidy run per file, so -j2 parallelises and a log names the failing file; the library
+# once more in its double variant (-DWC_REAL_DOUBLE).
+LINT_TIDY_STAMPS := $(patsubst $(ROOT)/%.c,$(LINT_DIR)/tidy/%.ok,$(LINT_SRCS)) \
+                    $(patsubst $(ROOT)/lib/%.c,$(LINT_DIR)/tidy-double/lib/%.ok,$(wildcard $(ROOT)/lib/*.c))
 lint-clang-tidy: $(LINT_TIDY_STAMPS)
-$(LINT_DIR)/tidy/%.ok: $(ROOT)/%.c $(ROOT)/.clang-tidy $(wildcard $(ROOT)/include/*.h $(ROOT)/firmware_sim/*.h) | $(LINT_GEN)
+$(LINT_DIR)/tidy-double/lib/%.ok: $(ROOT)/lib/%.c $(ROOT)/.clang-tidy $(wildcard $(ROOT)/include/*.h $(ROOT)/lib/*.h)
+	@mkdir -p $(dir $@)
+	@echo "clang-tidy lib/$*.c (double)"
+	@$(CLANG_TIDY) --quiet --config-file=$(ROOT)/.clang-tidy $< -- -std=c99 -I$(ROOT)/include -DWC_REAL_DOUBLE > $@.log 2>&1 \
+	  || { grep -v '^[0-9]* warnings\? generated\.$$' $@.log; exit 1; }
+	@touch $@
+$(LINT_DIR)/tidy/%.ok: $(ROOT)/%.c $(ROOT)/.clang-tidy $(wildcard $(ROOT)/include/*.h $(ROOT)/lib/*.h $(ROOT)/firmware_sim/*.h) | $(LINT_GEN)
 	@mkdir -p $(dir $@)
 	@echo "clang-tidy $*.c"
 	@$(CLANG_TIDY) --quiet --config-file=$(ROOT)/.clang-tidy $< -- -std=c99 $(LINT_INC) $(LINT_DEFS) > $@.log 2>&1 \
