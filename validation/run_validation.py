@@ -423,9 +423,11 @@ def section_exact(R: Report, E: Env) -> None:
     cfg0 = E.cfg(E.paper, thermal__rings=0)
     cfg1 = E.cfg(E.paper, thermal__rings=1)
     a, b = E.run(cfg0, "step:400", 1.5, every=5), E.run(cfg1, "step:400", 1.5, every=5)
+    rise_a = float(a["temp_C"].max() - a["temp_C"][0])
     cs.append(R.check("exact", "one ring = lumped: max |ΔT| / rise", 0.0,
-                      float(np.max(np.abs(a["temp_C"] - b["temp_C"]))
-                            / (a["temp_C"].max() - a["temp_C"][0])), 1e-4, "float"))
+                      float(np.max(np.abs(a["temp_C"] - b["temp_C"]))) / rise_a,
+                      float_bound(a, 1.0, steps=int(round(1.5 / E.dt_s))) / rise_a,
+                      "float rounding bound"))
     cs.append(R.check("exact", "one ring = lumped: torque [N m]", float(np.max(a["torque_Nm"])),
                       float(np.max(b["torque_Nm"])), 1e-5))
     R.check_rows(cs)
@@ -552,10 +554,15 @@ def section_trends(R: Report, E: Env) -> None:
     base = E.cfg(E.default, rig__j_in_kgm2=2.0, rig__speed_in_rpm=1500.0)
     fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
     rows = []
-    for h in (0.0, 400.0, 1000.0, 2500.0):
-        cfg = copy_config(base)
-        set_value(cfg, "thermal.h_W_m2K", h)
-        tr = E.run(cfg, "step:300", 12.0, every=20)
+    import tempfile
+    from wetclutch.studies.trace import read_trace
+    keep = Path(tempfile.mkdtemp(prefix="wetclutch-validate-"))
+    hsweep = run_sweep(base, [("thermal.h_W_m2K", "0,400,1000,2500")], profile="step:300",
+                       duration_s=12.0, every=20, ecu=E.ecu, progress=False, keep_traces=keep)
+    E.ecu_runs += len(hsweep.rows)
+    for row in hsweep.rows:
+        h = float(row["thermal.h_W_m2K"])  # type: ignore[arg-type]
+        tr = read_trace(hsweep.traces[int(row["point"])])  # type: ignore[arg-type]
         t, T = tr["t_s"], tr["temp_C"]
         i = int(np.argmax(T))
         tlk = lock_time_interp(tr)
@@ -571,11 +578,14 @@ def section_trends(R: Report, E: Env) -> None:
         else:
             R.check("trend", "h = 0: no fall (final = max) (1 = yes)", 1.0,
                     1.0 if T[-1] >= T.max() - 1e-3 else 0.0, 0.0)
+    import shutil
+    shutil.rmtree(keep, ignore_errors=True)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("bulk pack temperature [°C]")
     ax.grid(alpha=0.3)
     ax.legend()
-    ax.set_title("inertia stop, J = 2 kg m² from 1500 rpm, 300 kPa (dotted: lock-up)")
+    ax.set_title("sweep thermal.h_W_m2K = 0, 400, 1000, 2500 (traces kept)\n"
+                 "inertia stop, J = 2 kg m² from 1500 rpm, 300 kPa; dotted: lock-up", fontsize=10)
     R.fig(fig, "trend_rise_fall.png", "long slip: the temperature peaks and falls once cooling "
           "outweighs the falling friction power")
     R.table(["h [W/(m² K)]", "lock-up [s]", "peak at [s]", "peak [°C]", "at 12 s [°C]"], rows)
@@ -672,6 +682,20 @@ def section_hotspot(R: Report, E: Env) -> None:
     R.fig(fig, "trend_hotspot.png", "ring temperatures: uniform pressure heats the outer radius most")
     R.table(["pressure law", "bulk [°C]", "hottest [°C]", "hot radius [mm]", "outer ring centre [mm]"],
             rows)
+    lsweep = run_sweep(E.cfg(E.default), [("clutch.pressure_law", "uniform_wear,uniform_pressure")],
+                       profile=parse_profile(f"step:{p_kPa:g}").with_constant(
+                           speed_in_rpm=slip_rpm, speed_out_rpm=0.0),
+                       duration_s=dur, every=10, ecu=E.ecu, progress=False)
+    E.ecu_runs += len(lsweep.rows)
+    excess = {r["clutch.pressure_law"]: float(r["hotspot_rise_C"]) - float(r["temp_rise_C"])  # type: ignore[arg-type]
+              for r in lsweep.rows}
+    R.check("trend", "offline ECU sweep over the pressure law: hot-spot excess over bulk larger "
+            "under uniform pressure (1 = yes)", 1.0,
+            1.0 if excess["uniform_pressure"] > excess["uniform_wear"] else 0.0, 0.0)
+    R.p("The offline ECU gives the same through `wetclutch sweep --vary "
+        "clutch.pressure_law=uniform_wear,uniform_pressure` (same slip, imposed by the profile's "
+        f"speed columns): the hot spot runs {excess['uniform_pressure']:.2f} K above the bulk under "
+        f"uniform pressure and {excess['uniform_wear']:.2f} K under uniform wear.")
     R.p("With uniform pressure the local heat flux p·μ·v(r) grows with r, so the outer ring is the "
         f"hottest (outer − inner ring: {up_spread:.2f} K; Li et al. 2017 report the maximum at the "
         "outer radius). Under uniform wear p(r)·r is constant, the flux is uniform and the "
