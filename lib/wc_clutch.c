@@ -1,41 +1,6 @@
 // wetclutch -- the clutch model: actuation, friction evaluation, thermal step, clutch-only step,
 // steady-state solver.
-#include "wc_internal.h"
-
-#define WC_FAULT_NONFINITE 1u
-#define WC_FAULT_RANGE 2u
-
-wc_real_t wc__sanitize(wc_real_t x, wc_real_t lo, wc_real_t hi, wc_real_t *last, unsigned *flags) {
-    if (!wc__fin(x)) {
-        *flags |= WC_FAULT_NONFINITE;
-        return *last;
-    }
-    if (x < lo) {
-        *flags |= WC_FAULT_RANGE;
-        x = lo;
-    } else if (x > hi) {
-        *flags |= WC_FAULT_RANGE;
-        x = hi;
-    }
-    *last = x;
-    return x;
-}
-
-wc_status_t wc__flags_status(unsigned flags) {
-    if ((flags & WC_FAULT_NONFINITE) != 0u) {
-        return WC_ERR_NONFINITE;
-    }
-    return ((flags & WC_FAULT_RANGE) != 0u) ? WC_ERR_RANGE : WC_OK;
-}
-
-void wc__count_faults(wc_clutch_t *s, unsigned flags) {
-    if ((flags & WC_FAULT_NONFINITE) != 0u && s->faults_nonfinite < UINT32_MAX) {
-        s->faults_nonfinite++;
-    }
-    if ((flags & WC_FAULT_RANGE) != 0u && s->faults_range < UINT32_MAX) {
-        s->faults_range++;
-    }
-}
+#include "wc_core.h"
 
 static wc_status_t wc__init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s) {
     const wc_clutch_params_t *c = &p->clutch;
@@ -106,83 +71,80 @@ wc_status_t wc_clutch_reset(wc_clutch_t *s) {
     return wc__init(s, s->params, s->dt_s);
 }
 
-wc_real_t wc__actuate(wc_clutch_t *s, wc_real_t cmd_kPa, wc_real_t oil_C) {
-    const wc_clutch_params_t *c = &s->params->clutch;
-    s->pressure_kPa += s->lag_alpha * (cmd_kPa - s->pressure_kPa);
-    const wc_real_t w = wc_axial_force_N(s->pressure_kPa, c->piston_area_m2, c->spring_force_N);
-    if (w > WC_R(0.0)) {
-        if (s->engaged == 0u) {
-            // Engagement start: the force rises from 0 in this step.
-            s->engaged = 1u;
-            s->energy_engagement_J = WC_R(0.0);
-            if (s->engagements < UINT32_MAX) {
-                s->engagements++;
-            }
-        }
-    } else {
-        s->engaged = 0u;
-    }
-    if (!wc__eq(oil_C, s->eta_temp_C)) {
-        s->eta_temp_C = oil_C;
-        s->eta_Pa_s = wc_oil_viscosity_Pa_s(&s->params->oil, oil_C);
-    }
-    return w;
-}
+// ---- radial-model paths (declared in wc_core.h) ----
 
-void wc__eval(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
+void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
     const wc_params_t *p = s->params;
     const wc_friction_params_t *f = &p->friction;
     const int n = p->thermal.rings;
     const wc_real_t aw = WC_FABS(omega_rad_s);
     const wc_real_t nw = (wc_real_t)p->clutch.faces * force_N;
-    if (n == 0) {
-        const wc_real_t t = s->temp_C[0];
-        const wc_real_t mu = wc_mu(f, s->rm_m * aw, t);
-        const wc_real_t mus = wc_mu_static(f, t);
-        e->mu_eff = mu;
-        e->mu_static = mus;
-        e->tf_Nm = nw * mu * s->rm_m;
-        e->cap_Nm = nw * mus * s->rm_m;
-        share[0] = e->tf_Nm;
-    } else {
-        wc_real_t sum = WC_R(0.0), sums = WC_R(0.0);
-        for (int i = 0; i < WC_MAX_RINGS; i++) {
-            if (i >= n) {
-                break;
-            }
-            wc__ring_t g;
-            wc__ring(&p->clutch, n, i, &g);
-            const wc_real_t mu = wc_mu(f, g.r_eff * aw, s->temp_C[i]);
-            const wc_real_t mus = wc_mu_static(f, s->temp_C[i]);
-            share[i] = nw * mu * g.arm;
-            sum += mu * g.arm;
-            sums += mus * g.arm;
+    wc__rgeo_t q;
+    wc__rgeo(&p->clutch, n, &q);
+    // Stribeck with uniform wear and delta 1 or 2: the ring speeds are equally spaced, so the ring
+    // factors exp(-(v_i/v_s)^delta) follow an exact geometric recurrence: one exp per step, not per ring.
+    //   delta 1: x_i = x_0 + i*h   ->  E_(i+1) = E_i * exp(-h)
+    //   delta 2: E_(i+1) = E_i * R_i, R_i = exp(-(2 x_0 h + h^2 (2i+1))), R_(i+1) = R_i * exp(-2 h^2)
+    const bool d1 = wc__eq(f->delta, WC_R(1.0)), d2 = wc__eq(f->delta, WC_R(2.0));
+    const bool rec = f->model == WC_MU_STRIBECK && !q.up && (d1 || d2);
+    wc_real_t ex = WC_R(0.0), rt = WC_R(0.0), qq = WC_R(0.0);
+    if (rec) {
+        const wc_real_t x0 = (q.ri + WC_R(0.5) * q.dr) * aw / f->v_stribeck_m_s;
+        const wc_real_t hx = q.dr * aw / f->v_stribeck_m_s;
+        if (d1) {
+            ex = WC_EXP(-x0);
+            rt = WC_EXP(-hx);
+            qq = WC_R(1.0);
+        } else {
+            ex = WC_EXP(-x0 * x0);
+            rt = WC_EXP(-(WC_R(2.0) * x0 * hx + hx * hx));
+            qq = WC_EXP(-WC_R(2.0) * hx * hx);
         }
-        e->mu_eff = sum / s->rm_m;
-        e->mu_static = sums / s->rm_m;
-        e->tf_Nm = nw * sum;
-        e->cap_Nm = nw * sums;
     }
+    wc_real_t sum = WC_R(0.0), sums = WC_R(0.0);
+    for (int i = 0; i < WC_MAX_RINGS; i++) {
+        if (i >= n) {
+            break;
+        }
+        wc__ring_t g;
+        wc__ring_at(&q, i, &g);
+        const wc_real_t t = s->temp_C[i];
+        const wc_real_t fac = WC_R(1.0) - f->k_per_C * (t - f->t_ref_C);
+        wc_real_t mu;
+        if (rec) {
+            const wc_real_t v = g.r_eff * aw;
+            mu = wc__max(f->mu_min, (f->mu_kinetic + (f->mu_static - f->mu_kinetic) * ex + f->viscous_s_per_m * v) * fac);
+            ex *= rt;
+            rt *= qq;
+        } else {
+            mu = wc__mu(f, g.r_eff * aw, t);
+        }
+        const wc_real_t mus = wc__mu_static(f, t);
+        share[i] = nw * mu * g.arm;
+        sum += mu * g.arm;
+        sums += mus * g.arm;
+    }
+    e->mu_eff = sum / s->rm_m;
+    e->mu_static = sums / s->rm_m;
+    e->tf_Nm = nw * sum;
+    e->cap_Nm = nw * sums;
     e->drag_c_Nms = (force_N > WC_R(0.0)) ? WC_R(0.0) : s->drag_coef_m3 * s->eta_Pa_s;
 }
 
-void wc__thermal(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t drag_heat_W, wc_real_t oil_C) {
+void wc__thermal_rings(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t drag_heat_W, wc_real_t oil_C) {
     const wc_params_t *p = s->params;
     const wc_thermal_params_t *th = &p->thermal;
     const int n = th->rings;
     const wc_real_t c_dt = th->mass_kg * th->cp_J_kgK / s->dt_s; // heat capacity / dt, W/K
     const wc_real_t ha = th->h_W_m2K * th->cool_area_m2;          // convective conductance, W/K
-    if (n == 0) {
-        const wc_real_t q = share[0] * scale + drag_heat_W;
-        s->temp_C[0] = (c_dt * s->temp_C[0] + q + ha * oil_C) / (c_dt + ha);
-        return;
-    }
-    const wc_real_t ri = p->clutch.r_inner_m, ro = p->clutch.r_outer_m;
-    const wc_real_t r4 = ro * ro * ro * ro - ri * ri * ri * ri;
+    wc__rgeo_t q;
+    wc__rgeo(&p->clutch, n, &q);
+    const wc_real_t ri = q.ri, ro = q.ro;
+    // Drag heat is spread like the drag torque, ~ (r_hi^4 - r_lo^4).
+    const bool drag = drag_heat_W > WC_R(0.0);
+    const wc_real_t dq = drag ? drag_heat_W / (ro * ro * ro * ro - ri * ri * ri * ri) : WC_R(0.0);
     // Conductance between neighbours at boundary radius r_b: k * (2 pi r_b * thickness) / dr.
-    const wc_real_t gk = (n >= 2) ? th->conductivity_W_mK * th->thickness_m * WC_R(2.0) * WC_PI /
-                                        ((ro - ri) / (wc_real_t)n)
-                                  : WC_R(0.0);
+    const wc_real_t gk = (n >= 2) ? th->conductivity_W_mK * th->thickness_m * WC_R(2.0) * WC_PI / q.dr : WC_R(0.0);
     // Backward Euler, tridiagonal (Thomas) solve. Forward sweep writes c' into share[] (consumed in the
     // same iteration) and d' into temp_C[]; the back substitution then yields the new temperatures.
     wc_real_t g_prev = WC_R(0.0), cp_prev = WC_R(0.0), dp_prev = WC_R(0.0);
@@ -191,16 +153,19 @@ void wc__thermal(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t dr
             break;
         }
         wc__ring_t g;
-        wc__ring(&p->clutch, n, i, &g);
+        wc__ring_at(&q, i, &g);
         const wc_real_t ci = c_dt * g.afrac;
         const wc_real_t hi = ha * g.afrac;
         const wc_real_t gi = (i < n - 1) ? gk * g.r_hi : WC_R(0.0);
-        const wc_real_t lo4 = g.r_lo * g.r_lo * g.r_lo * g.r_lo, hi4 = g.r_hi * g.r_hi * g.r_hi * g.r_hi;
-        const wc_real_t q = share[i] * scale + drag_heat_W * (hi4 - lo4) / r4;
-        const wc_real_t d = ci * s->temp_C[i] + q + hi * oil_C;
-        const wc_real_t m = ci + hi + g_prev + gi + g_prev * cp_prev; // b_i - a_i c'_(i-1), a_i = -g_prev
-        const wc_real_t cpi = -gi / m;
-        const wc_real_t dpi = (d + g_prev * dp_prev) / m;
+        wc_real_t qi = share[i] * scale;
+        if (drag) {
+            const wc_real_t lo2 = g.r_lo * g.r_lo, hi2 = g.r_hi * g.r_hi;
+            qi += dq * (hi2 - lo2) * (hi2 + lo2);
+        }
+        const wc_real_t d = ci * s->temp_C[i] + qi + hi * oil_C;
+        const wc_real_t inv_m = WC_R(1.0) / (ci + hi + g_prev + gi + g_prev * cp_prev); // b_i - a_i c'_(i-1)
+        const wc_real_t cpi = -gi * inv_m;
+        const wc_real_t dpi = (d + g_prev * dp_prev) * inv_m;
         share[i] = cpi;
         s->temp_C[i] = dpi;
         g_prev = gi;
@@ -214,13 +179,30 @@ void wc__thermal(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t dr
     }
 }
 
-void wc__account(wc_clutch_t *s, wc_real_t friction_J, wc_real_t drag_J) {
-    const wc_real_t e = friction_J + drag_J;
-    s->energy_total_J += e;
-    if (s->engaged != 0u) {
-        s->energy_engagement_J += e;
+void wc__out_rings(const wc_clutch_t *s, wc_out_t *out) {
+    const wc_params_t *p = s->params;
+    const int n = p->thermal.rings;
+    wc__rgeo_t q;
+    wc__rgeo(&p->clutch, n, &q);
+    // Bulk = area-weighted mean (ring masses are proportional to their areas); hottest ring.
+    int hot = 0;
+    wc_real_t bulk = WC_R(0.0);
+    for (int i = 0; i < WC_MAX_RINGS; i++) {
+        if (i >= n) {
+            break;
+        }
+        const wc_real_t r_lo = q.ri + (wc_real_t)i * q.dr;
+        const wc_real_t r_hi = (i == n - 1) ? q.ro : q.ri + (wc_real_t)(i + 1) * q.dr;
+        bulk += (r_hi - r_lo) * (r_hi + r_lo) * q.inv_a2 * s->temp_C[i];
+        if (s->temp_C[i] > s->temp_C[hot]) {
+            hot = i;
+        }
     }
-    s->wear_energy_J_m2 += friction_J / ((wc_real_t)s->params->clutch.faces * s->area_m2);
+    wc__ring_t g;
+    wc__ring_at(&q, hot, &g);
+    out->temp_C = bulk;
+    out->temp_max_C = s->temp_C[hot];
+    out->hot_radius_m = g.r_eff;
 }
 
 wc_real_t wc_clutch_temp_bulk_C(const wc_clutch_t *s) {
@@ -244,49 +226,6 @@ wc_real_t wc_clutch_temp_bulk_C(const wc_clutch_t *s) {
     return sum;
 }
 
-void wc__fill_out(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, const wc__eval_t *e,
-                  wc_real_t oil_C, wc_out_t *out) {
-    const wc_params_t *p = s->params;
-    const int n = p->thermal.rings;
-    out->pressure_kPa = s->pressure_kPa;
-    out->force_N = force_N;
-    out->contact_pressure_kPa = wc_contact_pressure_kPa(force_N, s->area_m2);
-    out->mu = e->mu_eff;
-    out->mu_static = e->mu_static;
-    out->capacity_Nm = e->cap_Nm;
-    out->oil_temp_C = oil_C;
-    out->eta_Pa_s = s->eta_Pa_s;
-    out->hersey = wc_hersey(s->eta_Pa_s, omega_rad_s, out->contact_pressure_kPa);
-    out->regime = wc_regime(&p->friction, out->hersey);
-    out->energy_engagement_J = s->energy_engagement_J;
-    out->energy_total_J = s->energy_total_J;
-    out->temp_C = wc_clutch_temp_bulk_C(s);
-    if (n == 0) {
-        out->temp_max_C = s->temp_C[0];
-        out->hot_radius_m = s->rm_m;
-    } else {
-        int hot = 0;
-        for (int i = 1; i < WC_MAX_RINGS; i++) {
-            if (i >= n) {
-                break;
-            }
-            if (s->temp_C[i] > s->temp_C[hot]) {
-                hot = i;
-            }
-        }
-        wc__ring_t g;
-        wc__ring(&p->clutch, n, hot, &g);
-        out->temp_max_C = s->temp_C[hot];
-        out->hot_radius_m = g.r_eff;
-    }
-    out->wear_energy_J_m2 = s->wear_energy_J_m2;
-    out->wear_depth_m = p->wear.coeff_m3_J * s->wear_energy_J_m2;
-    out->lining_remaining = wc__clamp(WC_R(1.0) - out->wear_depth_m / p->wear.allowance_m, WC_R(0.0), WC_R(1.0));
-    out->temp_warn = out->temp_max_C >= p->thermal.warn_C;
-    out->temp_crit = out->temp_max_C >= p->thermal.crit_C;
-    out->engagements = s->engagements;
-}
-
 wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *out) {
     if (s == NULL || in == NULL || out == NULL) {
         return WC_ERR_NULL;
@@ -305,7 +244,7 @@ wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *o
 
     const wc_real_t w = wc__actuate(s, cmd, oil);
     const wc_real_t slip_rpm = n1 - n2;
-    const wc_real_t omega = wc_rpm_to_rad_s(slip_rpm);
+    const wc_real_t omega = wc__rpm_to_rad_s(slip_rpm);
     wc_real_t *const share = s->scratch_;
     wc__eval_t e;
     wc__eval(s, w, omega, share, &e);
@@ -370,12 +309,12 @@ wc_status_t wc_steady_solve(const wc_params_t *p, const wc_steady_in_t *in, wc_s
     }
     const wc_clutch_params_t *c = &p->clutch;
     const wc_real_t rm = wc_mean_radius_m(c->pressure_law, c->r_inner_m, c->r_outer_m);
-    const wc_real_t omega = WC_FABS(wc_rpm_to_rad_s(in->slip_rpm));
+    const wc_real_t omega = WC_FABS(wc__rpm_to_rad_s(in->slip_rpm));
     const wc_real_t v = rm * omega;
     const wc_real_t k = (wc_real_t)c->faces * in->force_N * rm; // torque per unit mu
     // Steps 1-6 of the paper: assume mu, torque, heat, temperature, update mu(T), repeat until stable.
     wc_real_t t = in->oil_temp_C;
-    wc_real_t mu = wc_mu(&p->friction, v, t);
+    wc_real_t mu = wc__mu(&p->friction, v, t);
     bool conv = false;
     int used = 0;
     for (int it = 0; it < WC_STEADY_MAX_ITER; it++) {
@@ -386,7 +325,7 @@ wc_status_t wc_steady_solve(const wc_params_t *p, const wc_steady_in_t *in, wc_s
         const wc_real_t g = wc__clamp(in->oil_temp_C + q / ha, WC_R(-273.0), WC_R(1.0e6));
         const wc_real_t tn = t + in->relax * (g - t);
         used = it + 1;
-        mu = wc_mu(&p->friction, v, tn);
+        mu = wc__mu(&p->friction, v, tn);
         const wc_real_t dt = WC_FABS(tn - t);
         t = tn;
         if (dt <= in->tol_C) {

@@ -4,7 +4,7 @@
 // time and the dissipated energy is torque x mean slip x duration, exactly the kinetic-energy loss plus
 // the work of the drive/load torques. Slip dynamics: d(slip)/dt = a0 - inv_j * Tc, with a0 the slip
 // acceleration without clutch torque and inv_j = sum of 1/J of the free sides.
-#include "wc_internal.h"
+#include "wc_core.h"
 
 // The engage module feeds wc_clutch_t.last_in[1..2] with the last valid drive/load torques (the clutch-
 // only step, which uses them for speeds, is never called on an engagement state).
@@ -30,8 +30,8 @@ wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_pa
         return st;
     }
     s->rig = r;
-    s->omega_in_rad_s = wc_rpm_to_rad_s(r->speed_in_rpm);
-    s->omega_out_rad_s = wc_rpm_to_rad_s(r->speed_out_rpm);
+    s->omega_in_rad_s = wc__rpm_to_rad_s(r->speed_in_rpm);
+    s->omega_out_rad_s = wc__rpm_to_rad_s(r->speed_out_rpm);
     s->state = (uint8_t)WC_STATE_OPEN;
     s->initialised = WC_INIT_MAGIC;
     s->reserved_[0] = 0u;
@@ -177,7 +177,7 @@ static WC_NOINLINE wc_real_t wc__engage_inputs(wc_engage_t *s, const wc_engage_i
     wc_clutch_t *c = &s->clutch;
     const wc_params_t *p = c->params;
     const wc_rig_params_t *r = s->rig;
-    const wc_real_t wmax = wc_rpm_to_rad_s(p->clutch.max_speed_rpm);
+    const wc_real_t wmax = wc__rpm_to_rad_s(p->clutch.max_speed_rpm);
     const wc_real_t cmd = wc__sanitize(in->pressure_kPa, WC_R(0.0), p->clutch.max_pressure_kPa, &c->last_in[0], flags);
     const wc_real_t oil = wc__sanitize(in->oil_temp_C, WC_OIL_MIN_C, WC_OIL_MAX_C, &c->last_in[3], flags);
     k->free_in = (r->type != WC_RIG_SPEED_CONTROLLED) && !in->impose_in;
@@ -188,11 +188,11 @@ static WC_NOINLINE wc_real_t wc__engage_inputs(wc_engage_t *s, const wc_engage_i
     k->t_out = s->omega_out_rad_s;
     if (!k->free_in && (in->impose_in || r->type == WC_RIG_SPEED_CONTROLLED)) {
         wc_real_t last = k->t_in;
-        k->t_in = wc__sanitize(wc_rpm_to_rad_s(in->speed_in_rpm), -wmax, wmax, &last, flags);
+        k->t_in = wc__sanitize(wc__rpm_to_rad_s(in->speed_in_rpm), -wmax, wmax, &last, flags);
     }
     if (!k->free_out && (in->impose_out || r->type == WC_RIG_SPEED_CONTROLLED)) {
         wc_real_t last = k->t_out;
-        k->t_out = wc__sanitize(wc_rpm_to_rad_s(in->speed_out_rpm), -wmax, wmax, &last, flags);
+        k->t_out = wc__sanitize(wc__rpm_to_rad_s(in->speed_out_rpm), -wmax, wmax, &last, flags);
     }
     k->acc_in0 = WC_R(0.0);
     k->acc_out0 = WC_R(0.0);
@@ -216,7 +216,7 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     const wc_params_t *p = c->params;
     const wc_rig_params_t *r = s->rig;
     const wc_real_t dt = c->dt_s;
-    const wc_real_t wmax = wc_rpm_to_rad_s(p->clutch.max_speed_rpm);
+    const wc_real_t wmax = wc__rpm_to_rad_s(p->clutch.max_speed_rpm);
     k->inv_j_in = k->free_in ? WC_R(1.0) / r->j_in_kgm2 : WC_R(0.0);
     k->inv_j_out = k->free_out ? WC_R(1.0) / r->j_out_kgm2 : WC_R(0.0);
     k->acc_in0 = k->free_in ? k->acc_in0 * k->inv_j_in : (k->t_in - s->omega_in_rad_s) / dt;
@@ -226,7 +226,7 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     d.w_in = s->omega_in_rad_s;
     d.w_out = s->omega_out_rad_s;
     const wc_real_t slip0 = d.w_in - d.w_out;
-    wc__dynamics(k, e, dt, w > WC_R(0.0), wc_rpm_to_rad_s(p->clutch.lock_slip_rpm), &d);
+    wc__dynamics(k, e, dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm), &d);
     s->omega_in_rad_s = wc__clamp(d.w_in, -wmax, wmax);
     s->omega_out_rad_s = wc__clamp(d.w_out, -wmax, wmax);
     s->state = (uint8_t)d.st;
@@ -239,9 +239,9 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
 
     const wc_real_t slip_end = s->omega_in_rad_s - s->omega_out_rad_s;
     out->state = d.st;
-    out->speed_in_rpm = wc_rad_s_to_rpm(s->omega_in_rad_s);
-    out->speed_out_rpm = wc_rad_s_to_rpm(s->omega_out_rad_s);
-    out->slip_rpm = wc_rad_s_to_rpm(slip_end);
+    out->speed_in_rpm = wc__rad_s_to_rpm(s->omega_in_rad_s);
+    out->speed_out_rpm = wc__rad_s_to_rpm(s->omega_out_rad_s);
+    out->slip_rpm = wc__rad_s_to_rpm(slip_end);
     out->slip_rad_s = slip_end;
     out->sliding_speed_m_s = c->rm_m * WC_FABS(slip_end);
     out->friction_torque_Nm = d.tc_mean;

@@ -23,20 +23,17 @@ wc_real_t wc_mean_radius_m(wc_pressure_law_t law, wc_real_t ri_m, wc_real_t ro_m
 }
 
 wc_real_t wc_axial_force_N(wc_real_t pressure_kPa, wc_real_t piston_area_m2, wc_real_t spring_force_N) {
-    const wc_real_t w = pressure_kPa * WC_R(1000.0) * piston_area_m2 - spring_force_N;
-    return (w > WC_R(0.0)) ? w : WC_R(0.0);
+    return wc__axial_force_N(pressure_kPa, piston_area_m2, spring_force_N);
 }
 
 wc_real_t wc_kiss_point_kPa(wc_real_t piston_area_m2, wc_real_t spring_force_N) {
     return (piston_area_m2 > WC_R(0.0)) ? spring_force_N / piston_area_m2 / WC_R(1000.0) : WC_R(0.0);
 }
 
-wc_real_t wc_contact_pressure_kPa(wc_real_t force_N, wc_real_t area_m2) {
-    return (area_m2 > WC_R(0.0)) ? force_N / area_m2 / WC_R(1000.0) : WC_R(0.0);
-}
+wc_real_t wc_contact_pressure_kPa(wc_real_t force_N, wc_real_t area_m2) { return wc__contact_pressure_kPa(force_N, area_m2); }
 
-wc_real_t wc_rpm_to_rad_s(wc_real_t rpm) { return rpm * (WC_R(2.0) * WC_PI / WC_R(60.0)); }
-wc_real_t wc_rad_s_to_rpm(wc_real_t rad_s) { return rad_s * (WC_R(60.0) / (WC_R(2.0) * WC_PI)); }
+wc_real_t wc_rpm_to_rad_s(wc_real_t rpm) { return wc__rpm_to_rad_s(rpm); }
+wc_real_t wc_rad_s_to_rpm(wc_real_t rad_s) { return wc__rad_s_to_rpm(rad_s); }
 
 wc_real_t wc_slip_rad_s(wc_real_t speed_in_rpm, wc_real_t speed_out_rpm) {
     return wc_rpm_to_rad_s(speed_in_rpm - speed_out_rpm);
@@ -61,26 +58,6 @@ wc_real_t wc_friction_force_total_N(wc_real_t torque_Nm, int faces, wc_real_t rm
 
 wc_real_t wc_mu_linear_temp(wc_real_t mu0, wc_real_t k_per_C, wc_real_t temp_C, wc_real_t t_ref_C) {
     return mu0 * (WC_R(1.0) - k_per_C * (temp_C - t_ref_C));
-}
-
-// Inlined into wc_mu so the step's call chain stays short (stack bound).
-static inline wc_real_t wc__stribeck(wc_real_t v_m_s, wc_real_t mu_static, wc_real_t mu_kinetic,
-                                     wc_real_t v_stribeck_m_s, wc_real_t delta, wc_real_t viscous_s_per_m) {
-    const wc_real_t av = WC_FABS(v_m_s);
-    if (!(v_stribeck_m_s > WC_R(0.0))) {
-        return mu_kinetic + viscous_s_per_m * av;
-    }
-    const wc_real_t x = av / v_stribeck_m_s;
-    wc_real_t xd;
-    if (wc__eq(delta, WC_R(1.0))) {
-        xd = x;
-    } else if (wc__eq(delta, WC_R(2.0))) {
-        xd = x * x;
-    } else {
-        xd = WC_POW(x, delta);
-    }
-    // exp(-xd) underflows harmlessly to 0 for large xd.
-    return mu_kinetic + (mu_static - mu_kinetic) * WC_EXP(-xd) + viscous_s_per_m * av;
 }
 
 wc_real_t wc_mu_stribeck(wc_real_t v_m_s, wc_real_t mu_static, wc_real_t mu_kinetic,
@@ -128,27 +105,9 @@ wc_real_t wc_mu_table(const wc_mu_table_t *t, wc_real_t v_m_s, wc_real_t temp_C)
     return m0 + wv * (m1 - m0);
 }
 
-wc_real_t wc_mu(const wc_friction_params_t *f, wc_real_t v_m_s, wc_real_t temp_C) {
-    wc_real_t mv;
-    switch (f->model) {
-    case WC_MU_CONSTANT: return f->mu0;
-    case WC_MU_LINEAR_TEMP: mv = f->mu0; break;
-    case WC_MU_STRIBECK:
-        mv = wc__stribeck(v_m_s, f->mu_static, f->mu_kinetic, f->v_stribeck_m_s, f->delta, f->viscous_s_per_m);
-        break;
-    case WC_MU_TABLE: mv = wc_mu_table(f->table, v_m_s, temp_C); break;
-    default: return f->mu_min;
-    }
-    return wc__max(f->mu_min, mv * (WC_R(1.0) - f->k_per_C * (temp_C - f->t_ref_C)));
-}
+wc_real_t wc_mu(const wc_friction_params_t *f, wc_real_t v_m_s, wc_real_t temp_C) { return wc__mu(f, v_m_s, temp_C); }
 
-wc_real_t wc_mu_static(const wc_friction_params_t *f, wc_real_t temp_C) {
-    if (f->model == WC_MU_STRIBECK) {
-        // mu_v(0) = mu_static exactly; skip the exp.
-        return wc__max(f->mu_min, f->mu_static * (WC_R(1.0) - f->k_per_C * (temp_C - f->t_ref_C)));
-    }
-    return wc_mu(f, WC_R(0.0), temp_C);
-}
+wc_real_t wc_mu_static(const wc_friction_params_t *f, wc_real_t temp_C) { return wc__mu_static(f, temp_C); }
 
 wc_real_t wc_heat_W(wc_real_t torque_Nm, wc_real_t omega_rad_s) { return WC_FABS(torque_Nm * omega_rad_s); }
 
@@ -179,18 +138,10 @@ wc_real_t wc_drag_torque_Nm(int faces, wc_real_t eta_Pa_s, wc_real_t omega_rad_s
 }
 
 wc_real_t wc_hersey(wc_real_t eta_Pa_s, wc_real_t omega_rad_s, wc_real_t pressure_kPa) {
-    if (!(pressure_kPa > WC_R(0.0))) {
-        return WC_HERSEY_OPEN;
-    }
-    return eta_Pa_s * WC_FABS(omega_rad_s) / (pressure_kPa * WC_R(1000.0));
+    return wc__hersey(eta_Pa_s, omega_rad_s, pressure_kPa);
 }
 
-wc_regime_t wc_regime(const wc_friction_params_t *f, wc_real_t hersey) {
-    if (hersey >= f->hersey_hydro) {
-        return WC_REGIME_HYDRODYNAMIC;
-    }
-    return (hersey >= f->hersey_mixed) ? WC_REGIME_MIXED : WC_REGIME_BOUNDARY;
-}
+wc_regime_t wc_regime(const wc_friction_params_t *f, wc_real_t hersey) { return wc__regime(f, hersey); }
 
 wc_real_t wc_radial_torque_Nm(const wc_params_t *p, int rings, wc_real_t force_N, wc_real_t omega_rad_s,
                               const wc_real_t *ring_temp_C, wc_real_t uniform_temp_C) {
@@ -204,7 +155,7 @@ wc_real_t wc_radial_torque_Nm(const wc_params_t *p, int rings, wc_real_t force_N
         wc__ring_t g;
         wc__ring(&p->clutch, n, i, &g);
         const wc_real_t t = (ring_temp_C != NULL) ? ring_temp_C[i] : uniform_temp_C;
-        sum += wc_mu(&p->friction, g.r_eff * aw, t) * g.arm;
+        sum += wc__mu(&p->friction, g.r_eff * aw, t) * g.arm;
     }
     return (wc_real_t)p->clutch.faces * force_N * sum;
 }

@@ -1,61 +1,74 @@
 // wetclutch -- parameter defaults, validation and names.
+#include <string.h>
+
 #include "wc_internal.h"
 
-// A 2-D char array (not an array of pointers) so the table sits in .rodata even when built PIC/PIE.
-static const char wc__field_names[WC_FIELD_COUNT_][36] = {
-    [WC_FIELD_NONE] = "none",
-    [WC_FIELD_CLUTCH_FACES] = "clutch.faces",
-    [WC_FIELD_CLUTCH_R_INNER_M] = "clutch.r_inner_m",
-    [WC_FIELD_CLUTCH_R_OUTER_M] = "clutch.r_outer_m",
-    [WC_FIELD_CLUTCH_PRESSURE_LAW] = "clutch.pressure_law",
-    [WC_FIELD_CLUTCH_PISTON_AREA_M2] = "clutch.piston_area_m2",
-    [WC_FIELD_CLUTCH_SPRING_FORCE_N] = "clutch.spring_force_N",
-    [WC_FIELD_CLUTCH_PRESSURE_LAG_S] = "clutch.pressure_lag_s",
-    [WC_FIELD_CLUTCH_LOCK_SLIP_RPM] = "clutch.lock_slip_rpm",
-    [WC_FIELD_CLUTCH_MAX_PRESSURE_KPA] = "clutch.max_pressure_kPa",
-    [WC_FIELD_CLUTCH_MAX_SPEED_RPM] = "clutch.max_speed_rpm",
-    [WC_FIELD_FRICTION_MODEL] = "friction.model",
-    [WC_FIELD_FRICTION_MU0] = "friction.mu0",
-    [WC_FIELD_FRICTION_K_PER_C] = "friction.k_per_C",
-    [WC_FIELD_FRICTION_T_REF_C] = "friction.t_ref_C",
-    [WC_FIELD_FRICTION_MU_MIN] = "friction.mu_min",
-    [WC_FIELD_FRICTION_MU_STATIC] = "friction.mu_static",
-    [WC_FIELD_FRICTION_MU_KINETIC] = "friction.mu_kinetic",
-    [WC_FIELD_FRICTION_V_STRIBECK_M_S] = "friction.v_stribeck_m_s",
-    [WC_FIELD_FRICTION_DELTA] = "friction.delta",
-    [WC_FIELD_FRICTION_VISCOUS_S_PER_M] = "friction.viscous_s_per_m",
-    [WC_FIELD_FRICTION_HERSEY_MIXED] = "friction.hersey_mixed",
-    [WC_FIELD_FRICTION_HERSEY_HYDRO] = "friction.hersey_hydro",
-    [WC_FIELD_FRICTION_TABLE] = "friction.table",
-    [WC_FIELD_THERMAL_MASS_KG] = "thermal.mass_kg",
-    [WC_FIELD_THERMAL_CP_J_KGK] = "thermal.cp_J_kgK",
-    [WC_FIELD_THERMAL_H_W_M2K] = "thermal.h_W_m2K",
-    [WC_FIELD_THERMAL_COOL_AREA_M2] = "thermal.cool_area_m2",
-    [WC_FIELD_THERMAL_RINGS] = "thermal.rings",
-    [WC_FIELD_THERMAL_CONDUCTIVITY_W_MK] = "thermal.conductivity_W_mK",
-    [WC_FIELD_THERMAL_THICKNESS_M] = "thermal.thickness_m",
-    [WC_FIELD_THERMAL_WARN_C] = "thermal.warn_C",
-    [WC_FIELD_THERMAL_CRIT_C] = "thermal.crit_C",
-    [WC_FIELD_OIL_TEMP_C] = "oil.temp_C",
-    [WC_FIELD_OIL_DRAG_GAP_M] = "oil.drag_gap_m",
-    [WC_FIELD_OIL_WALTHER_A] = "oil.walther_a",
-    [WC_FIELD_OIL_WALTHER_B] = "oil.walther_b",
-    [WC_FIELD_OIL_DENSITY_KG_M3] = "oil.density_kg_m3",
-    [WC_FIELD_WEAR_COEFF_M3_J] = "wear.coeff_m3_J",
-    [WC_FIELD_WEAR_ALLOWANCE_M] = "wear.allowance_m",
-    [WC_FIELD_SIM_DT_S] = "sim.dt_s",
-    [WC_FIELD_RIG_TYPE] = "rig.type",
-    [WC_FIELD_RIG_J_IN_KGM2] = "rig.j_in_kgm2",
-    [WC_FIELD_RIG_J_OUT_KGM2] = "rig.j_out_kgm2",
-    [WC_FIELD_RIG_SPEED_IN_RPM] = "rig.speed_in_rpm",
-    [WC_FIELD_RIG_SPEED_OUT_RPM] = "rig.speed_out_rpm",
-};
+// All names in field order, NUL-separated, in one string: no pointer table (which would need
+// relocations / .data.rel.ro in PIC builds) and no fixed-width padding (flash).
+static const char wc__field_names[] =
+    "none\0"  // WC_FIELD_NONE
+    "clutch.faces\0"  // WC_FIELD_CLUTCH_FACES
+    "clutch.r_inner_m\0"  // WC_FIELD_CLUTCH_R_INNER_M
+    "clutch.r_outer_m\0"  // WC_FIELD_CLUTCH_R_OUTER_M
+    "clutch.pressure_law\0"  // WC_FIELD_CLUTCH_PRESSURE_LAW
+    "clutch.piston_area_m2\0"  // WC_FIELD_CLUTCH_PISTON_AREA_M2
+    "clutch.spring_force_N\0"  // WC_FIELD_CLUTCH_SPRING_FORCE_N
+    "clutch.pressure_lag_s\0"  // WC_FIELD_CLUTCH_PRESSURE_LAG_S
+    "clutch.lock_slip_rpm\0"  // WC_FIELD_CLUTCH_LOCK_SLIP_RPM
+    "clutch.max_pressure_kPa\0"  // WC_FIELD_CLUTCH_MAX_PRESSURE_KPA
+    "clutch.max_speed_rpm\0"  // WC_FIELD_CLUTCH_MAX_SPEED_RPM
+    "friction.model\0"  // WC_FIELD_FRICTION_MODEL
+    "friction.mu0\0"  // WC_FIELD_FRICTION_MU0
+    "friction.k_per_C\0"  // WC_FIELD_FRICTION_K_PER_C
+    "friction.t_ref_C\0"  // WC_FIELD_FRICTION_T_REF_C
+    "friction.mu_min\0"  // WC_FIELD_FRICTION_MU_MIN
+    "friction.mu_static\0"  // WC_FIELD_FRICTION_MU_STATIC
+    "friction.mu_kinetic\0"  // WC_FIELD_FRICTION_MU_KINETIC
+    "friction.v_stribeck_m_s\0"  // WC_FIELD_FRICTION_V_STRIBECK_M_S
+    "friction.delta\0"  // WC_FIELD_FRICTION_DELTA
+    "friction.viscous_s_per_m\0"  // WC_FIELD_FRICTION_VISCOUS_S_PER_M
+    "friction.hersey_mixed\0"  // WC_FIELD_FRICTION_HERSEY_MIXED
+    "friction.hersey_hydro\0"  // WC_FIELD_FRICTION_HERSEY_HYDRO
+    "friction.table\0"  // WC_FIELD_FRICTION_TABLE
+    "thermal.mass_kg\0"  // WC_FIELD_THERMAL_MASS_KG
+    "thermal.cp_J_kgK\0"  // WC_FIELD_THERMAL_CP_J_KGK
+    "thermal.h_W_m2K\0"  // WC_FIELD_THERMAL_H_W_M2K
+    "thermal.cool_area_m2\0"  // WC_FIELD_THERMAL_COOL_AREA_M2
+    "thermal.rings\0"  // WC_FIELD_THERMAL_RINGS
+    "thermal.conductivity_W_mK\0"  // WC_FIELD_THERMAL_CONDUCTIVITY_W_MK
+    "thermal.thickness_m\0"  // WC_FIELD_THERMAL_THICKNESS_M
+    "thermal.warn_C\0"  // WC_FIELD_THERMAL_WARN_C
+    "thermal.crit_C\0"  // WC_FIELD_THERMAL_CRIT_C
+    "oil.temp_C\0"  // WC_FIELD_OIL_TEMP_C
+    "oil.drag_gap_m\0"  // WC_FIELD_OIL_DRAG_GAP_M
+    "oil.walther_a\0"  // WC_FIELD_OIL_WALTHER_A
+    "oil.walther_b\0"  // WC_FIELD_OIL_WALTHER_B
+    "oil.density_kg_m3\0"  // WC_FIELD_OIL_DENSITY_KG_M3
+    "wear.coeff_m3_J\0"  // WC_FIELD_WEAR_COEFF_M3_J
+    "wear.allowance_m\0"  // WC_FIELD_WEAR_ALLOWANCE_M
+    "sim.dt_s\0"  // WC_FIELD_SIM_DT_S
+    "rig.type\0"  // WC_FIELD_RIG_TYPE
+    "rig.j_in_kgm2\0"  // WC_FIELD_RIG_J_IN_KGM2
+    "rig.j_out_kgm2\0"  // WC_FIELD_RIG_J_OUT_KGM2
+    "rig.speed_in_rpm\0"  // WC_FIELD_RIG_SPEED_IN_RPM
+    "rig.speed_out_rpm\0"  // WC_FIELD_RIG_SPEED_OUT_RPM
+;
 
 const char *wc_field_name(wc_field_t field) {
     if ((unsigned)field >= (unsigned)WC_FIELD_COUNT_) {
         return "unknown";
     }
-    return wc__field_names[field];
+    const char *q = wc__field_names;
+    for (int k = 0; k < (int)WC_FIELD_COUNT_; k++) {
+        if (k == (int)field) {
+            break;
+        }
+        for (int j = 0; j < 64 && *q != '\0'; j++) { // names are < 64 characters
+            q++;
+        }
+        q++;
+    }
+    return q;
 }
 
 const char *wc_status_str(wc_status_t status) {
@@ -199,73 +212,88 @@ static wc_status_t wc__validate_table(const wc_friction_params_t *f, wc_field_t 
     return WC_OK;
 }
 
+// Range checks as data: one row per real field, [lo, hi] inclusive, finite. cond selects the rows
+// that apply to the chosen friction model / ring count. (A table, not code: it keeps the flash small.)
+enum { WC_C_ALL, WC_C_NOT_CONST, WC_C_MU0, WC_C_STRIBECK, WC_C_RINGS2 };
+typedef struct {
+    uint16_t off;
+    uint8_t field;
+    uint8_t cond;
+    wc_real_t lo, hi;
+} wc__range_t;
+#define WC_RANGE(member, fld, cond, lo, hi) {(uint16_t)offsetof(wc_params_t, member), (uint8_t)(fld), (cond), WC_R(lo), WC_R(hi)}
+static const wc__range_t wc__ranges[] = {
+    WC_RANGE(clutch.r_inner_m, WC_FIELD_CLUTCH_R_INNER_M, WC_C_ALL, 1.0e-4, 1.0),
+    WC_RANGE(clutch.r_outer_m, WC_FIELD_CLUTCH_R_OUTER_M, WC_C_ALL, 1.0e-4, 1.0),
+    WC_RANGE(clutch.piston_area_m2, WC_FIELD_CLUTCH_PISTON_AREA_M2, WC_C_ALL, 1.0e-6, 1.0),
+    WC_RANGE(clutch.spring_force_N, WC_FIELD_CLUTCH_SPRING_FORCE_N, WC_C_ALL, 0.0, 1.0e6),
+    WC_RANGE(clutch.pressure_lag_s, WC_FIELD_CLUTCH_PRESSURE_LAG_S, WC_C_ALL, 0.0, 10.0),
+    WC_RANGE(clutch.lock_slip_rpm, WC_FIELD_CLUTCH_LOCK_SLIP_RPM, WC_C_ALL, 0.0, 1000.0),
+    WC_RANGE(clutch.max_pressure_kPa, WC_FIELD_CLUTCH_MAX_PRESSURE_KPA, WC_C_ALL, 1.0, 1.0e5),
+    WC_RANGE(clutch.max_speed_rpm, WC_FIELD_CLUTCH_MAX_SPEED_RPM, WC_C_ALL, 1.0, 1.0e5),
+    WC_RANGE(friction.mu0, WC_FIELD_FRICTION_MU0, WC_C_MU0, 1.0e-6, 1.0),
+    WC_RANGE(friction.k_per_C, WC_FIELD_FRICTION_K_PER_C, WC_C_NOT_CONST, -0.05, 0.05),
+    WC_RANGE(friction.t_ref_C, WC_FIELD_FRICTION_T_REF_C, WC_C_NOT_CONST, -100.0, 500.0),
+    WC_RANGE(friction.mu_min, WC_FIELD_FRICTION_MU_MIN, WC_C_ALL, 0.0, 1.0),
+    WC_RANGE(friction.mu_static, WC_FIELD_FRICTION_MU_STATIC, WC_C_STRIBECK, 1.0e-6, 1.0),
+    WC_RANGE(friction.mu_kinetic, WC_FIELD_FRICTION_MU_KINETIC, WC_C_STRIBECK, 1.0e-6, 1.0),
+    WC_RANGE(friction.v_stribeck_m_s, WC_FIELD_FRICTION_V_STRIBECK_M_S, WC_C_STRIBECK, 1.0e-6, 1.0e3),
+    WC_RANGE(friction.delta, WC_FIELD_FRICTION_DELTA, WC_C_STRIBECK, 0.01, 10.0),
+    WC_RANGE(friction.viscous_s_per_m, WC_FIELD_FRICTION_VISCOUS_S_PER_M, WC_C_STRIBECK, -0.1, 0.1),
+    WC_RANGE(friction.hersey_mixed, WC_FIELD_FRICTION_HERSEY_MIXED, WC_C_ALL, 1.0e-15, 1.0),
+    WC_RANGE(friction.hersey_hydro, WC_FIELD_FRICTION_HERSEY_HYDRO, WC_C_ALL, 1.0e-15, 1.0),
+    WC_RANGE(thermal.mass_kg, WC_FIELD_THERMAL_MASS_KG, WC_C_ALL, 1.0e-4, 1.0e4),
+    WC_RANGE(thermal.cp_J_kgK, WC_FIELD_THERMAL_CP_J_KGK, WC_C_ALL, 1.0, 1.0e5),
+    WC_RANGE(thermal.h_W_m2K, WC_FIELD_THERMAL_H_W_M2K, WC_C_ALL, 0.0, 1.0e6),
+    WC_RANGE(thermal.cool_area_m2, WC_FIELD_THERMAL_COOL_AREA_M2, WC_C_ALL, 0.0, 100.0),
+    WC_RANGE(thermal.conductivity_W_mK, WC_FIELD_THERMAL_CONDUCTIVITY_W_MK, WC_C_RINGS2, 1.0e-3, 1.0e4),
+    WC_RANGE(thermal.thickness_m, WC_FIELD_THERMAL_THICKNESS_M, WC_C_RINGS2, 1.0e-6, 1.0),
+    WC_RANGE(thermal.warn_C, WC_FIELD_THERMAL_WARN_C, WC_C_ALL, -100.0, 2000.0),
+    WC_RANGE(thermal.crit_C, WC_FIELD_THERMAL_CRIT_C, WC_C_ALL, -100.0, 2000.0),
+    WC_RANGE(oil.temp_C, WC_FIELD_OIL_TEMP_C, WC_C_ALL, -40.0, 200.0),
+    WC_RANGE(oil.drag_gap_m, WC_FIELD_OIL_DRAG_GAP_M, WC_C_ALL, 0.0, 0.01),
+    WC_RANGE(oil.walther_a, WC_FIELD_OIL_WALTHER_A, WC_C_ALL, 0.1, 20.0),
+    WC_RANGE(oil.walther_b, WC_FIELD_OIL_WALTHER_B, WC_C_ALL, 0.1, 10.0),
+    WC_RANGE(oil.density_kg_m3, WC_FIELD_OIL_DENSITY_KG_M3, WC_C_ALL, 100.0, 5000.0),
+    WC_RANGE(wear.coeff_m3_J, WC_FIELD_WEAR_COEFF_M3_J, WC_C_ALL, 0.0, 1.0e-6),
+    WC_RANGE(wear.allowance_m, WC_FIELD_WEAR_ALLOWANCE_M, WC_C_ALL, 1.0e-6, 0.1),
+};
+#define WC_N_RANGES ((int)(sizeof wc__ranges / sizeof wc__ranges[0]))
+
 static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
     const wc_clutch_params_t *c = &p->clutch;
+    const wc_friction_params_t *f = &p->friction;
+    const wc_thermal_params_t *t = &p->thermal;
+    // Integer and enum fields first: the conditions of the range table depend on them.
     WC_CHECK(c->faces >= 1 && c->faces <= 64, WC_FIELD_CLUTCH_FACES);
-    WC_CHECK(wc__in(c->r_inner_m, WC_R(1.0e-4), WC_R(1.0)), WC_FIELD_CLUTCH_R_INNER_M);
-    WC_CHECK(wc__in(c->r_outer_m, WC_R(1.0e-4), WC_R(1.0)), WC_FIELD_CLUTCH_R_OUTER_M);
-    WC_CHECK(c->r_outer_m > c->r_inner_m * WC_R(1.0001), WC_FIELD_CLUTCH_R_OUTER_M);
     WC_CHECK(c->pressure_law == WC_LAW_UNIFORM_WEAR || c->pressure_law == WC_LAW_UNIFORM_PRESSURE,
              WC_FIELD_CLUTCH_PRESSURE_LAW);
-    WC_CHECK(wc__in(c->piston_area_m2, WC_R(1.0e-6), WC_R(1.0)) , WC_FIELD_CLUTCH_PISTON_AREA_M2);
-    WC_CHECK(wc__in(c->spring_force_N, WC_R(0.0), WC_R(1.0e6)), WC_FIELD_CLUTCH_SPRING_FORCE_N);
-    WC_CHECK(wc__in(c->pressure_lag_s, WC_R(0.0), WC_R(10.0)), WC_FIELD_CLUTCH_PRESSURE_LAG_S);
-    WC_CHECK(wc__in(c->lock_slip_rpm, WC_R(0.0), WC_R(1000.0)), WC_FIELD_CLUTCH_LOCK_SLIP_RPM);
-    WC_CHECK(wc__in(c->max_pressure_kPa, WC_R(1.0), WC_R(1.0e5)), WC_FIELD_CLUTCH_MAX_PRESSURE_KPA);
-    WC_CHECK(wc__in(c->max_speed_rpm, WC_R(1.0), WC_R(1.0e5)), WC_FIELD_CLUTCH_MAX_SPEED_RPM);
-
-    const wc_friction_params_t *f = &p->friction;
     WC_CHECK(f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP || f->model == WC_MU_STRIBECK ||
                  f->model == WC_MU_TABLE,
              WC_FIELD_FRICTION_MODEL);
-    WC_CHECK(wc__in(f->mu_min, WC_R(0.0), WC_R(1.0)), WC_FIELD_FRICTION_MU_MIN);
-    if (f->model != WC_MU_CONSTANT) {
-        WC_CHECK(wc__in(f->k_per_C, WC_R(-0.05), WC_R(0.05)), WC_FIELD_FRICTION_K_PER_C);
-        WC_CHECK(wc__in(f->t_ref_C, WC_R(-100.0), WC_R(500.0)), WC_FIELD_FRICTION_T_REF_C);
+    WC_CHECK(t->rings >= 0 && t->rings <= WC_MAX_RINGS, WC_FIELD_THERMAL_RINGS);
+    const bool on[5] = {true, f->model != WC_MU_CONSTANT, f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP,
+                        f->model == WC_MU_STRIBECK, t->rings >= 2};
+    for (int i = 0; i < WC_N_RANGES; i++) {
+        const wc__range_t *r = &wc__ranges[i];
+        wc_real_t x;
+        memcpy(&x, (const unsigned char *)p + r->off, sizeof x);
+        WC_CHECK(!on[r->cond] || wc__in(x, r->lo, r->hi), (wc_field_t)r->field);
     }
-    if (f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP) {
-        WC_CHECK(wc__in(f->mu0, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_FRICTION_MU0);
+    // Relations between fields.
+    WC_CHECK(c->r_outer_m > c->r_inner_m * WC_R(1.0001), WC_FIELD_CLUTCH_R_OUTER_M);
+    if (on[WC_C_MU0]) {
         WC_CHECK(f->mu_min <= f->mu0, WC_FIELD_FRICTION_MU_MIN);
     } else if (f->model == WC_MU_STRIBECK) {
-        WC_CHECK(wc__in(f->mu_static, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_FRICTION_MU_STATIC);
-        WC_CHECK(wc__in(f->mu_kinetic, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_FRICTION_MU_KINETIC);
-        WC_CHECK(wc__in(f->v_stribeck_m_s, WC_R(1.0e-6), WC_R(1.0e3)), WC_FIELD_FRICTION_V_STRIBECK_M_S);
-        WC_CHECK(wc__in(f->delta, WC_R(0.01), WC_R(10.0)), WC_FIELD_FRICTION_DELTA);
-        WC_CHECK(wc__in(f->viscous_s_per_m, WC_R(-0.1), WC_R(0.1)), WC_FIELD_FRICTION_VISCOUS_S_PER_M);
-        WC_CHECK(f->mu_min <= f->mu_static, WC_FIELD_FRICTION_MU_MIN);
-        WC_CHECK(f->mu_min <= f->mu_kinetic, WC_FIELD_FRICTION_MU_MIN);
+        WC_CHECK(f->mu_min <= f->mu_static && f->mu_min <= f->mu_kinetic, WC_FIELD_FRICTION_MU_MIN);
     } else {
         const wc_status_t st = wc__validate_table(f, bad);
         if (st != WC_OK) {
             return st;
         }
     }
-    WC_CHECK(wc__in(f->hersey_mixed, WC_R(1.0e-15), WC_R(1.0)), WC_FIELD_FRICTION_HERSEY_MIXED);
-    WC_CHECK(wc__in(f->hersey_hydro, WC_R(1.0e-15), WC_R(1.0)) && f->hersey_hydro > f->hersey_mixed,
-             WC_FIELD_FRICTION_HERSEY_HYDRO);
-
-    const wc_thermal_params_t *t = &p->thermal;
-    WC_CHECK(wc__in(t->mass_kg, WC_R(1.0e-4), WC_R(1.0e4)), WC_FIELD_THERMAL_MASS_KG);
-    WC_CHECK(wc__in(t->cp_J_kgK, WC_R(1.0), WC_R(1.0e5)), WC_FIELD_THERMAL_CP_J_KGK);
-    WC_CHECK(wc__in(t->h_W_m2K, WC_R(0.0), WC_R(1.0e6)), WC_FIELD_THERMAL_H_W_M2K);
-    WC_CHECK(wc__in(t->cool_area_m2, WC_R(0.0), WC_R(100.0)), WC_FIELD_THERMAL_COOL_AREA_M2);
-    WC_CHECK(t->rings >= 0 && t->rings <= WC_MAX_RINGS, WC_FIELD_THERMAL_RINGS);
-    if (t->rings >= 2) {
-        WC_CHECK(wc__in(t->conductivity_W_mK, WC_R(1.0e-3), WC_R(1.0e4)), WC_FIELD_THERMAL_CONDUCTIVITY_W_MK);
-        WC_CHECK(wc__in(t->thickness_m, WC_R(1.0e-6), WC_R(1.0)), WC_FIELD_THERMAL_THICKNESS_M);
-    }
-    WC_CHECK(wc__in(t->warn_C, WC_R(-100.0), WC_R(2000.0)), WC_FIELD_THERMAL_WARN_C);
-    WC_CHECK(wc__in(t->crit_C, WC_R(-100.0), WC_R(2000.0)) && t->crit_C > t->warn_C, WC_FIELD_THERMAL_CRIT_C);
-
-    const wc_oil_params_t *o = &p->oil;
-    WC_CHECK(wc__in(o->temp_C, WC_OIL_MIN_C, WC_OIL_MAX_C), WC_FIELD_OIL_TEMP_C);
-    WC_CHECK(wc__in(o->drag_gap_m, WC_R(0.0), WC_R(0.01)), WC_FIELD_OIL_DRAG_GAP_M);
-    WC_CHECK(wc__in(o->walther_a, WC_R(0.1), WC_R(20.0)), WC_FIELD_OIL_WALTHER_A);
-    WC_CHECK(wc__in(o->walther_b, WC_R(0.1), WC_R(10.0)), WC_FIELD_OIL_WALTHER_B);
-    WC_CHECK(wc__in(o->density_kg_m3, WC_R(100.0), WC_R(5000.0)), WC_FIELD_OIL_DENSITY_KG_M3);
-
-    WC_CHECK(wc__in(p->wear.coeff_m3_J, WC_R(0.0), WC_R(1.0e-6)), WC_FIELD_WEAR_COEFF_M3_J);
-    WC_CHECK(wc__in(p->wear.allowance_m, WC_R(1.0e-6), WC_R(0.1)), WC_FIELD_WEAR_ALLOWANCE_M);
+    WC_CHECK(f->hersey_hydro > f->hersey_mixed, WC_FIELD_FRICTION_HERSEY_HYDRO);
+    WC_CHECK(t->crit_C > t->warn_C, WC_FIELD_THERMAL_CRIT_C);
     return WC_OK;
 }
 
