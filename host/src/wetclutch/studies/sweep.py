@@ -216,7 +216,8 @@ def run_sweep(config: str | os.PathLike[str] | configparser.ConfigParser,
             bar = None
             if progress:
                 from tqdm import tqdm
-                bar = tqdm(total=len(grid), desc="sweep", unit="run", leave=False)
+                # disable=None: no bar when stderr is not a terminal (logs, CI)
+                bar = tqdm(total=len(grid), desc="sweep", unit="run", leave=False, disable=None)
             for fut in cf.as_completed(futures):
                 i = futures[fut]
                 summary, err, trace_path = fut.result()
