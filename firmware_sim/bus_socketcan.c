@@ -1,13 +1,22 @@
-/* SocketCAN backend: one non-blocking raw CAN socket bound to an interface (e.g. vcan0).
+/* SocketCAN backend: two non-blocking raw CAN sockets bound to an interface (e.g. vcan0).
  *
+ * - The command socket has a kernel filter for the ECU's command IDs (standard data frames of
+ *   any DLC, from the DBC): a flood of other traffic cannot delay or drop a command. The ECU
+ *   sends on it. The monitor socket gets everything else (kernel filter: not the command IDs
+ *   and not the ECU's own TX IDs, which vcan loops back) so unknown IDs, RTR and extended
+ *   frames are still seen and counted; it is read only after the command socket is empty and
+ *   at most MON_PER_SERVICE frames per service() call (i.e. per step).
  * - recv/send never block; a full TX queue (ENOBUFS/EAGAIN) drops the frame and counts it.
- * - SO_RXQ_OVFL reports frames the kernel dropped before we read them (rx_overflow).
+ * - SO_RXQ_OVFL reports frames the kernel dropped before we read them (rx_overflow, both
+ *   sockets; under a flood the monitor socket's drops are expected).
  * - Interface down or vanished (ENETDOWN/ENODEV/ENXIO from a call, or the periodic check of
  *   the interface index and IFF_UP in service()) is logged once, the socket is closed, and
  *   service() retries every RETRY_NS; the reopen is logged and counted in recoveries.
- * - Our own frames are not looped back to this socket (CAN_RAW_RECV_OWN_MSGS stays off). */
+ * - Our own frames are not looped back to the sending socket (CAN_RAW_RECV_OWN_MSGS stays off);
+ *   the monitor socket's filter excludes them. */
 #define _DEFAULT_SOURCE
 #include "bus.h"
+#include "wcf_meta.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -24,14 +33,21 @@
 
 #define CHECK_NS 100000000ull   /* interface health check period while up */
 #define RETRY_NS 200000000ull   /* reopen attempt period while down */
+#define MON_PER_SERVICE 32u     /* monitor-socket frames handed out per service() call */
+
+static const uint32_t cmd_ids[WCF_META_RX_COUNT] = WCF_META_RX_IDS;
+static const uint32_t own_ids[WCF_META_TX_COUNT] = WCF_META_TX_IDS;
 
 struct ecu_bus {
     char ifname[IFNAMSIZ];
-    int fd;
+    int fd;               /* command socket (also used to send) */
+    int fd_mon;           /* monitor socket: all other traffic */
+    bool mon_filtered;    /* the kernel excludes command and own IDs from fd_mon */
+    unsigned mon_budget;
     unsigned ifindex;
     bool was_lost;        /* lost after having been up: the next reopen is a recovery */
     uint64_t next_check_ns;
-    uint32_t last_ovfl;   /* kernel's cumulative drop count at the last read */
+    uint32_t last_ovfl[2];   /* kernel's cumulative drop count at the last read, per socket */
     ecu_bus_stats_t st;
 };
 
@@ -65,14 +81,8 @@ static int if_state(const char *ifname, unsigned *index)
     return up;
 }
 
-/* Opens and binds the socket; 0 ok, -1 with a reason in err. */
-static int open_socket(struct ecu_bus *b, char *err, size_t err_len)
+static int raw_socket(unsigned idx, const char *ifname, char *err, size_t err_len)
 {
-    unsigned idx = 0;
-    if (if_state(b->ifname, &idx) < 0) {
-        snprintf(err, err_len, "socketcan: no interface '%s' (%s)", b->ifname, strerror(errno));
-        return -1;
-    }
     const int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
     if (fd < 0) {
         snprintf(err, err_len, "socketcan: socket(PF_CAN, SOCK_RAW, CAN_RAW): %s%s", strerror(errno),
@@ -90,22 +100,85 @@ static int open_socket(struct ecu_bus *b, char *err, size_t err_len)
     addr.can_family = AF_CAN;
     addr.can_ifindex = (int)idx;
     if (bind(fd, (struct sockaddr *)&addr, sizeof addr) != 0) {
-        snprintf(err, err_len, "socketcan: bind(%s): %s", b->ifname, strerror(errno));
+        snprintf(err, err_len, "socketcan: bind(%s): %s", ifname, strerror(errno));
         close(fd);
         return -1;
     }
+    return fd;
+}
+
+/* Standard data frames with exactly this ID, any DLC. */
+static struct can_filter exact_std(uint32_t id, bool invert)
+{
+    struct can_filter f;
+    f.can_id = id | (invert ? CAN_INV_FILTER : 0u);
+    f.can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    return f;
+}
+
+/* Opens and binds both sockets; 0 ok, -1 with a reason in err. */
+static int open_socket(struct ecu_bus *b, char *err, size_t err_len)
+{
+    unsigned idx = 0;
+    if (if_state(b->ifname, &idx) < 0) {
+        snprintf(err, err_len, "socketcan: no interface '%s' (%s)", b->ifname, strerror(errno));
+        return -1;
+    }
+    const int fd = raw_socket(idx, b->ifname, err, err_len);
+    if (fd < 0) {
+        return -1;
+    }
+    struct can_filter cmd[WCF_META_RX_COUNT];
+    for (size_t i = 0; i < WCF_META_RX_COUNT; ++i) {
+        cmd[i] = exact_std(cmd_ids[i], false);
+    }
+    if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, cmd, sizeof cmd) != 0) {
+        snprintf(err, err_len, "socketcan: setsockopt(CAN_RAW_FILTER): %s", strerror(errno));
+        close(fd);
+        return -1;
+    }
+    const int mon = raw_socket(idx, b->ifname, err, err_len);
+    if (mon < 0) {
+        close(fd);
+        return -1;
+    }
+    /* Inverted filters, joined (all must match): everything except the listed standard data
+     * frames. Without CAN_RAW_JOIN_FILTERS (Linux < 4.1) the monitor takes all frames and
+     * recv() skips the listed ones itself. */
+    struct can_filter inv[WCF_META_RX_COUNT + WCF_META_TX_COUNT];
+    for (size_t i = 0; i < WCF_META_RX_COUNT; ++i) {
+        inv[i] = exact_std(cmd_ids[i], true);
+    }
+    for (size_t i = 0; i < WCF_META_TX_COUNT; ++i) {
+        inv[WCF_META_RX_COUNT + i] = exact_std(own_ids[i], true);
+    }
+    const int join = 1;
+    b->mon_filtered = setsockopt(mon, SOL_CAN_RAW, CAN_RAW_JOIN_FILTERS, &join, sizeof join) == 0 &&
+                      setsockopt(mon, SOL_CAN_RAW, CAN_RAW_FILTER, inv, sizeof inv) == 0;
     b->fd = fd;
+    b->fd_mon = mon;
+    b->mon_budget = MON_PER_SERVICE;
     b->ifindex = idx;
-    b->last_ovfl = 0;
+    b->last_ovfl[0] = 0;
+    b->last_ovfl[1] = 0;
     return 0;
 }
 
-static void lose(struct ecu_bus *b, const char *why)
+static void close_sockets(struct ecu_bus *b)
 {
     if (b->fd >= 0) {
         close(b->fd);
         b->fd = -1;
     }
+    if (b->fd_mon >= 0) {
+        close(b->fd_mon);
+        b->fd_mon = -1;
+    }
+}
+
+static void lose(struct ecu_bus *b, const char *why)
+{
+    close_sockets(b);
     if (b->st.up) {
         fprintf(stderr, "wetclutch-ecu: socketcan %s lost (%s); retrying every %llu ms\n", b->ifname, why,
                 (unsigned long long)(RETRY_NS / 1000000ull));
@@ -130,6 +203,7 @@ static int sc_open(ecu_bus_t **bus, const char *arg, char *err, size_t err_len)
     }
     memcpy(b->ifname, arg, strlen(arg) + 1u);
     b->fd = -1;
+    b->fd_mon = -1;
     if (open_socket(b, err, err_len) != 0) {
         free(b);
         return ECU_BUS_OPENFAIL;
@@ -138,21 +212,36 @@ static int sc_open(ecu_bus_t **bus, const char *arg, char *err, size_t err_len)
     b->st.up = if_state(b->ifname, &idx) == 1;
     if (!b->st.up) {
         fprintf(stderr, "wetclutch-ecu: socketcan %s is down; waiting for it\n", b->ifname);
-        close(b->fd);
-        b->fd = -1;
+        close_sockets(b);
     }
     *bus = b;
     return ECU_BUS_OK;
 }
 
-static int sc_recv(ecu_bus_t *b, ecu_frame_t *frame)
+static bool is_listed_std(const struct can_frame *cf)
 {
-    if (b->fd < 0) {
-        return ECU_BUS_DOWN;
+    if (cf->can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) {
+        return false;
     }
+    for (size_t i = 0; i < WCF_META_RX_COUNT; ++i) {
+        if (cf->can_id == cmd_ids[i]) {
+            return true;
+        }
+    }
+    for (size_t i = 0; i < WCF_META_TX_COUNT; ++i) {
+        if (cf->can_id == own_ids[i]) {
+            return true;
+        }
+    }
+    return false;
+}
+
+/* Reads one frame from socket k (0 command, 1 monitor): 1 frame, 0 none, -1 link lost. */
+static int read_one(struct ecu_bus *b, int k, struct can_frame *cf)
+{
+    const int fd = k == 0 ? b->fd : b->fd_mon;
     for (;;) {
-        struct can_frame cf;
-        struct iovec iov = {.iov_base = &cf, .iov_len = sizeof cf};
+        struct iovec iov = {.iov_base = cf, .iov_len = sizeof *cf};
         union {
             char buf[CMSG_SPACE(sizeof(uint32_t))];
             struct cmsghdr align;
@@ -163,48 +252,69 @@ static int sc_recv(ecu_bus_t *b, ecu_frame_t *frame)
         msg.msg_iovlen = 1;
         msg.msg_control = ctrl.buf;
         msg.msg_controllen = sizeof ctrl.buf;
-        const ssize_t n = recvmsg(b->fd, &msg, MSG_DONTWAIT);
+        const ssize_t n = recvmsg(fd, &msg, MSG_DONTWAIT);
         if (n < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK) {
-                return ECU_BUS_NONE;
+                return 0;
             }
             if (errno == EINTR) {
                 continue;
             }
             if (is_link_error(errno)) {
                 lose(b, strerror(errno));
-                return ECU_BUS_DOWN;
+                return -1;
             }
             /* Any other error (e.g. a queued socket error): count as garbage and go on. */
             inc(&b->st.net_garbage);
-            return ECU_BUS_NONE;
+            return 0;
         }
         for (struct cmsghdr *c = CMSG_FIRSTHDR(&msg); c != NULL; c = CMSG_NXTHDR(&msg, c)) {
             if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
                 uint32_t ovfl;
                 memcpy(&ovfl, CMSG_DATA(c), sizeof ovfl);
-                const uint32_t d = ovfl - b->last_ovfl;   /* kernel counter wraps modulo 2^32 */
+                const uint32_t d = ovfl - b->last_ovfl[k];   /* kernel counter wraps modulo 2^32 */
                 b->st.rx_overflow = (UINT32_MAX - b->st.rx_overflow < d) ? UINT32_MAX : b->st.rx_overflow + d;
-                b->last_ovfl = ovfl;
+                b->last_ovfl[k] = ovfl;
             }
         }
-        if ((size_t)n != sizeof cf) {
-            inc(&b->st.net_garbage);   /* a CAN FD or truncated frame: not ours */
+        if ((size_t)n != sizeof *cf || (cf->can_id & CAN_ERR_FLAG)) {
+            inc(&b->st.net_garbage);   /* a CAN FD, truncated or error frame: not ours */
             continue;
         }
-        memset(frame, 0, sizeof *frame);
-        frame->extended = (cf.can_id & CAN_EFF_FLAG) != 0u;
-        frame->rtr = (cf.can_id & CAN_RTR_FLAG) != 0u;
-        frame->id = cf.can_id & (frame->extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-        frame->dlc = cf.can_dlc > 8u ? 8u : cf.can_dlc;
-        memcpy(frame->data, cf.data, frame->dlc);
-        if (cf.can_id & CAN_ERR_FLAG) {
-            inc(&b->st.net_garbage);   /* error frames are not requested; count if any arrive */
-            continue;
+        if (k == 1 && !b->mon_filtered && is_listed_std(cf)) {
+            continue;   /* a command (read on the command socket) or our own frame looped back */
         }
-        inc(&b->st.rx_frames);
-        return ECU_BUS_FRAME;
+        return 1;
     }
+}
+
+static int sc_recv(ecu_bus_t *b, ecu_frame_t *frame)
+{
+    if (b->fd < 0) {
+        return ECU_BUS_DOWN;
+    }
+    struct can_frame cf;
+    int r = read_one(b, 0, &cf);
+    if (r == 0 && b->mon_budget > 0u) {
+        r = read_one(b, 1, &cf);
+        if (r == 1) {
+            --b->mon_budget;
+        }
+    }
+    if (r < 0) {
+        return ECU_BUS_DOWN;
+    }
+    if (r == 0) {
+        return ECU_BUS_NONE;
+    }
+    memset(frame, 0, sizeof *frame);
+    frame->extended = (cf.can_id & CAN_EFF_FLAG) != 0u;
+    frame->rtr = (cf.can_id & CAN_RTR_FLAG) != 0u;
+    frame->id = cf.can_id & (frame->extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    frame->dlc = cf.can_dlc > 8u ? 8u : cf.can_dlc;
+    memcpy(frame->data, cf.data, frame->dlc);
+    inc(&b->st.rx_frames);
+    return ECU_BUS_FRAME;
 }
 
 static int sc_send(ecu_bus_t *b, const ecu_frame_t *frame)
@@ -244,6 +354,7 @@ static int sc_send(ecu_bus_t *b, const ecu_frame_t *frame)
 
 static void sc_service(ecu_bus_t *b, uint64_t now_ns)
 {
+    b->mon_budget = MON_PER_SERVICE;
     if (now_ns < b->next_check_ns) {
         return;
     }
@@ -289,9 +400,7 @@ static void sc_close(ecu_bus_t *b)
     if (b == NULL) {
         return;
     }
-    if (b->fd >= 0) {
-        close(b->fd);
-    }
+    close_sockets(b);
     free(b);
 }
 

@@ -6,6 +6,7 @@
 #include "wcf_meta.h"
 
 #define MS_NS 1000000ull
+#define ECU_TX_MAX_LAG_PERIODS 5u
 
 static const uint32_t tx_ids[ECU_TX_COUNT] = {
     WCF_STATUS_FRAME_ID, WCF_SPEEDS_FRAME_ID, WCF_THERMAL_FRAME_ID, WCF_ENERGY_WEAR_FRAME_ID,
@@ -74,7 +75,7 @@ void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns)
     }
     switch (msg) {
     case ECU_RX_MSG_PRESSURE:
-        ecu_sup_pressure_frame(&e->sup, now_ns, r == ECU_RX_ACCEPTED);
+        ecu_sup_pressure_frame(&e->sup, now_ns, r == ECU_RX_ACCEPTED, e->rx.last_lost == 0u);
         if (r == ECU_RX_ACCEPTED && e->rx.pressure.clear_faults) {
             ecu_sup_clear_faults(&e->sup);
         }
@@ -242,10 +243,12 @@ size_t ecu_tx_due(ecu_t *e, uint64_t now_ns, ecu_frame_t *frames, size_t cap)
         }
         ecu_build(e, (ecu_tx_msg_t)i, now_ns, &frames[n++]);
         e->next_due_ns[i] += e->period_ns[i];
-        if (e->next_due_ns[i] <= now_ns) {
-            /* Fell behind by more than a period: realign instead of sending a burst. */
+        if (now_ns >= e->next_due_ns[i] + ECU_TX_MAX_LAG_PERIODS * e->period_ns[i]) {
+            /* Far behind (a long stall): realign to now instead of a long burst. */
             e->next_due_ns[i] = now_ns + e->period_ns[i];
         }
+        /* Less behind: the frame stays due and goes out again at the next call, one per call,
+         * so the mean period stays the DBC's after a short stall. */
     }
     return n;
 }

@@ -44,9 +44,11 @@ static ecu_rx_result_t e2e_stage(ecu_rx_t *rx, ecu_e2e_rx_t *st, const uint8_t *
     switch (ecu_e2e_p01_check(st, data, data_id, &lost)) {
     case ECU_E2E_OK:
     case ECU_E2E_INITIAL:
+        rx->last_lost = 0;
         return ECU_RX_ACCEPTED;
     case ECU_E2E_OKSOMELOST:
         add(&rx->lost_frames, lost);
+        rx->last_lost = lost;
         return ECU_RX_ACCEPTED;
     case ECU_E2E_REPEATED:
         return ECU_RX_SEQ_ERROR;

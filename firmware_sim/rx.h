@@ -72,6 +72,7 @@ typedef struct {
     uint32_t seq_errors;
     uint32_t malformed;
     uint32_t lost_frames;
+    uint8_t  last_lost;     /* frames lost before the last accepted frame (its counter jump - 1) */
     /* The last accepted content of each command (valid only if the matching have_* is set). */
     bool have_pressure, have_rig, have_rig_load;
     ecu_pressure_cmd_t pressure;

@@ -9,14 +9,14 @@ void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns)
     s->safe = true;
 }
 
-void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid)
+void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous)
 {
     if (!valid) {
         s->consecutive_valid = 0;
         return;
     }
-    if (s->have_valid && now_ns - s->last_valid_ns >= s->timeout_ns) {
-        s->consecutive_valid = 0;   /* too far apart to be a run */
+    if (!contiguous || (s->have_valid && now_ns - s->last_valid_ns >= s->timeout_ns)) {
+        s->consecutive_valid = 0;   /* frames lost, or too far apart: this one starts a new run */
     }
     if (s->consecutive_valid < UINT32_MAX) {
         ++s->consecutive_valid;

@@ -4,8 +4,9 @@
  * PressureCmd has arrived for ECU_SUP_TIMEOUT_CYCLES command cycles (5 x 10 ms from the DBC)
  * it enters the safe state (applied pressure 0, SafeState=1, FaultCmdTimeout=1) and counts a
  * timeout (the safe state at start-up is not counted). ECU_SUP_RECOVER_FRAMES (3) consecutive
- * valid PressureCmd frames restore normal operation; a rejected PressureCmd (CRC, sequence,
- * malformed) or a gap of a full timeout between two valid ones restarts the run.
+ * valid PressureCmd frames restore normal operation. Consecutive: a rejected PressureCmd (CRC,
+ * sequence, malformed) between them, an alive-counter jump (frames lost) or a gap of a full
+ * timeout restarts the run (the AUTOSAR E2E state machine with no error allowed in the window).
  *
  * Event fault bits (FaultE2E, FaultModel, FaultBus, FaultOverrun) are latched: set by an
  * event, held for ECU_SUP_FAULT_HOLD_NS (1 s, "in the last second" in the DBC) after the last
@@ -43,8 +44,9 @@ typedef struct {
 /// cmd_cycle_ns: the PressureCmd cycle (DBC GenMsgCycleTime). Starts in the safe state.
 void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns);
 
-/// A PressureCmd frame arrived at now_ns; valid == it passed every receive check.
-void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid);
+/// A PressureCmd frame arrived at now_ns; valid == it passed every receive check; contiguous ==
+/// no frame was lost before it (E2E counter +1, or the first after a resync).
+void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous);
 
 /// Once per step. Returns true exactly when the safe state was entered by this call.
 bool ecu_sup_tick(ecu_supervisor_t *s, uint64_t now_ns);

@@ -196,6 +196,33 @@ static void tx_cadence_follows_the_dbc(void **state)
     assert_int_equal(count[ECU_TX_DIAG_BUS], 2);
 }
 
+static unsigned count_status(uint64_t t_from, uint64_t t_to, uint64_t stall_at, uint64_t stall_ns)
+{
+    unsigned n_status = 0;
+    for (uint64_t t = t_from; t < t_to; t += MS) {
+        if (t > stall_at && t < stall_at + stall_ns) {
+            continue;   /* the loop did not run */
+        }
+        ecu_frame_t out[ECU_TX_COUNT];
+        const size_t n = ecu_tx_due(&ecu, t, out, ECU_TX_COUNT);
+        for (size_t i = 0; i < n; ++i) {
+            n_status += out[i].id == WCF_STATUS_FRAME_ID ? 1u : 0u;
+        }
+    }
+    return n_status;
+}
+
+static void tx_catches_up_after_a_short_stall(void **state)
+{
+    (void)state;
+    /* a 35 ms stall: the missed Status frames go out one per call afterwards, 100 in 1 s */
+    assert_int_equal(count_status(0, 1000 * MS, 300 * MS, 35 * MS), 100);
+    /* a 200 ms stall: no burst of 20 frames; realigned, about 80 + a few caught up */
+    setup(NULL);
+    const unsigned n = count_status(0, 1000 * MS, 300 * MS, 200 * MS);
+    assert_true(n >= 80u && n <= 86u);
+}
+
 static void tx_values_are_clamped(void **state)
 {
     (void)state;
@@ -299,6 +326,7 @@ int main(void)
         cmocka_unit_test_setup(timeout_safe_state_end_to_end, setup),
         cmocka_unit_test_setup(e2e_fault_bit_and_clear, setup),
         cmocka_unit_test_setup(tx_cadence_follows_the_dbc, setup),
+        cmocka_unit_test_setup(tx_catches_up_after_a_short_stall, setup),
         cmocka_unit_test_setup(tx_values_are_clamped, setup),
         cmocka_unit_test_setup(spin_up_ramps_then_holds, setup),
         cmocka_unit_test_setup(own_status_frames_are_not_faults, setup),

@@ -36,6 +36,10 @@ def check(ok, what):
 
 def open_sock():
     s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    # only the ECU's frames (0x200-0x21F, 0x700-0x70F): a flood elsewhere must not slow this script
+    flt = b"".join(struct.pack("=II", i, 0x7F0 | socket.CAN_EFF_FLAG | socket.CAN_RTR_FLAG)
+                   for i in (0x200, 0x210, 0x700))
+    s.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, flt)
     s.bind(("vcan0",))
     s.settimeout(0.002)
     return s
@@ -127,6 +131,31 @@ def main():
                 diag.append(struct.unpack("<4H", f[2]))
     check(bool(diag) and diag[-1][0] >= 1 and diag[-1][3] >= 2,
           f"DiagRx counts CrcErrors >= 1 and Malformed >= 2: {diag[-1] if diag else None}")
+
+    # a flood of unrelated IDs must not starve the commands (kernel-filtered command socket)
+    flood = subprocess.Popen(["cangen", "vcan0", "-g", "0", "-I", "555", "-L", "8", "-D", "r"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    seen = []
+    diag = []
+    counter = 0
+    end = time.monotonic() + 3.0
+    next_t = time.monotonic()
+    while time.monotonic() < end:
+        if time.monotonic() >= next_t:
+            send(s, 0x100, pressure_frame(counter, 600.0))
+            counter += 1
+            next_t += 0.01
+        for f in recv_for(s, 0.003):
+            if f[1] == 0x200:
+                seen.append((f[0], status_fields(f[2])))
+            elif f[1] == 0x700:
+                diag.append(struct.unpack("<4H", f[2]))
+    flood.terminate()
+    flood.wait()
+    late = [st for t, st in seen if t > seen[0][0] + 0.3] if seen else []
+    check(len(late) > 50 and all(st[2] == 0 for st in late),
+          f"no safe state under a cangen flood: {sum(st[2] for st in late)} of {len(late)} Status frames safe")
+    check(len(diag) >= 2 and diag[-1][3] - diag[0][3] > 100, f"flood counted as Malformed: {diag[:1]} -> {diag[-1:]}")
 
     # interface down/up, then deleted and re-created
     subprocess.run(["ip", "link", "set", "vcan0", "down"], check=True)
