@@ -72,6 +72,7 @@ wc_status_t wc_clutch_reset(wc_clutch_t *s) {
 }
 
 // ---- radial-model paths (declared in wc_core.h) ----
+#if WC_RADIAL
 
 void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
     const wc_params_t *p = s->params;
@@ -204,6 +205,8 @@ void wc__out_rings(const wc_clutch_t *s, wc_out_t *out) {
     out->temp_max_C = s->temp_C[hot];
     out->hot_radius_m = g.r_eff;
 }
+
+#endif // WC_RADIAL
 
 wc_real_t wc_clutch_temp_bulk_C(const wc_clutch_t *s) {
     if (s == NULL || s->initialised != WC_INIT_MAGIC || s->params == NULL) {

@@ -69,16 +69,22 @@ static inline wc_real_t wc__actuate(wc_clutch_t *s, wc_real_t cmd_kPa, wc_real_t
 }
 
 // Radial-model paths: out of line (one copy for both steps; their per-ring cost dwarfs a call).
+// WC_RADIAL: with WC_MAX_RINGS = 1 the radial code is compiled out and rings = 1 runs the lumped model
+// (the same model: one ring has Rm as its friction radius and the whole mass), which keeps a lumped-only
+// firmware image small and its stack shallow.
+#define WC_RADIAL (WC_MAX_RINGS > 1)
 void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e);
 void wc__thermal_rings(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t drag_heat_W, wc_real_t oil_C);
 void wc__out_rings(const wc_clutch_t *s, wc_out_t *out);
 
 static inline void wc__eval(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
     const wc_params_t *p = s->params;
+#if WC_RADIAL
     if (p->thermal.rings != 0) {
         wc__eval_rings(s, force_N, omega_rad_s, share, e);
         return;
     }
+#endif
     const wc_friction_params_t *f = &p->friction;
     const wc_real_t nw = (wc_real_t)p->clutch.faces * force_N;
     const wc_real_t t = s->temp_C[0];
@@ -94,10 +100,12 @@ static inline void wc__eval(const wc_clutch_t *s, wc_real_t force_N, wc_real_t o
 
 static inline void wc__thermal(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t drag_heat_W, wc_real_t oil_C) {
     const wc_thermal_params_t *th = &s->params->thermal;
+#if WC_RADIAL
     if (th->rings != 0) {
         wc__thermal_rings(s, share, scale, drag_heat_W, oil_C);
         return;
     }
+#endif
     // Lumped backward Euler, closed form.
     const wc_real_t c_dt = th->mass_kg * th->cp_J_kgK / s->dt_s; // heat capacity / dt, W/K
     const wc_real_t ha = th->h_W_m2K * th->cool_area_m2;          // convective conductance, W/K
@@ -117,7 +125,6 @@ static inline void wc__account(wc_clutch_t *s, wc_real_t friction_J, wc_real_t d
 static inline void wc__fill_out(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, const wc__eval_t *e,
                   wc_real_t oil_C, wc_out_t *out) {
     const wc_params_t *p = s->params;
-    const int n = p->thermal.rings;
     out->pressure_kPa = s->pressure_kPa;
     out->force_N = force_N;
     out->contact_pressure_kPa = wc__contact_pressure_kPa(force_N, s->area_m2);
@@ -130,12 +137,15 @@ static inline void wc__fill_out(const wc_clutch_t *s, wc_real_t force_N, wc_real
     out->regime = wc__regime(&p->friction, out->hersey);
     out->energy_engagement_J = s->energy_engagement_J;
     out->energy_total_J = s->energy_total_J;
-    if (n == 0) {
+#if WC_RADIAL
+    if (p->thermal.rings != 0) {
+        wc__out_rings(s, out);
+    } else
+#endif
+    {
         out->temp_C = s->temp_C[0];
         out->temp_max_C = s->temp_C[0];
         out->hot_radius_m = s->rm_m;
-    } else {
-        wc__out_rings(s, out);
     }
     out->wear_energy_J_m2 = s->wear_energy_J_m2;
     out->wear_depth_m = p->wear.coeff_m3_J * s->wear_energy_J_m2;

@@ -39,11 +39,6 @@ wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_pa
     return WC_OK;
 }
 
-#if defined(__GNUC__) || defined(__clang__)
-#define WC_NOINLINE __attribute__((noinline))
-#else
-#define WC_NOINLINE
-#endif
 
 // The rig within one step: which sides are free, their accelerations without clutch torque, 1/J.
 typedef struct {

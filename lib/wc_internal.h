@@ -9,12 +9,12 @@
 
 #ifdef WC_REAL_DOUBLE
 #define WC_EXP exp
-#define WC_POW pow
+#define WC_LOG log
 #define WC_LOG10 log10
 #define WC_FABS fabs
 #else
 #define WC_EXP expf
-#define WC_POW powf
+#define WC_LOG logf
 #define WC_LOG10 log10f
 #define WC_FABS fabsf
 #endif
@@ -30,16 +30,24 @@
 #define WC_EXP_CUT 24.0f
 #endif
 
+#if defined(__GNUC__) || defined(__clang__)
+#define WC_ALWAYS_INLINE inline
+#define WC_NOINLINE __attribute__((noinline))
+#else
+#define WC_ALWAYS_INLINE inline
+#define WC_NOINLINE
+#endif
+
 // Exact equality without tripping -Wfloat-equal; false if either is NaN.
-static inline bool wc__eq(wc_real_t a, wc_real_t b) {
+static WC_ALWAYS_INLINE bool wc__eq(wc_real_t a, wc_real_t b) {
     return !(a < b) && !(a > b) && !isnan(a) && !isnan(b);
 }
-static inline bool wc__fin(wc_real_t x) { return isfinite(x) != 0; }
-static inline wc_real_t wc__clamp(wc_real_t x, wc_real_t lo, wc_real_t hi) {
+static WC_ALWAYS_INLINE bool wc__fin(wc_real_t x) { return isfinite(x) != 0; }
+static WC_ALWAYS_INLINE wc_real_t wc__clamp(wc_real_t x, wc_real_t lo, wc_real_t hi) {
     return (x < lo) ? lo : ((x > hi) ? hi : x);
 }
-static inline wc_real_t wc__max(wc_real_t a, wc_real_t b) { return (a > b) ? a : b; }
-static inline wc_real_t wc__sgn(wc_real_t x) { return (x > WC_R(0.0)) ? WC_R(1.0) : ((x < WC_R(0.0)) ? WC_R(-1.0) : WC_R(0.0)); }
+static WC_ALWAYS_INLINE wc_real_t wc__max(wc_real_t a, wc_real_t b) { return (a > b) ? a : b; }
+static WC_ALWAYS_INLINE wc_real_t wc__sgn(wc_real_t x) { return (x > WC_R(0.0)) ? WC_R(1.0) : ((x < WC_R(0.0)) ? WC_R(-1.0) : WC_R(0.0)); }
 
 // ---- Formula kernels, inlined into the step code (the public wc_* helpers wrap them) ----
 
@@ -82,7 +90,9 @@ static inline wc_real_t wc__stribeck(wc_real_t v_m_s, wc_real_t mu_static, wc_re
     } else if (!(delta < WC_R(2.0) || delta > WC_R(2.0))) {
         xd = x * x;
     } else {
-        xd = WC_POW(x, delta);
+        // x^delta as exp(delta ln x) (x > 0): same accuracy here, and libm's pow costs ~2 KiB of
+        // flash and ~100 B of stack on a Cortex-M.
+        xd = (x > WC_R(0.0)) ? WC_EXP(delta * WC_LOG(x)) : WC_R(0.0);
     }
     // Beyond WC_EXP_CUT the Stribeck term (|mu_s - mu_k| < 1 times exp(-cut): < 4e-11 in float, < 2e-22
     // in double) is below the rounding of any mu >= 1e-3: skip the exp, the result is the same number.
@@ -107,7 +117,7 @@ static inline wc_real_t wc__mu(const wc_friction_params_t *f, wc_real_t v_m_s, w
     return wc__max(f->mu_min, mv * (WC_R(1.0) - f->k_per_C * (temp_C - f->t_ref_C)));
 }
 
-static inline wc_real_t wc__mu_static(const wc_friction_params_t *f, wc_real_t temp_C) {
+static WC_ALWAYS_INLINE wc_real_t wc__mu_static(const wc_friction_params_t *f, wc_real_t temp_C) {
     switch (f->model) {
     case WC_MU_CONSTANT: return f->mu0;
     case WC_MU_LINEAR_TEMP:
@@ -135,7 +145,7 @@ typedef struct {
     bool up; // uniform pressure
 } wc__rgeo_t;
 
-static inline void wc__rgeo(const wc_clutch_params_t *c, int n, wc__rgeo_t *q) {
+static WC_ALWAYS_INLINE void wc__rgeo(const wc_clutch_params_t *c, int n, wc__rgeo_t *q) {
     q->ri = c->r_inner_m;
     q->ro = c->r_outer_m;
     q->n = n;
@@ -145,7 +155,7 @@ static inline void wc__rgeo(const wc_clutch_params_t *c, int n, wc__rgeo_t *q) {
     q->up = c->pressure_law == WC_LAW_UNIFORM_PRESSURE;
 }
 
-static inline void wc__ring_at(const wc__rgeo_t *q, int i, wc__ring_t *g) {
+static WC_ALWAYS_INLINE void wc__ring_at(const wc__rgeo_t *q, int i, wc__ring_t *g) {
     g->r_lo = q->ri + (wc_real_t)i * q->dr;
     g->r_hi = (i == q->n - 1) ? q->ro : q->ri + (wc_real_t)(i + 1) * q->dr;
     const wc_real_t d2 = (g->r_hi - g->r_lo) * (g->r_hi + g->r_lo);

@@ -11,9 +11,10 @@ LIB_TEST_HDRS := $(wildcard $(ROOT)/tests/lib/*.h)
 # Tests: strict too, minus the conversion warnings that make test arithmetic unreadable.
 LIB_TEST_CFLAGS := -std=c99 -Wall -Wextra -Werror -pedantic -Wshadow -Wundef -O1 -g \
                    -I$(ROOT)/include -I$(ROOT)/tests/lib -D_POSIX_C_SOURCE=200809L
-LIB_VARIANTS  := gcc-float gcc-double clang-float clang-double
+# gcc-r1: float with -DWC_MAX_RINGS=1, the lumped-only firmware configuration.
+LIB_VARIANTS  := gcc-float gcc-double clang-float clang-double gcc-r1
 lib_cc         = $(firstword $(subst -, ,$(1)))
-lib_def        = $(if $(findstring double,$(1)),-DWC_REAL_DOUBLE,)
+lib_def        = $(if $(findstring double,$(1)),-DWC_REAL_DOUBLE,) $(if $(findstring r1,$(1)),-DWC_MAX_RINGS=1,)
 # Symbols the library must never reference or define.
 LIB_FORBIDDEN := malloc calloc realloc free aligned_alloc posix_memalign printf fprintf sprintf snprintf \
                  vprintf vfprintf vsnprintf puts fputs putchar fputc fwrite fopen fclose stdout stderr \
@@ -57,8 +58,9 @@ lib-variants: $(foreach v,$(LIB_VARIANTS),$(BUILD)/lib/$(v)/libwetclutch.a) $(LI
 # float builds compare against (WC_PRECISION_TRACE).
 test-lib: lib lib-variants
 	@set -e; fail=0; \
-	for v in gcc-double clang-double gcc-float clang-float; do \
+	for v in gcc-double clang-double gcc-float clang-float gcc-r1; do \
 	  for t in $(notdir $(basename $(LIB_TEST_SRCS))); do \
+	    if [ $$v = gcc-r1 ] && [ $$t = test_precision ]; then continue; fi; \
 	    echo "--- [$$v] $$t"; \
 	    if ! WC_PRECISION_TRACE=$(BUILD)/lib/precision-$$(echo $$v | cut -d- -f1).trace \
 	         $(BUILD)/lib/$$v/tests/$$t; then echo "FAILED: [$$v] $$t"; fail=1; fi; \
