@@ -93,9 +93,6 @@ cross: $(ARM_LIB) $(ARM_LIB1) $(ARM_FW_MIN) $(ARM_STACK_ELF) $(ARM_OUT)/sizes16.
 	  echo "# worst-case stack, full library (WC_MAX_RINGS=16), -fstack-usage through the call graph" && \
 	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_STACK_ELF) --objdump $(ARM_OBJDUMP) --limit 256 \
 	    --public-from $(ROOT)/include $(ARM_OUT)/lib/*.ci && \
-	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_STACK_ELF) --objdump $(ARM_OBJDUMP) --limit 256 \
-	    --public-from $(ROOT)/include $(ARM_OUT)/lib/*.ci --exclude powf --summary-only \
-	    --prefix 'what-if without powf (Stribeck delta 1 or 2 never calls it): ' && \
 	  echo "# worst-case stack, lumped-only firmware (WC_MAX_RINGS=1)" && \
 	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_FW_MIN) --objdump $(ARM_OBJDUMP) --limit 256 \
 	    --reachable-only --public-from $(ROOT)/include $(ARM_OUT)/lib1/*.ci --prefix fw_min_ && \
