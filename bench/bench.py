@@ -277,6 +277,13 @@ def bench_rt(args):
         emit('rt_lateness_p99_us', 'n/a (the probe saw no absolute-deadline clock_nanosleep in the ECU)')
         return
     r = kv(open(out, encoding='utf-8').read())
+    with open(os.path.join(args.work, 'rt_ecu.stderr'), encoding='utf-8') as fh:
+        m = re.search(r'\bsteps (\d+)', fh.read())
+    if m:
+        total = int(m.group(1))
+        nosleep = max(0, total - int(r['samples']))
+        emit('rt_steps_without_sleep', f'{nosleep} of {total}  (steps run late back-to-back to catch up; '
+             f'the probe sees wake-ups only, so its percentiles are a lower bound when this is > 1 %)')
     p99 = float(r['p99_us'])
     verdict = 'met' if p99 <= 200 else f'MISSED by {p99 - 200:.0f} us'
     emit('rt_lateness_p50_us', r['p50_us'])
