@@ -27,8 +27,8 @@ extern "C" {
 
 /// Clutch-model state. Caller-owned, transparent, do not modify (read-only fields are documented).
 /// It is plain data: copying it (memcpy or assignment) copies the whole model state, and a copy
-/// continues bit-identically. sizeof with float: 80 B + 4 B*WC_MAX_RINGS on a 32-bit target
-/// (WC_MAX_RINGS=1: 84 B, 16: 144 B); on x86-64 84 B + 4 B*WC_MAX_RINGS (1: 88 B, 16: 152 B).
+/// continues bit-identically. sizeof with float: 80 B + 8 B*WC_MAX_RINGS on a 32-bit target
+/// (WC_MAX_RINGS=1: 88 B, 16: 208 B; Cortex-M4F); on x86-64 88 B + 8 B*WC_MAX_RINGS (96 B / 216 B).
 typedef struct {
     const wc_params_t *params;        ///< the validated parameter set (must outlive the state)
     wc_real_t dt_s;                   ///< fixed step period, s
@@ -77,7 +77,7 @@ typedef struct {
     wc_real_t sliding_speed_m_s;  ///< |slip| * Rm, m/s
     wc_real_t mu;                 ///< effective kinetic mu = friction torque/(n W Rm) (radial model) or the
                                   ///< lumped mu; evaluated at the slip at the start of the step
-    wc_real_t mu_static;          ///< static mu at the bulk temperature
+    wc_real_t mu_static;          ///< effective static mu = capacity/(n W Rm)
     wc_real_t torque_Nm;          ///< friction + drag torque on the output, signed, N m
     wc_real_t friction_torque_Nm; ///< friction part, signed, N m
     wc_real_t drag_torque_Nm;     ///< viscous drag part (open clutch only), signed, N m
@@ -121,8 +121,14 @@ wc_status_t wc_clutch_reset(wc_clutch_t *s);
 /// 5. heat = |torque * omega|, temperatures by backward Euler (lumped: closed form; rings: one tridiagonal
 ///    solve), energies, wear, warn/crit flags.
 /// Returns WC_OK, WC_ERR_NONFINITE, WC_ERR_RANGE, WC_ERR_NULL or WC_ERR_NOT_INIT (*out untouched for the
-/// last two). Cost: lumped O(1) (one exp with Stribeck, one viscosity evaluation only when the oil
-/// temperature changes); radial O(rings) with one mu evaluation per ring. Stack: < 128 B + 4*WC_MAX_RINGS.
+/// last two). The regime and mu use the slip of this step's inputs.
+/// Cost: lumped O(1): at most one exp (Stribeck, skipped where (v/v_s)^delta > 24), one Walther
+/// evaluation only in steps where the oil temperature changed; measured (default parameters, x86-64 gcc
+/// -O2, callgrind, libm included): 311-385 instructions, ~580 when the oil temperature changes every
+/// step. Radial O(rings): one mu per ring (for Stribeck with uniform wear and delta 1 or 2 the ring
+/// factors use an exact recurrence: one exp per step), one tridiagonal solve; 16 rings: ~3200-3400
+/// instructions. Stack on Cortex-M4F (-Os, libm included): lumped path <= 176 B; radial path up to
+/// 344 B (table friction; the -DWC_MAX_RINGS=1 build has no radial path).
 wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *out);
 
 /// Bulk (mass-weighted) temperature of the state, degC. NaN-free; 0 for NULL/uninitialised.

@@ -4,7 +4,9 @@
 ///   WC_REAL_DOUBLE      define to build everything in double (default: float, with the `f` libm calls).
 ///   WC_MAX_RINGS        upper bound of the radial thermal model's ring count, 1..64 (default 16).
 ///                       It sizes the ring array in the state: build a lumped-only firmware image with
-///                       -DWC_MAX_RINGS=1 to get the smallest state (thermal.rings must then be 0 or 1).
+///                       -DWC_MAX_RINGS=1 to get the smallest state (thermal.rings must then be 0 or 1;
+///                       the radial code is compiled out and rings = 1 runs the lumped model, which is
+///                       the same model: one ring's friction radius is Rm and it holds the whole mass).
 ///   WC_TABLE_MAX_DIM    maximum number of breakpoints per axis of a friction table, 2..64 (default 16).
 ///   WC_STEADY_MAX_ITER  hard upper bound of the steady-state solver's iterations, 1..10000 (default 200).
 ///   WC_CONFIG_HEADER    optional: a header (e.g. -DWC_CONFIG_HEADER='"my_wc_cfg.h"') included first,

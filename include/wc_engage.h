@@ -33,7 +33,7 @@ extern "C" {
 
 /// Engagement-dynamics state: the clutch state plus the rig. Caller-owned, transparent, read-only,
 /// plain data (a copy continues bit-identically). sizeof = sizeof(wc_clutch_t) + 16 B on a
-/// 32-bit target (float: 100 B at WC_MAX_RINGS=1, 160 B at 16), + 24 B on x86-64 (112 B / 176 B).
+/// 32-bit target (float: 104 B at WC_MAX_RINGS=1, 224 B at 16), + 24 B on x86-64 (120 B / 240 B).
 typedef struct {
     wc_clutch_t clutch;                ///< the clutch model (its fault counters count this module's inputs)
     const wc_rig_params_t *rig;        ///< validated rig parameters (must outlive the state)
@@ -66,8 +66,9 @@ wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_pa
 /// NaN/Inf -> last valid value (speeds: the current speed), out of range -> clamped; the error status
 /// is returned, the fault counted in s->clutch, and *out fully written and finite. The resulting speeds
 /// are clamped to +-clutch.max_speed_rpm. Returns WC_OK, WC_ERR_NONFINITE, WC_ERR_RANGE, WC_ERR_NULL or
-/// WC_ERR_NOT_INIT. Cost: one clutch evaluation plus O(1) (lumped) or O(rings) (radial).
-/// Stack: < 160 B + 4*WC_MAX_RINGS with float.
+/// WC_ERR_NOT_INIT. Cost: one clutch evaluation plus O(1) (lumped) or O(rings) (radial); x86-64 -O2:
+/// ~530 instructions lumped, ~3400 at 16 rings. Stack on Cortex-M4F -Os: lumped path < 256 B, radial
+/// path up to ~330 B.
 wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out);
 
 #ifdef __cplusplus

@@ -57,7 +57,8 @@ wc_real_t wc_friction_force_total_N(wc_real_t torque_Nm, int faces, wc_real_t rm
 wc_real_t wc_mu_linear_temp(wc_real_t mu0, wc_real_t k_per_C, wc_real_t temp_C, wc_real_t t_ref_C);
 
 /// Stribeck speed law mu_v(v) = mu_k + (mu_s - mu_k)*exp(-(|v|/v_s)^delta) + b*|v| (no temperature
-/// factor, not clamped). v_s <= 0 gives mu_k + b*|v|. Cost: one exp, plus one pow unless delta is 1 or 2.
+/// factor, not clamped). v_s <= 0 gives mu_k + b*|v|. Cost: one exp (none once (|v|/v_s)^delta > 24 in
+/// float / 50 in double, where the term is below rounding), plus exp(delta*log x) unless delta is 1 or 2.
 wc_real_t wc_mu_stribeck(wc_real_t v_m_s, wc_real_t mu_static, wc_real_t mu_kinetic,
                          wc_real_t v_stribeck_m_s, wc_real_t delta, wc_real_t viscous_s_per_m);
 
@@ -79,7 +80,7 @@ wc_real_t wc_heat_W(wc_real_t torque_Nm, wc_real_t omega_rad_s);
 wc_real_t wc_temp_rise_rate_K_s(wc_real_t heat_W, wc_real_t mass_kg, wc_real_t cp_J_kgK);
 
 /// Kinematic viscosity from Walther, cSt (mm^2/s), at temp_C (clamped to [-40, 300] degC).
-/// Cost: one log10 and two pow(10, .).
+/// Cost: one log10 and two exp.
 wc_real_t wc_walther_cSt(wc_real_t walther_a, wc_real_t walther_b, wc_real_t temp_C);
 
 /// Dynamic viscosity eta = nu * density, Pa s, from the oil parameters at temp_C.

@@ -179,7 +179,7 @@ typedef enum {
 } wc_field_t;
 
 /// "section.key" of a field, e.g. "clutch.r_inner_m"; "none" for WC_FIELD_NONE, "unknown" if out of
-/// range. Static string, never NULL. Cost: O(1).
+/// range. Static string, never NULL. Cost: O(WC_FIELD_COUNT_) (meant for error messages).
 const char *wc_field_name(wc_field_t field);
 
 /// Short English text for a status code ("ok", "invalid parameter", ...). Static string, never NULL.
@@ -191,7 +191,8 @@ const char *wc_status_str(wc_status_t status);
 /// b 0.0005 s/m, k 0.0005 /C at t_ref 80 C, mu_min 0.05), 0.6 kg of steel (cp 480), h 400 W/(m^2 K) on
 /// 0.0787 m^2, 8 radial rings (k 45 W/(m K), 8 mm conducting steel), warn 150 C, crit 200 C, oil at 80 C,
 /// drag on with a 0.1 mm gap, Walther A 8.472 B 3.326, 850 kg/m^3, wear 5e-15 m^3/J with 0.2 mm allowance.
-/// firmware_sim/config/default.ini mirrors these values. NULL is ignored. Cost: O(1).
+/// firmware_sim/config/default.ini mirrors these values. (rings is 0 when WC_MAX_RINGS < 8.)
+/// NULL is ignored. Cost: O(1).
 void wc_params_default(wc_params_t *p);
 
 /// Fills *p with the seed paper's worked example: n = 6, Ri 0.06 m, Ro 0.09 m, uniform wear, constant

@@ -8,6 +8,27 @@
 ///   wc_formulas.h pure helpers: one function per formula of the paper (area, Rm, torque, mu laws, ...)
 ///   wc_clutch.h   the clutch model: state, clutch-only step, steady-state solver
 ///   wc_engage.h   engagement dynamics (inertia_stop / two_inertia / speed_controlled rigs)
+///
+/// Linking into firmware (e.g. a 10 ms task on a Cortex-M4F):
+///     arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os \
+///         -ffunction-sections -fdata-sections -DWC_MAX_RINGS=1 -Iinclude -c lib/*.c   (lumped-only image)
+///     ... link with -Wl,--gc-sections -lm (no heap, no stdio, no writable static data)
+///
+///     #include "wetclutch.h"
+///     static wc_params_t P;              // or a const initialiser in flash
+///     static wc_clutch_t clutch;         // all model state: 88 B at WC_MAX_RINGS=1
+///     void init(void) {
+///         wc_params_default(&P);
+///         P.thermal.rings = 0;
+///         wc_field_t bad;
+///         if (wc_clutch_init(&clutch, &P, 0.01f, &bad) != WC_OK) { report_config_error(wc_field_name(bad)); }
+///     }
+///     void task_10ms(void) {
+///         const wc_clutch_in_t in = {pressure_kPa(), speed_in_rpm(), speed_out_rpm(), oil_temp_C()};
+///         wc_out_t out;
+///         if (wc_clutch_step(&clutch, &in, &out) != WC_OK) { count_sensor_fault(); } // out stays valid
+///         publish(out.torque_Nm, out.temp_max_C, out.temp_crit, out.energy_engagement_J);
+///     }
 #ifndef WETCLUTCH_H
 #define WETCLUTCH_H
 
