@@ -10,7 +10,7 @@
 ///   wc_engage.h   engagement dynamics (inertia_stop / two_inertia / speed_controlled rigs)
 ///
 /// Linking into firmware (e.g. a 10 ms task on a Cortex-M4F):
-///     arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os \
+///     arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os
 ///         -ffunction-sections -fdata-sections -DWC_MAX_RINGS=1 -Iinclude -c lib/*.c   (lumped-only image)
 ///     ... link with -Wl,--gc-sections -lm (no heap, no stdio, no writable static data)
 ///
