@@ -4,8 +4,15 @@
 # virtualenv in .venv with the pinned Python packages and the host package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# --python-only: only the virtualenv; --system-only: only the Debian packages.
 python_only=0
-[[ "${1:-}" == "--python-only" ]] && python_only=1
+system_only=0
+case "${1:-}" in
+  --python-only) python_only=1 ;;
+  --system-only) system_only=1 ;;
+  "") ;;
+  *) echo "usage: tools/deps.sh [--python-only|--system-only]" >&2; exit 2 ;;
+esac
 
 if [[ $python_only -eq 0 ]]; then
   mapfile -t pkgs < <(grep -v '^\s*#' tools/apt-packages.txt | awk 'NF{print $1}')
@@ -20,6 +27,8 @@ if [[ $python_only -eq 0 ]]; then
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
   fi
 fi
+
+[[ $system_only -eq 1 ]] && exit 0
 
 PYTHON=${PYTHON:-python3}
 if [[ ! -x .venv/bin/python ]]; then
