@@ -133,16 +133,19 @@ def main():
           f"DiagRx counts CrcErrors >= 1 and Malformed >= 2: {diag[-1] if diag else None}")
 
     # a flood of unrelated IDs must not starve the commands (kernel-filtered command socket)
-    flood = subprocess.Popen(["cangen", "vcan0", "-g", "0", "-I", "555", "-L", "8", "-D", "r"],
+    # (10000 frames/s: a flood for the ECU; -g 0 would also starve this script's own sending)
+    flood = subprocess.Popen(["cangen", "vcan0", "-g", "0.1", "-I", "555", "-L", "8", "-D", "r"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     seen = []
     diag = []
+    sent_t = []
     counter = 0
     end = time.monotonic() + 3.0
     next_t = time.monotonic()
     while time.monotonic() < end:
         if time.monotonic() >= next_t:
             send(s, 0x100, pressure_frame(counter, 600.0))
+            sent_t.append(time.monotonic())
             counter += 1
             next_t += 0.01
         for f in recv_for(s, 0.003):
@@ -152,6 +155,8 @@ def main():
                 diag.append(struct.unpack("<4H", f[2]))
     flood.terminate()
     flood.wait()
+    gap = max(b - a for a, b in zip(sent_t, sent_t[1:]))
+    print(f"     (largest gap between this script's PressureCmd frames during the flood: {gap * 1000:.1f} ms)")
     late = [st for t, st in seen if t > seen[0][0] + 0.3] if seen else []
     check(len(late) > 50 and all(st[2] == 0 for st in late),
           f"no safe state under a cangen flood: {sum(st[2] for st in late)} of {len(late)} Status frames safe")
