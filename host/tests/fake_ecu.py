@@ -12,6 +12,7 @@ It deliberately shares no code with the package under test apart from the DBC fi
 """
 from __future__ import annotations
 
+import collections
 import math
 import socket
 import threading
@@ -34,7 +35,8 @@ class FakeEcu:
                  spinup_rpm_s: float = 20000.0, dt_s: float = 0.01, substeps: int = 10,
                  m_cp_J_K: float = 500.0,
                  hA_W_K: float = 2.0, r_hot_K_W: float = 0.002, oil_temp_C: float = 40.0,
-                 timeout_cycles: int = 50) -> None:
+                 timeout_cycles: int = 50, burst: bool = True) -> None:
+        self.burst = burst
         # timeout_cycles: the contract says 5; the default is looser because this Python thread
         # and the bench's share a loaded CPU (tens of ms of scheduling stalls were measured).
         self.timeout_cycles = timeout_cycles
@@ -55,6 +57,7 @@ class FakeEcu:
         self.w_in = 0.0  # rad/s
         self.p_cmd = 0.0
         self.p_cmd_max = 0.0
+        self.apply_t: float | None = None  # wall-clock start of the first cycle with pressure
         self.p_act = 0.0
         self.rig_mode, self.rig_target_rpm = 2, 0.0
         self.safe, self.missed, self.consecutive = True, timeout_cycles, 0
@@ -75,6 +78,8 @@ class FakeEcu:
         self.repeat_status = 0
         self.skip_status = 0
         self._stop = threading.Event()
+        self._pending: collections.deque = collections.deque()
+        self._stamp = 0.0
         self._thread: threading.Thread | None = None
         self.bus = None
 
@@ -91,12 +96,17 @@ class FakeEcu:
         self.last_counter[name] = counter
         return True
 
-    def _receive(self) -> bool:
-        got_pressure = False
+    def _receive(self, until: float) -> bool:
+        """Applies the frames that arrived before ``until`` (their bus timestamps), so a
+        delayed thread still applies each command in the cycle it was due."""
         while True:
             msg = self.bus.recv(timeout=0)
             if msg is None:
-                return got_pressure
+                break
+            self._pending.append(msg)
+        got_pressure = False
+        while self._pending and self._pending[0].timestamp <= until:
+            msg = self._pending.popleft()
             for name in ("PressureCmd", "RigCmd", "RigLoadCmd"):
                 if msg.arbitration_id == self.msg[name].frame_id:
                     if not self._e2e_ok(name, bytes(msg.data)):
@@ -113,9 +123,11 @@ class FakeEcu:
                             self.rig_target_rpm = sig["RigSpeedIn_rpm"]
                         if sig["RigMode"] == 2:
                             self.energy_J = 0.0
+                            self.apply_t = None
                     elif name == "RigLoadCmd":
                         self.oil = sig["OilTempCmd_C"]
                     break
+        return got_pressure
 
     # ------------------------------------------------------------------ physics
     def mu_of(self, slip_rpm: float) -> float:
@@ -133,6 +145,8 @@ class FakeEcu:
             if self.missed >= self.timeout_cycles:
                 self.safe = True
         p_target = 0.0 if self.safe else self.p_cmd
+        if p_target > 0 and self.apply_t is None:
+            self.apply_t = self.t_start + self.cycle * self.dt
         for _ in range(self.substeps):
             self._model_step(p_target, self.dt / self.substeps)
 
@@ -198,11 +212,18 @@ class FakeEcu:
             if self.corrupt_status > 0:
                 self.corrupt_status -= 1
                 data[0] ^= 0x5A
-        # stamped with the wall clock at send, like wetclutch-ecu (CLOCK_REALTIME) and SocketCAN
-        self.bus.send(can.Message(timestamp=time.time(), arbitration_id=m.frame_id,
+        # stamped with the wall-clock end of its cycle (wetclutch-ecu stamps by wall time)
+        self.bus.send(can.Message(timestamp=self._stamp, arbitration_id=m.frame_id,
                                   data=bytes(data), is_extended_id=False))
 
-    def _publish(self) -> None:
+    def _publish(self, first_cycle: int) -> None:
+        """The frames of the cycles since ``first_cycle`` (one Status/Speeds, as wetclutch-ecu
+        sends after catching up), stamped with the end of the last cycle on the wall clock."""
+        self._stamp = self.t_start + self.cycle * self.dt
+
+        def crossed(period: int) -> bool:
+            return (self.cycle - 1) // period != (first_cycle - 1) // period
+
         slip_rpm = self.w_in / RPM
         state = 2 if self.locked else (1 if abs(self.torque) > 0 and slip_rpm != 0 else 0)
         self._send("Status", {
@@ -214,33 +235,37 @@ class FakeEcu:
         self._send("Speeds", {"SpeedIn_rpm": slip_rpm, "SpeedOut_rpm": 0.0,
                               "PressureAct_kPa": self.p_act,
                               "Force_N": max(0.0, self.p_act * 1000.0 * self.area - self.f_spring)})
-        if self.cycle % 10 == 0:
+        if crossed(10):
             self._send("Thermal", {"TempBulk_C": self.temp,
                                    "TempHot_C": self.temp + self.r_hot * self.heat_W,
                                    "OilTemp_C": self.oil, "HeatPower_W": max(0.0, self.heat_W)})
             self._send("EnergyWear", {"EnergyEngage_kJ": self.energy_J / 1000.0,
                                       "EnergyTotal_kJ": self.energy_total_J / 1000.0,
                                       "WearDepth_um": 0.0, "LiningRemaining_pct": 100.0})
-        if self.cycle % 100 == 0:
+        if crossed(100):
             self._send("DiagRx", {"CrcErrors": self.crc_errors, "SeqErrors": self.seq_errors})
             self._send("DiagRt", {"Uptime_s": int(self.cycle * self.dt)})
             self._send("DiagBus", {})
 
     def _run(self) -> None:
-        next_due = time.monotonic()
-        self.t_start = time.time()
+        """A real-time loop on the wall clock: cycle k covers t_start + [k, k+1) dt. After a
+        stall of this thread (a loaded CPU) the missed cycles are computed at once, each with
+        its frames and their due timestamps (``burst``; wetclutch-ecu instead sends one set
+        after catching up: burst=False)."""
         while not self._stop.is_set():
-            valid = self._receive()
-            self._step(valid)
-            self._publish()
-            self.cycle += 1
-            next_due += self.dt
-            delay = next_due - time.monotonic()
+            due = int((time.time() - self.t_start) / self.dt)
+            first = self.cycle
+            while self.cycle < due:
+                valid = self._receive(until=self.t_start + self.cycle * self.dt)
+                self._step(valid)
+                self.cycle += 1
+                if self.burst:
+                    self._publish(self.cycle - 1)
+            if self.cycle > first and not self.burst:
+                self._publish(first)
+            delay = self.t_start + (self.cycle + 1) * self.dt - time.time()
             if delay > 0:
                 self._stop.wait(delay)
-            elif delay < -0.2:  # hopelessly behind: restart the clock
-                next_due = time.monotonic()
-                self.t_start = time.time() - self.cycle * self.dt
 
     def start(self) -> "FakeEcu":
         self.t_start = time.time()

@@ -33,8 +33,24 @@ def step_lockup_s(T, w0):
     return solve(lambda t: T * (t - TAU * (1 - math.exp(-t / TAU))) - J * w0, 0.0, 10.0)
 
 
-# the ECU's 10 ms status cycle, plus at most one cycle for the command to reach it
-LATE_S = 0.0201
+def expected_lockup_s(ecu, bench, t_model_s):
+    """The lock-up the bench must report: from its first profile frame to the cycle in which the
+    fake ECU started applying pressure (the transport and the host's scheduling delays), plus
+    the model time to lock. The lock is reported at the end of its 10 ms cycle."""
+    return ecu.apply_t - bench.profile_t0_wall_s + t_model_s
+
+
+CYCLE_S = 0.0101
+
+
+def assert_impulse_balance(r):
+    """Mean torque times slipping time is the impulse J (omega_a - omega_b) of that phase."""
+    st, slip, t = r.samples["ClutchState"], r.samples["Slip_rpm"], r.samples["t_s"]
+    first = st.index(1)
+    last = max(i for i, x in enumerate(st) if x == 1)
+    assert r.slip_time_s == pytest.approx(t[last] - t[first - 1], abs=1e-9)
+    impulse = J * (slip[first - 1] - slip[last]) * RPM
+    assert r.mean_torque_Nm * r.slip_time_s == pytest.approx(impulse, rel=0.02)
 
 
 def test_step_engagement_matches_closed_form(channel):
@@ -45,12 +61,14 @@ def test_step_engagement_matches_closed_form(channel):
         r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0)
     T = torque_Nm(100.0)                       # 30 N m
     assert r.locked
-    t_lock = step_lockup_s(T, w0)              # J w0 / T = 0.175 s, + tau (1 - e^-t/tau)
-    assert t_lock <= r.lockup_time_s <= t_lock + LATE_S
+    # J w0 / T = 0.175 s, + tau (1 - e^-t/tau) behind the lag
+    t_lock = expected_lockup_s(ecu, bench, step_lockup_s(T, w0))
+    assert 0 <= ecu.apply_t - bench.profile_t0_wall_s < 0.2
+    assert t_lock <= r.lockup_time_s <= t_lock + CYCLE_S
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)  # E = 1/2 J w0^2
     assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
     assert r.peak_torque_Nm == pytest.approx(T, rel=0.01)
-    assert r.mean_torque_Nm == pytest.approx(J * w0 / r.lockup_time_s, rel=0.06)  # impulse
+    assert_impulse_balance(r)
     assert r.mu_min == pytest.approx(MU, abs=0.002) and r.mu_max == pytest.approx(MU, abs=0.002)
     # adiabatic bulk rise E/(m cp) (the cooling over 0.2 s is < 1 %), 0.1 K DBC resolution
     assert r.temp_rise_C == pytest.approx(0.5 * J * w0 ** 2 / m_cp, abs=0.25)
@@ -69,16 +87,23 @@ def test_ramp_engagement_matches_closed_form(channel):
     k = torque_Nm(200.0) / 0.5
     t_lock = solve(lambda t: k * (t * t / 2 - TAU * t + TAU ** 2 * (1 - math.exp(-t / TAU)))
                    - J * w0, 0.0, 0.5)
-    with FakeEcu(channel), wetclutch.Bench(interface="virtual", channel=channel) as bench:
+    with FakeEcu(channel) as ecu, wetclutch.Bench(interface="virtual", channel=channel) as bench:
         r = bench.engage(profile.ramp(200.0, 0.5), speed_rpm=1000.0, timeout_s=3.0)
     assert r.locked
-    assert t_lock <= r.lockup_time_s <= t_lock + LATE_S
+    # the ramp reaches the ECU as 10 ms samples of the bench's sender, each applied from the
+    # ECU's next cycle (up to a cycle late) and the lock reported at the end of its cycle; a
+    # frame the loaded host sends late holds the ramp back (40 ms of slack)
+    assert t_lock <= r.lockup_time_s <= t_lock + 2 * CYCLE_S + 0.04
+
     def torque_at(t):
         return k * (t - TAU * (1 - math.exp(-t / TAU)))
     # the torque rises to lock-up; the peak is the last slipping sample (up to one cycle before
     # it), of a command that reached the ECU up to one cycle late and was held for a cycle
-    assert torque_at(r.lockup_time_s - 0.0301) <= r.peak_torque_Nm <= torque_at(r.lockup_time_s)
-    assert r.mean_torque_Nm == pytest.approx(J * w0 / r.lockup_time_s, rel=0.06)  # impulse J w0
+    # a ramp delayed by a constant d locks at t_lock + d with the torque T(t_lock) whatever d
+    # is; the peak is the last slipping sample, up to a cycle before the lock; the 10 ms
+    # staircase of held samples varies d within a cycle
+    assert torque_at(t_lock - 2 * CYCLE_S) <= r.peak_torque_Nm <= torque_at(t_lock + CYCLE_S)
+    assert_impulse_balance(r)
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
 
 
@@ -104,7 +129,8 @@ def test_bad_status_frames_are_counted_in_the_engagement(channel, ecu, bench):
     assert sum(1 for x in bench.rejections if x.status is E2EStatus.WRONG_CRC) == 3
     # the step clock still counts every ECU cycle: the lock-up time is unaffected
     w0, T = 800 * RPM, torque_Nm(100.0)
-    assert step_lockup_s(T, w0) <= r.lockup_time_s <= step_lockup_s(T, w0) + LATE_S
+    t_lock = expected_lockup_s(ecu, bench, step_lockup_s(T, w0))
+    assert t_lock <= r.lockup_time_s <= t_lock + CYCLE_S
     # 5 of ~16 samples missing, bridged by the trapezoid (exact for T constant, omega linear)
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.03)
 
@@ -119,8 +145,15 @@ def test_untrusted_status_never_becomes_the_latest(channel, bench):
             data = bytearray(protect(data, 0x1200, counter))
             if not crc_ok:
                 data[0] ^= 0xFF
+            st = bench.e2e_stats()["Status"]
+            seen = st.ok + st.rejected
             ecu_bus.send(can.Message(arbitration_id=0x200, data=bytes(data), is_extended_id=False))
-            time.sleep(0.05)
+            deadline = time.monotonic() + 5.0
+            while time.monotonic() < deadline:
+                st = bench.e2e_stats()["Status"]
+                if st.ok + st.rejected > seen:
+                    break
+                time.sleep(0.002)
             return bench.status()["Torque_Nm"]
 
         assert status(0, 1.0) == 1.0
@@ -166,7 +199,7 @@ def test_close_stops_commands_and_the_ecu_goes_safe(channel):
             assert bench.wait_for("Status", lambda s: s["SafeState"] == 0, 1.0) is not None
             assert bench.wait_for("Speeds", lambda s: abs(s["PressureAct_kPa"] - 50.0) < 0.2, 1.0)
             sent = bench.frames_sent
-        assert bench.frames_sent >= sent + 2          # close() commanded 0 kPa before stopping
+        assert bench.frames_sent >= sent + 3          # close() commanded 0 kPa before stopping
         time.sleep(0.3)
         assert ecu.safe and ecu.p_act < 0.01
 

@@ -122,7 +122,10 @@ class Bench:
         if self._tx_thread is not None and self._rx_error is None:
             try:
                 self.set_pressure(0.0)
-                time.sleep(3 * self.pressure_period_s)
+                sent = self.frames_sent
+                deadline = time.monotonic() + 0.5
+                while self.frames_sent < sent + 3 and time.monotonic() < deadline:
+                    time.sleep(0.002)
             except Exception:  # closing must not fail on a broken bus
                 pass
         self.stop_pressure()

@@ -22,8 +22,8 @@ SAMPLE_SIGNALS = (
 
 @dataclass
 class EngagementResult:
-    """One engagement. Times are seconds on the ECU's step clock since the profile started
-    (see EngagementRecorder)."""
+    """One engagement. Times are seconds since the profile's first PressureCmd was sent, from
+    frame timestamps (see EngagementRecorder)."""
 
     index: int
     profile: str
@@ -31,7 +31,8 @@ class EngagementResult:
     locked: bool
     lockup_time_s: Optional[float]
     peak_torque_Nm: float
-    mean_torque_Nm: float
+    mean_torque_Nm: float           # time average over the slipping phase (see summarise)
+    slip_time_s: float              # its length: mean torque * it = the impulse J * d(omega)
     mu_min: float
     mu_max: float
     energy_J: float                 # host integral of Torque * slip speed over the record
@@ -119,10 +120,12 @@ def series_table(results: list[EngagementResult]) -> str:
 class EngagementRecorder:
     """Samples the bench at every trusted Status frame.
 
-    The time axis is the ECU's own step clock: the Status alive counter (with the lost frames
-    it reveals) times the DBC cycle time, so transport and host scheduling jitter do not enter
-    lock-up times or energy integrals. t = 0 is the last Status stamped before the profile's
-    first PressureCmd went out (the ECU's next step is the first that can apply it)."""
+    Times come from the frames' own timestamps on the host wall clock (Bench.frame_time: the
+    ECU's send or the kernel's receive time), so this process's scheduling delays do not enter
+    lock-up times or energy integrals. t = 0 is the send time of the profile's first
+    PressureCmd; the first sample is the last Status stamped before it (the state at the
+    apply). wetclutch-ecu catches up after a stall and then sends one Status for several
+    cycles, so the alive counter is not a clock; the timestamps are."""
 
     def __init__(self, bench: Any, profile: Any, speed_rpm: float, index: int = 1) -> None:
         self.bench = bench
@@ -172,21 +175,9 @@ class EngagementRecorder:
                 self._fresh.add(message)
                 self._rows[-1][1].update(signals)
 
-    def _ecu_times(self) -> list[float]:
-        """Step clock of the recorded Status frames from their alive counters."""
-        times = [0.0]
-        for (ts_a, a), (ts_b, b) in zip(self._rows, self._rows[1:]):
-            k = int(b.get("Status_Counter", 0) - a.get("Status_Counter", 0)) % 15 or 15
-            k_time = round((ts_b - ts_a) / self.cycle_s)
-            if k_time >= 15:  # a gap longer than the counter can tell
-                k += 15 * round((k_time - k) / 15)
-            times.append(times[-1] + k * self.cycle_s)
-        return times
-
     def result(self) -> EngagementResult:
         with self._lock:
             e2e = self.bench.e2e_stats()[_dbc.STATUS].minus(self._e2e_start)
-            ecu_t = self._ecu_times()
             t0_wall = self._t0_wall if self._t0_wall is not None else -math.inf
             i0 = 0
             for i, (ts, _) in enumerate(self._rows):
@@ -196,7 +187,8 @@ class EngagementRecorder:
             for name in SAMPLE_SIGNALS:
                 samples[name] = []
             for i in range(i0, len(self._rows)):
-                t = ecu_t[i] - ecu_t[i0]
+                t = self._rows[i][0] - t0_wall if self._t0_wall is not None else \
+                    self._rows[i][0] - self._rows[i0][0]
                 row = self._rows[i][1]
                 row["Pressure_kPa"] = float(self.profile(t)) if i > i0 else 0.0
                 samples["t_s"].append(t)
@@ -227,6 +219,11 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
     energy_J = 0.0
     torque_area = 0.0
     slip_time = 0.0
+    # the slipping phase: from the sample before the first SLIPPING one to the last SLIPPING
+    # one before lock-up (the lock interval itself ends in a torque step the samples miss)
+    slipping_i = [i for i in range(end + 1) if state[i] == _dbc.CLUTCH_SLIPPING]
+    a = max(slipping_i[0] - 1, 0) if slipping_i else 0
+    b = slipping_i[-1] if slipping_i else 0
     for i in range(1, n):
         dt = t[i] - t[i - 1]
         # trapezoid rule on the sampled power T * omega_slip (the ECU's model steps are finer
@@ -234,9 +231,7 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
         power_a, power_b = torque[i - 1] * slip_rad_s[i - 1], torque[i] * slip_rad_s[i]
         if math.isfinite(power_a) and math.isfinite(power_b):
             energy_J += 0.5 * (power_a + power_b) * dt
-        # mean torque over the slipping intervals up to lock-up
-        slipping = _dbc.CLUTCH_SLIPPING in (state[i - 1], state[i])
-        if i <= end and slipping and math.isfinite(torque[i - 1]) and math.isfinite(torque[i]):
+        if a < i <= b and math.isfinite(torque[i - 1]) and math.isfinite(torque[i]):
             torque_area += 0.5 * (torque[i - 1] + torque[i]) * dt
             slip_time += dt
     window = torque[: end + 1] if n else []
@@ -252,7 +247,7 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
     return EngagementResult(
         index=index, profile=profile, speed_rpm=speed_rpm, locked=lock_i is not None,
         lockup_time_s=t[lock_i] if lock_i is not None else None,
-        peak_torque_Nm=peak, mean_torque_Nm=mean,
+        peak_torque_Nm=peak, mean_torque_Nm=mean, slip_time_s=slip_time,
         mu_min=min(mu_slip, default=math.nan), mu_max=max(mu_slip, default=math.nan),
         energy_J=energy_J,
         ecu_energy_J=ecu_energy[-1] * 1000.0 if ecu_energy else None,
