@@ -220,6 +220,11 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     wc__dyn_t d;
     d.w_in = s->omega_in_rad_s;
     d.w_out = s->omega_out_rad_s;
+    d.fric_J = WC_R(0.0);
+    d.drag_J = WC_R(0.0);
+    d.tc_mean = WC_R(0.0);
+    d.td = WC_R(0.0);
+    d.st = WC_STATE_OPEN;
     const wc_real_t slip0 = d.w_in - d.w_out;
     wc__dynamics(k, e, dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm), &d);
     s->omega_in_rad_s = wc__clamp(d.w_in, -wmax, wmax);
