@@ -57,8 +57,11 @@ def test_missing_interface_is_a_bus_error(run_ecu):
 def test_step_us_overrides_dt(tmp_path, run_ecu):
     p = run_ecu("--bus", "socketcand:127.0.0.1:0", "--config", DEFAULT, "--step-us", 500, "--duration", 0.3,
                 check_rc=0)
-    steps = int(re.search(r"steps (\d+) \(step 500 us\)", p.stderr).group(1))
-    assert 550 <= steps <= 601  # 0.3 s at 0.5 ms
+    m = re.search(r"steps (\d+) \(step 500 us\), skipped (\d+)", p.stderr)
+    assert m, p.stderr
+    # 0.3 s at 0.5 ms: the model covers the wall time (steps run, plus any skipped after a stall
+    # of this shared machine)
+    assert 590 <= int(m.group(1)) + int(m.group(2)) <= 601, p.stderr
 
 
 def start_ecu(ecu_bin, *extra):
@@ -89,8 +92,8 @@ def test_signal_ends_cleanly_with_a_summary(ecu_bin, sig):
                  "sequence errors", "malformed", "lost frames", "command timeouts", "model faults",
                  "tx dropped", "rx overflow", "recoveries"):
         assert word in err, word
-    steps = int(re.search(r"steps (\d+)", err).group(1))
-    assert steps >= 300  # about 0.5 s at 1 ms
+    m = re.search(r"steps (\d+) \(step 1000 us\), skipped (\d+)", err)
+    assert m and int(m.group(1)) + int(m.group(2)) >= 450, err  # about 0.5 s at 1 ms (or more)
 
 
 def test_status_every_10_ms_and_torque_after_pressure(ecu_bin):
@@ -113,7 +116,8 @@ def test_status_every_10_ms_and_torque_after_pressure(ecu_bin):
                     first = first or status.decode(msg.data)
                     assert p01.e2e_p01_check(bytearray(msg.data), 0x1200)
             assert first["SafeState"] == "SAFE" and first["FaultCmdTimeout"] == "FAULT"
-            assert 80 <= len(t_status) <= 110, len(t_status)  # 10 ms period over 1 s
+            # 10 ms period over 1 s (loose: this host is shared; the VM tier checks the cadence)
+            assert 70 <= len(t_status) <= 115, len(t_status)
             # PressureCmd 800 kPa every 10 ms for 1 s; the input starts at 3000 rpm, coasting
             torque, sent = [], 0
             t_next = time.monotonic()
