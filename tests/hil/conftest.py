@@ -161,25 +161,33 @@ class Monitor:
         return out
 
 
+def pressure_frames(pressure_kPa: float, first_counter: int = 0, clear_faults: int = 0) -> list[can.Message]:
+    """The 15 PressureCmd frames of one counter cycle, starting at first_counter. Building them
+    takes tens of ms in the emulated guest: do it before the moment it matters."""
+    return [cmd_frame("PressureCmd", first_counter + i, Pressure_kPa=pressure_kPa, ClearFaults=clear_faults)
+            for i in range(15)]
+
+
 class PressureCycle:
     """Cyclic PressureCmd from the kernel's broadcast manager (BCM): 15 precomputed frames with
     counters 0..14 and their CRCs, sent every 10 ms, so the cycle holds even when Python is slow
     (TCG). set() swaps the content; the BCM keeps its frame index, so the counter runs on."""
 
     def __init__(self, bus: can.BusABC, pressure_kPa: float, clear_faults: int = 0,
-                 first_counter: int = 0) -> None:
+                 first_counter: int = 0, frames: list[can.Message] | None = None) -> None:
         self.bus = bus
         self.pressure_kPa = pressure_kPa
         self.first_counter = first_counter
-        self.task = bus.send_periodic(self.frames(pressure_kPa, clear_faults), CMD_PERIOD_S)
+        self.task = bus.send_periodic(frames or pressure_frames(pressure_kPa, first_counter, clear_faults),
+                                      CMD_PERIOD_S)
         self.t_started = time.time()
 
     def frames(self, pressure_kPa: float, clear_faults: int = 0, shift: int = 0) -> list[can.Message]:
-        return [cmd_frame("PressureCmd", self.first_counter + shift + i, Pressure_kPa=pressure_kPa,
-                          ClearFaults=clear_faults) for i in range(15)]
+        return pressure_frames(pressure_kPa, self.first_counter + shift, clear_faults)
 
-    def set(self, pressure_kPa: float, clear_faults: int = 0) -> float:
-        self.task.modify_data(self.frames(pressure_kPa, clear_faults))
+    def set(self, pressure_kPa: float, clear_faults: int = 0,
+            frames: list[can.Message] | None = None) -> float:
+        self.task.modify_data(frames or self.frames(pressure_kPa, clear_faults))
         self.pressure_kPa = pressure_kPa
         return time.time()
 

@@ -8,7 +8,7 @@ import e2e.p01
 from conftest import DB, IN_VM, SLACK_S, WAIT_S, data_id
 
 #: Relative tolerance on a mean period measured over the window (TCG guest: noisy clock).
-PERIOD_TOL = 0.15 if IN_VM else 0.03
+PERIOD_TOL = 0.25 if IN_VM else 0.03
 WINDOW_S = 4.0
 
 

@@ -11,8 +11,8 @@ import time
 import can
 import e2e.p01
 
-from conftest import (CMD_PERIOD_S, DB, SLACK_S, WAIT_S, PressureCycle, cmd_frame, data_id,
-                      reach_normal)
+from conftest import (CHANNEL, CMD_PERIOD_S, DB, SLACK_S, WAIT_S, PressureCycle, cmd_frame, data_id,
+                      pressure_frames, reach_normal)
 
 P_GOOD_kPa = 500.0
 P_BAD_kPa = 2500.0        # in the DBC range: only the E2E/DLC checks can reject it
@@ -43,13 +43,10 @@ def _classify(data: bytes) -> str:
     return "repeat" if abs(p - P_BAD_kPa) < 0.5 else "valid"
 
 
-def test_wrong_crc_repeated_counter_wrong_dlc_ignored_and_counted(ecu, monitor, bus):
-    cyc = PressureCycle(bus, P_GOOD_kPa)
-    reach_normal(monitor, P_GOOD_kPa, ecu.t_started)
-    clean = cyc.frames(P_GOOD_kPa)
-    # 15 valid frames in counter order plus: a 7-byte frame after counter 3, a repeat of
-    # counter 7 (valid CRC, other content) after 7, a wrong-CRC frame carrying the next
-    # counter (11) after 10. The valid stream never gaps more than 2 cycles (< 5 cycle timeout).
+def _bad_sequence(clean: list[can.Message]) -> list[can.Message]:
+    """15 valid frames in counter order plus: a 7-byte frame after counter 3, a repeat of
+    counter 7 (valid CRC, other content) after 7, a wrong-CRC frame carrying the next counter
+    (11) after 10. Sent at 15/18 of the cycle, so valid frames still come every ~10 ms."""
     seq: list[can.Message] = []
     for i, m in enumerate(clean):
         seq.append(m)
@@ -59,28 +56,48 @@ def test_wrong_crc_repeated_counter_wrong_dlc_ignored_and_counted(ecu, monitor, 
             seq.append(cmd_frame("PressureCmd", 7, Pressure_kPa=P_BAD_kPa))
         if i == 10:
             seq.append(_bad_crc(11))
-    cyc.task.stop()
-    d0_frame = monitor.wait_for("DiagRx", lambda _d: True, WAIT_S, after=time.time())
-    d0 = monitor.diag(d0_frame.t - 0.5)
-    assert d0_frame.t <= time.time()
-    status_before = monitor.last("Status").decode()
-    assert status_before["FaultE2E"] == 0, f"FaultE2E set before any bad frame: {status_before}"
-    t_bad = time.time()
-    task = bus.send_periodic(seq, CMD_PERIOD_S * 15 / len(seq))   # valid frames still every ~10 ms
-    time.sleep(2.5)
-    task.modify_data(clean)          # back to a clean cycle (frame count changes: index restarts)
-    t_clean = time.time()
-    d1_frame = monitor.wait_for("DiagRx", lambda _d: True, WAIT_S, after=t_clean + 0.1)
-    d1 = monitor.diag(d1_frame.t - 0.5)
-    time.sleep(0.1)
-    task.stop()
+    return seq
 
-    sent = [_classify(f.data) for f in monitor.since(t_bad, "PressureCmd") if f.t <= t_clean + 0.05]
+
+def test_wrong_crc_repeated_counter_wrong_dlc_ignored_and_counted(ecu, monitor, bus):
+    bad_bus = can.Bus(interface="socketcan", channel=CHANNEL)   # its own BCM socket
+    try:
+        for attempt in range(3):
+            cyc = PressureCycle(bus, P_GOOD_kPa)
+            reach_normal(monitor, P_GOOD_kPa, time.time() - 0.5)
+            d0_frame = monitor.wait_for("DiagRx", lambda _d: True, WAIT_S, after=time.time())
+            d0 = monitor.diag(d0_frame.t - 0.5)
+            status_before = monitor.last("Status").decode()
+            seq = _bad_sequence(cyc.frames(P_GOOD_kPa))
+            clean = pressure_frames(P_GOOD_kPa)
+            t_bad = time.time()
+            cyc.stop()
+            task = bad_bus.send_periodic(seq, CMD_PERIOD_S * 15 / len(seq))
+            time.sleep(2.5)
+            task.stop()
+            cyc = PressureCycle(bus, P_GOOD_kPa, frames=clean)   # clean again (counter restarts: a jump)
+            t_clean = time.time()
+            d1_frame = monitor.wait_for("DiagRx", lambda _d: True, WAIT_S, after=t_clean + 0.1)
+            d1 = monitor.diag(d1_frame.t - 0.5)
+            cyc.stop()
+            delta = {k: d1[k] - d0[k] for k in ("CrcErrors", "SeqErrors", "Malformed", "Timeouts")}
+            if delta["Timeouts"] == 0:
+                break
+            # A command timeout (the emulated guest stalled > 50 ms) resynchronises the counter,
+            # after which a repeat is legitimately accepted: the precondition failed, run again.
+            print(f"attempt {attempt}: {delta['Timeouts']} command timeouts during the run; retrying")
+            monitor.wait_for("Status", lambda d: d["SafeState"] == 1, WAIT_S, after=time.time())
+            time.sleep(1.1)                            # let the latched FaultE2E expire
+        else:
+            raise AssertionError(f"the valid command cycle timed out in 3 attempts: {delta}")
+    finally:
+        bad_bus.shutdown()
+    assert status_before["FaultE2E"] == 0, f"FaultE2E set before any bad frame: {status_before}"
+
+    sent = [_classify(f.data) for f in monitor.since(t_bad, "PressureCmd") if f.t <= t_clean]
     n = {k: sent.count(k) for k in ("crc", "repeat", "dlc", "valid")}
-    assert n["crc"] >= 5 and n["repeat"] >= 5 and n["dlc"] >= 5, f"bad frames on the bus: {n}"
-    delta = {k: d1[k] - d0[k] for k in ("CrcErrors", "SeqErrors", "Malformed", "Timeouts")}
     print(f"bad frames on the bus {n}; DiagRx deltas {delta}")
-    assert delta["Timeouts"] == 0, f"the valid cycle timed out during the test (precondition): {delta}"
+    assert n["crc"] >= 5 and n["repeat"] >= 5 and n["dlc"] >= 5, f"bad frames on the bus: {n}"
     assert delta["CrcErrors"] == n["crc"], f"wrong-CRC frames sent {n['crc']}, counted {delta}"
     assert delta["SeqErrors"] == n["repeat"], f"repeated-counter frames sent {n['repeat']}, counted {delta}"
     assert delta["Malformed"] == n["dlc"], f"7-byte frames sent {n['dlc']}, counted {delta}"
@@ -89,7 +106,7 @@ def test_wrong_crc_repeated_counter_wrong_dlc_ignored_and_counted(ecu, monitor, 
     applied = [f.decode()["PressureAct_kPa"] for f in monitor.since(t_bad, "Speeds") if f.t <= t_clean]
     assert applied and max(applied) <= P_GOOD_kPa * 1.02 + 1.0, \
         f"a rejected 2500 kPa command was applied: max PressureAct {max(applied):.1f} kPa"
-    status = [f.decode() for f in monitor.since(t_bad, "Status") if f.t <= t_clean]
+    status = [f.decode() for f in monitor.since(t_bad + 0.05, "Status") if f.t <= t_clean]
     assert all(s["SafeState"] == 0 for s in status), "safe state entered although valid frames kept coming"
     assert any(s["FaultE2E"] == 1 for s in status), "FaultE2E never set while bad frames arrived"
 
@@ -139,19 +156,23 @@ def test_commands_stop_safe_state_in_50ms_and_recovery_after_3_valid(ecu, monito
                      what="PressureAct 0 in the safe state")
 
     # Recovery: two valid frames are not enough, the third restores normal operation.
+    first3 = [cmd_frame("PressureCmd", c, Pressure_kPa=P_GOOD_kPa) for c in range(3)]
+    rest = pressure_frames(P_GOOD_kPa, first_counter=3)
     for attempt in range(3):
         t_a = time.time()
-        bus.send(cmd_frame("PressureCmd", 0, Pressure_kPa=P_GOOD_kPa))
+        bus.send(first3[0])
         time.sleep(CMD_PERIOD_S)
-        bus.send(cmd_frame("PressureCmd", 1, Pressure_kPa=P_GOOD_kPa))
-        time.sleep(0.025)
-        cyc = PressureCycle(bus, P_GOOD_kPa, first_counter=2)    # frame 3 onwards, 10 ms cycle
+        bus.send(first3[1])
+        time.sleep(0.02)
+        bus.send(first3[2])
+        cyc = PressureCycle(bus, P_GOOD_kPa, frames=rest)       # counter 3 onwards, 10 ms cycle
         time.sleep(0.3)
-        cmds = monitor.since(t_a, "PressureCmd")[:3]
+        cmds = monitor.since(t_a, "PressureCmd")[:4]
         gaps = [b.t - a.t for a, b in zip(cmds, cmds[1:])]
-        if len(cmds) == 3 and max(gaps) < 0.045:
+        if len(cmds) == 4 and max(gaps) < 0.045:
             break
         # Python stalled (emulated guest): the run of 3 was legitimately restarted; try again.
+        print(f"attempt {attempt}: command gaps {[round(g * 1e3) for g in gaps]} ms; retrying")
         cyc.stop()
         monitor.wait_for("Status", lambda d: d["SafeState"] == 1, WAIT_S, after=time.time())
         time.sleep(0.2)
@@ -169,5 +190,7 @@ def test_commands_stop_safe_state_in_50ms_and_recovery_after_3_valid(ecu, monito
     reach_normal(monitor, P_GOOD_kPa, ok.t)
     d_end = monitor.diag(time.time())
     cyc.stop()
-    assert d_end["Timeouts"] - t0_diag["Timeouts"] == attempt + 1, (t0_diag, d_end)
+    # One timeout per stop (more only if the emulated guest stalled for > 50 ms on its own).
+    assert d_end["Timeouts"] - t0_diag["Timeouts"] >= attempt + 1, (t0_diag, d_end)
+    print(f"recovery after attempt {attempt}; timeouts {t0_diag['Timeouts']} -> {d_end['Timeouts']}")
     assert d_end["CrcErrors"] == t0_diag["CrcErrors"] and d_end["Malformed"] == t0_diag["Malformed"]

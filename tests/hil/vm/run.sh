@@ -22,6 +22,9 @@
 #   101 kernel not available, 102 qemu failed to start, 103 guest did not boot,
 #   104 guest hung (overall timeout), 105 guest lost its results (no exit status file).
 set -uo pipefail
+# The whole script is one function, parsed before it runs: editing this file cannot upset a
+# run in progress.
+main() {
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
 VMDIR=$BUILD/vm
@@ -35,7 +38,7 @@ MEM_MB=${HIL_MEM_MB:-1024}
 quiet=0
 prepare=0
 
-usage() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,/^set -uo/p' "${BASH_SOURCE[0]}" | grep '^#' | sed 's/^# \{0,1\}//'; }
 while [[ $# -gt 0 ]]; do
     case "$1" in
         -q) quiet=1; shift ;;
@@ -175,6 +178,10 @@ mkdir -p "$RES" && find "$RES" -mindepth 1 -delete
     printf 'export WC_ROOT=%q WC_RESULTS=%q WC_GUEST_TIMEOUT_S=%q WC_HIL_ENV=vm\n' \
         "$ROOT" "$RES" "$((TIMEOUT_S > 60 ? TIMEOUT_S - 30 : TIMEOUT_S))"
     printf 'export PATH=%q:$PATH\n' "$ROOT/.venv/bin"
+    # HIL_* settings of the caller (e.g. HIL_ECU=path for a test build) reach the guest's tests.
+    while IFS='=' read -r k _; do
+        [[ "$k" == HIL_* ]] && printf 'export %s=%q\n' "$k" "${!k}"
+    done < <(env)
 } > "$RES/env.sh"
 { printf '%q ' "${cmd[@]}"; echo; } > "$RES/cmd.sh"
 
@@ -199,10 +206,11 @@ if [[ $quiet -eq 0 ]]; then
     tail -n +1 -F --pid="$qpid" "$CONSOLE" 2>/dev/null &
     tpid=$!
 fi
+qrc=""
 cleanup() {
     kill -0 "$qpid" 2>/dev/null && { kill "$qpid"; sleep 1; kill -9 "$qpid" 2>/dev/null; }
-    [[ -n "$tpid" ]] && kill "$tpid" 2>/dev/null
-    wait 2>/dev/null
+    wait "$qpid" 2>/dev/null; qrc=$?
+    [[ -n "$tpid" ]] && { kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null; }
 }
 trap 'cleanup; die 130 "interrupted"' INT TERM
 booted=0; boot_s=""; verdict=""
@@ -228,6 +236,9 @@ fi
 if [[ "$verdict" == hung ]]; then
     tail_console; die 104 "guest hung: no result after the overall timeout of $TIMEOUT_S s; qemu killed"
 fi
+if [[ $booted -eq 0 && ! -s "$CONSOLE" && "$qrc" != 0 ]]; then
+    tail_console; die 102 "qemu failed to start (exit status $qrc, see $QERR)"
+fi
 if [[ $booted -eq 0 ]]; then
     tail_console; die 103 "guest did not boot: qemu exited after $total_s s without 'HIL-GUEST: up' on the console"
 fi
@@ -240,3 +251,6 @@ echo "boot_s=$boot_s total_s=$total_s kernel=$KREL" > "$RES/vm_times.txt"
 say "guest booted in $boot_s s, whole run $total_s s, guest command exit status $rc"
 [[ $rc -ne 0 && $quiet -eq 1 ]] && tail_console
 exit "$rc"
+}
+main "$@"
+exit $?

@@ -1,0 +1,102 @@
+"""The `wetclutch` CLI end to end against the real ECU on a real vcan0."""
+from __future__ import annotations
+
+import csv
+import math
+import time
+
+import can
+import e2e.p01
+
+from conftest import (CHANNEL, DB, DEFAULT_INI, IN_VM, WAIT_S, WETCLUTCH_CLI, data_id, ini, run)
+
+CLI_TIMEOUT_S = 240.0 if IN_VM else 60.0   # the emulated guest imports matplotlib slowly
+
+
+def _cli(*args: str, timeout_s: float = CLI_TIMEOUT_S):
+    assert WETCLUTCH_CLI.is_file(), f"{WETCLUTCH_CLI} missing (host package not installed in .venv)"
+    return run([str(WETCLUTCH_CLI), "-i", "socketcan", "-c", CHANNEL, *args], timeout_s=timeout_s)
+
+
+def _frames(path) -> list[can.Message]:
+    with can.LogReader(str(path)) as reader:
+        return [m for m in reader if not m.is_error_frame]
+
+
+def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
+    cfg = ini()
+    speed_rpm = cfg.getfloat("rig", "speed_in_rpm")
+    j_kgm2 = cfg.getfloat("rig", "j_in_kgm2")
+    p_kPa = min(800.0, 0.5 * cfg.getfloat("clutch", "max_pressure_kPa", fallback=1600.0))
+    log, plot, results = tmp_path / "engage.log", tmp_path / "engage.png", tmp_path / "results.csv"
+    t0 = time.time()
+    r = _cli("engage", "--config", str(DEFAULT_INI), "--profile", f"step:{p_kPa:g}",
+             "--speed-rpm", f"{speed_rpm:g}", "--timeout-s", "20", "--log", str(log), "--plot", str(plot),
+             "--results", str(results))
+    assert r.returncode == 0, f"wetclutch engage exited {r.returncode}: {r.stderr}\n{r.stdout}"
+    assert "Traceback" not in r.stderr
+    assert "engagement" in r.stdout and "lock" in r.stdout.lower(), r.stdout
+    print(r.stdout)
+
+    rows = list(csv.DictReader(results.open()))
+    assert len(rows) == 1, rows
+    row = rows[0]
+    assert str(row.get("locked")).lower() in ("true", "1"), row
+    e_ref_J = 0.5 * j_kgm2 * (speed_rpm * math.pi / 30.0) ** 2     # inertia stopped by the pack
+    # The ECU's energy counter within 5 %, the CLI's own integral of 10 ms samples within 10 %.
+    assert abs(float(row["ecu_energy_J"]) - e_ref_J) <= 0.05 * e_ref_J, \
+        f"ECU energy {row['ecu_energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
+    assert abs(float(row["energy_J"]) - e_ref_J) <= 0.10 * e_ref_J, \
+        f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
+    assert 0.0 < float(row["lockup_time_s"]) < 20.0, row
+
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and plot.stat().st_size > 5000
+
+    frames = _frames(log)
+    by_id: dict[int, list[can.Message]] = {}
+    for m in frames:
+        by_id.setdefault(m.arbitration_id, []).append(m)
+    pid, sid = DB.get_message_by_name("PressureCmd").frame_id, DB.get_message_by_name("Status").frame_id
+    assert pid in by_id and sid in by_id, f"log lacks PressureCmd/Status: {sorted(by_id)}"
+    # The CLI's commands carry valid E2E (checked with autosar-e2e) and an in-order counter.
+    cmds = by_id[pid]
+    assert all(e2e.p01.e2e_p01_check(bytearray(m.data), data_id("PressureCmd")) for m in cmds)
+    steps = [((b.data[1] & 0xF) - (a.data[1] & 0xF)) % 15 for a, b in zip(cmds, cmds[1:])]
+    assert steps.count(0) == 0, "the CLI repeated an alive counter"
+    assert max(DB.decode_message(pid, m.data)["Pressure_kPa"] for m in cmds) == p_kPa
+    states = [DB.decode_message(sid, m.data, decode_choices=False)["ClutchState"] for m in by_id[sid]]
+    assert 2 in states, "no LOCKED Status in the CLI's log"
+    # The ECU saw no bad frame from the CLI during the whole engagement.
+    d = monitor.diag(time.time())
+    assert d["CrcErrors"] == 0 and d["SeqErrors"] == 0 and d["Malformed"] == 0, d
+    assert monitor.since(t0, "Status")
+
+
+def test_wetclutch_log_records_the_bus(ecu, monitor, tmp_path):
+    out = tmp_path / "bus.asc"
+    duration_s = 3.0
+    t0 = time.time()
+    r = _cli("log", str(out), "--duration", f"{duration_s:g}")
+    t1 = time.time()
+    assert r.returncode == 0, f"wetclutch log exited {r.returncode}: {r.stderr}"
+    assert "Traceback" not in r.stderr
+    logged = _frames(out)
+    names = {}
+    for m in logged:
+        msg = DB.get_message_by_frame_id(m.arbitration_id)
+        DB.decode_message(m.arbitration_id, m.data)            # every frame decodes with the DBC
+        names[msg.name] = names.get(msg.name, 0) + 1
+    assert names.get("Status", 0) >= (0.5 if IN_VM else 0.9) * duration_s / 0.010, names
+    assert names.get("Thermal", 0) >= 1 and names.get("Speeds", 0) >= 1, names
+    # The log holds exactly the bus: its Status frames are a contiguous run of what we captured.
+    ours = [f.data for f in monitor.since(t0 - 1.0, "Status") if f.t <= t1 + 0.5]
+    theirs = [bytes(m.data) for m in logged if m.arbitration_id == DB.get_message_by_name("Status").frame_id]
+    assert theirs, "no Status frame logged"
+    starts = [i for i in range(len(ours)) if ours[i:i + len(theirs)] == theirs]
+    assert starts, "the logged Status frames are not the ones on the bus (missing, altered or reordered)"
+
+    dec = run([str(WETCLUTCH_CLI), "decode", str(out), "-o", str(tmp_path / "bus.csv")], timeout_s=CLI_TIMEOUT_S)
+    assert dec.returncode == 0, dec.stderr
+    header = (tmp_path / "bus.csv").read_text().splitlines()[0]
+    assert "Torque_Nm" in header and "ClutchState" in header, header
+    _ = WAIT_S

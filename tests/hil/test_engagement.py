@@ -1,0 +1,145 @@
+"""An SAE No. 2 style engagement driven with python-can against the real ECU on a real vcan0,
+checked against closed forms and against `wetclutch-ecu --offline` on the same profile.
+
+Procedure (shared contract): RigCmd SPIN_UP to [rig] speed_in_rpm, wait for SpeedIn, RigCmd
+COAST, then the cyclic PressureCmd step until ClutchState == LOCKED. Time zero of the bus run
+is the kernel timestamp of the first PressureCmd frame carrying the step.
+
+Tolerances (stated): lock-up time within 20 ms + 5 % of the offline value (+ the tier's slack
+in the emulated guest); torque in the pressure plateau within 5 % + 1 N m (median) of the
+offline trace at the same time; engagement energy within 2 % of the offline value and of
+1/2 J w0^2; torque within 5 % of n*mu*F*Rm plus the open-clutch drag bound.
+"""
+from __future__ import annotations
+
+import bisect
+import csv
+import math
+import statistics
+import time
+
+from conftest import (DEFAULT_INI, ECU_BIN, SLACK_S, WAIT_S, PressureCycle, cmd_frame, ini,
+                      reach_normal, run)
+
+P_STEP_kPa = 400.0
+
+
+def _walther_eta_Pa_s(cfg, temp_C: float) -> float:
+    a, b = cfg.getfloat("oil", "walther_a"), cfg.getfloat("oil", "walther_b")
+    nu_cSt = 10 ** (10 ** (a - b * math.log10(temp_C + 273.15))) - 0.7
+    return nu_cSt * 1e-6 * cfg.getfloat("oil", "density_kg_m3")
+
+
+def _offline(tmp_path, duration_s: float) -> list[dict]:
+    profile = tmp_path / "step.csv"
+    profile.write_text(f"t_s,pressure_kPa\n0,{P_STEP_kPa:g}\n")
+    out = tmp_path / "trace.csv"
+    r = run([str(ECU_BIN), "--offline", str(profile), "--out", str(out), "--config", str(DEFAULT_INI),
+             "--duration", f"{duration_s:g}"], timeout_s=60)
+    assert r.returncode == 0, f"wetclutch-ecu --offline failed: {r.stderr}"
+    with out.open() as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus, tmp_path):
+    cfg = ini()
+    speed0_rpm = cfg.getfloat("rig", "speed_in_rpm")
+    j_kgm2 = cfg.getfloat("rig", "j_in_kgm2")
+    faces = cfg.getint("clutch", "faces")
+    ri, ro = cfg.getfloat("clutch", "r_inner_m"), cfg.getfloat("clutch", "r_outer_m")
+    rm = (ri + ro) / 2 if cfg.get("clutch", "pressure_law") == "uniform_wear" else \
+        2.0 / 3.0 * (ro ** 3 - ri ** 3) / (ro ** 2 - ri ** 2)
+    area, spring = cfg.getfloat("clutch", "piston_area_m2"), cfg.getfloat("clutch", "spring_force_N")
+    gap = cfg.getfloat("oil", "drag_gap_m")
+    eta = _walther_eta_Pa_s(cfg, cfg.getfloat("oil", "temp_C"))
+    w0 = speed0_rpm * math.pi / 30
+    drag_bound_Nm = faces * math.pi * eta * w0 * (ro ** 4 - ri ** 4) / (2 * gap) if gap > 0 else 0.0
+
+    cyc = PressureCycle(bus, 0.0)
+    reach_normal(monitor, 0.0, ecu.t_started, tol_kPa=0.5)
+    t_spin = time.time()
+    bus.send(cmd_frame("RigCmd", 0, RigMode=1, RigSpeedIn_rpm=speed0_rpm))
+    monitor.wait_for("Speeds", lambda d: abs(d["SpeedIn_rpm"] - speed0_rpm) <= 1.0, WAIT_S, after=t_spin,
+                     what=f"SpeedIn at {speed0_rpm} rpm after SPIN_UP")
+    coast = cmd_frame("RigCmd", 1, RigMode=2)
+    step = cyc.frames(P_STEP_kPa)
+    time.sleep(0.3)                                          # held by the rig motor
+    pre = [f.decode() for f in monitor.since(time.time() - 0.2, "Status")]
+    t_cmd = time.time()
+    bus.send(coast)                                          # COAST, then at once the step
+    cyc.set(P_STEP_kPa, frames=step)
+    locked = monitor.wait_for("Status", lambda d: d["ClutchState"] == 2, WAIT_S, after=t_cmd,
+                              what="ClutchState LOCKED")
+    time.sleep(0.5)
+    cyc.stop()
+
+    step_frames = [f for f in monitor.since(t_cmd - 0.05, "PressureCmd")
+                   if f.decode()["Pressure_kPa"] == P_STEP_kPa]
+    assert step_frames, "the pressure step never appeared on the bus"
+    t_p = step_frames[0].t
+    t_lock_bus = locked.t - t_p
+    speeds = monitor.since(t_p - 0.05, "Speeds")
+    status = monitor.since(t_p, "Status")
+    speed_at_step = [f.decode()["SpeedIn_rpm"] for f in speeds if f.t <= t_p][-1]
+    # Precondition for comparing with the offline run (which starts at [rig] speed_in_rpm):
+    # the coasting gap between COAST and the step cost less than 1 % of the speed.
+    assert abs(speed_at_step - speed0_rpm) <= 0.01 * speed0_rpm, \
+        f"speed at the step {speed_at_step} rpm, {t_p - t_cmd:.3f} s after COAST (config {speed0_rpm} rpm)"
+    # Open clutch before the step: drag only, no clamp force.
+    assert pre and all(abs(s["Torque_Nm"]) <= drag_bound_Nm * 1.05 + 0.1 for s in pre), (pre[:2], drag_bound_Nm)
+
+    # Torque follows the pressure: n*mu*F*Rm (Mu from Status, Force from Speeds of the same cycle).
+    sp_t = [f.t for f in speeds]
+    checked = 0
+    for f in status:
+        if f.t > locked.t - 0.005:
+            break
+        st = f.decode()
+        i = bisect.bisect_left(sp_t, f.t - 0.004)
+        if i >= len(speeds) or abs(speeds[i].t - f.t) > 0.004:
+            continue
+        force = speeds[i].decode()["Force_N"]
+        if force < 0.1 * (P_STEP_kPa * 1e3 * area - spring) or st["ClutchState"] != 1:
+            continue
+        t_fric = faces * st["Mu"] * force * rm
+        assert abs(st["Torque_Nm"] - t_fric) <= 0.05 * t_fric + drag_bound_Nm + 0.5, \
+            f"torque {st['Torque_Nm']:.1f} N m vs n*mu*F*Rm = {t_fric:.1f} N m (F {force} N, mu {st['Mu']})"
+        checked += 1
+    assert checked >= 5, f"only {checked} slipping samples with clamp force to compare"
+    final = monitor.since(locked.t, "Speeds")[-1].decode()
+    assert abs(final["SpeedIn_rpm"]) <= 1.0 and abs(final["PressureAct_kPa"] - P_STEP_kPa) <= 0.01 * P_STEP_kPa + 1
+    energy = monitor.wait_for("EnergyWear", lambda _d: True, WAIT_S, after=locked.t + 0.05).decode()
+
+    # The same profile offline: same model, no bus.
+    trace = _offline(tmp_path, max(2.0, 3 * t_lock_bus))
+    lock_rows = [r for r in trace if r["state"] == 2]
+    assert lock_rows, "the offline run never locked"
+    t_lock_off = lock_rows[0]["t_s"]
+    tol = 0.020 + 0.05 * t_lock_off + SLACK_S
+    print(f"lock-up on the bus {t_lock_bus:.3f} s, offline {t_lock_off:.3f} s (tol {tol*1e3:.0f} ms); "
+          f"speed at step {speed_at_step} rpm; {checked} torque samples; drag bound {drag_bound_Nm:.1f} N m")
+    assert abs(t_lock_bus - t_lock_off) <= tol, f"lock-up {t_lock_bus:.3f} s on the bus vs {t_lock_off:.3f} s offline"
+
+    t_off = [r["t_s"] for r in trace]
+    plateau = [r["t_s"] for r in trace if r["pressure_kPa"] >= 0.98 * P_STEP_kPa and r["state"] == 1]
+    diffs, refs = [], []
+    for f in status:
+        tau = f.t - t_p
+        if not plateau or tau < plateau[0] or tau > plateau[-1] - 0.02:
+            continue
+        k = min(bisect.bisect_left(t_off, tau), len(trace) - 1)
+        diffs.append(abs(f.decode()["Torque_Nm"] - trace[k]["torque_Nm"]))
+        refs.append(trace[k]["torque_Nm"])
+    assert len(diffs) >= 3, f"only {len(diffs)} plateau samples (lock-up {t_lock_bus:.3f} s)"
+    assert statistics.median(diffs) <= 0.05 * statistics.median(refs) + 1.0, \
+        f"plateau torque differs from offline by {statistics.median(diffs):.1f} N m (median of {len(diffs)})"
+
+    e_off_J = lock_rows[-1]["energy_engagement_J"] if lock_rows else trace[-1]["energy_engagement_J"]
+    e_bus_J = energy["EnergyEngage_kJ"] * 1e3
+    e_ref_J = 0.5 * j_kgm2 * (speed_at_step * math.pi / 30) ** 2
+    print(f"engagement energy bus {e_bus_J:.0f} J, offline {e_off_J:.0f} J, 1/2 J w0^2 {e_ref_J:.0f} J")
+    e_ref_off_J = 0.5 * j_kgm2 * w0 ** 2
+    # Both runs turn (almost) all the inertia's energy into heat: compare the shares, since the
+    # bus run starts from the speed measured at the step, the offline run from the config's.
+    assert abs(e_bus_J / e_ref_J - e_off_J / e_ref_off_J) <= 0.02, (e_bus_J, e_ref_J, e_off_J, e_ref_off_J)
+    assert abs(e_bus_J - e_ref_J) <= 0.02 * e_ref_J + 10, (e_bus_J, e_ref_J)
