@@ -264,3 +264,25 @@ def test_monitor_in_process(channel, ecu, capsys):
     out = capsys.readouterr().out
     assert rc == 0
     assert "Speeds (0x201" in out and "SpeedIn_rpm" in out
+
+
+def test_engage_ctrl_c_finishes_the_log(endpoint, tmp_path):
+    """A run that cannot lock (1 kPa) interrupted by SIGINT: exit 130, no traceback, a
+    readable log that holds the frames up to the interrupt."""
+    ecu, bus = endpoint
+    out = tmp_path / "int.blf"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("CAN_")}
+    proc = subprocess.Popen(WETCLUTCH + bus + ["engage", "--profile", "step:1", "--speed-rpm",
+                                               "500", "--timeout-s", "60", "--log", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and ecu.p_cmd_max < 1.0:   # the apply has begun
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err
+    frames = logio.read_frames(out)
+    assert sum(1 for f in frames if f.arbitration_id == 0x100) >= 10
+    assert sum(1 for f in frames if f.arbitration_id == 0x200) >= 10

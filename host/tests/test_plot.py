@@ -84,3 +84,13 @@ def test_import_is_light():
             "print(','.join(m for m in ('numpy', 'matplotlib') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_series_of_several_engagements(stribeck_run):
+    result, _ = stribeck_run
+    series = plot.series_from_samples([result, result])
+    t, v = series["Torque_Nm"]
+    n = len(result.samples["t_s"])
+    assert len(t) == 2 * n + 1 and math.isnan(v[n])          # a break between the two
+    assert all(b > a for a, b in zip(t, t[1:]))              # one increasing time axis
+    assert t[n + 1] - t[n - 1] == pytest.approx(0.5, abs=1e-9)

@@ -109,21 +109,28 @@ def save(series: Series, path: str | Path, title: Optional[str] = None):
 
 
 def series_from_samples(results) -> Series:
-    """Engagement samples (one or several engagements one after another) as a Series."""
+    """Engagement samples as a Series; several engagements follow one another 0.5 s apart
+    (the first starts at its own t = 0), with line breaks between them."""
     out: Series = {}
     offset = 0.0
-    for r in results:
+    for k, r in enumerate(results):
         t = r.samples.get("t_s", [])
+        if not t:
+            continue
+        if k:
+            offset -= t[0]
         for name, values in r.samples.items():
             if name == "t_s":
                 continue
             ts, vs = out.setdefault(name, ([], []))
+            if k and ts:  # a NaN between engagements breaks the line
+                ts.append(offset + t[0] - 0.25)
+                vs.append(math.nan)
             for ti, vi in zip(t, values):
                 if math.isfinite(vi):
                     ts.append(ti + offset)
                     vs.append(vi)
-        if t:
-            offset += t[-1] + 0.5
+        offset += t[-1] + 0.5
     return out
 
 
