@@ -1,0 +1,15 @@
+# The README's firmware example must stay true: extract it, build it with the strict flags
+# against the library, and run it (it must initialise and produce a finite, positive torque).
+README_EX_DIR := $(BUILD)/readme
+
+.PHONY: test-readme
+test-readme: lib
+	@mkdir -p $(README_EX_DIR)
+	awk '/^```c$$/{f=1;next} /^```$$/{if(f){f=0;exit}} f' $(ROOT)/README.md > $(README_EX_DIR)/example.c
+	@test -s $(README_EX_DIR)/example.c || { echo "README has no \`\`\`c example"; exit 1; }
+	cat $(ROOT)/tools/readme_example_main.c >> $(README_EX_DIR)/example.c
+	$(CC) $(STRICT_CFLAGS) -Wno-missing-prototypes -O2 -I$(ROOT)/include $(README_EX_DIR)/example.c \
+	    $(BUILD)/lib/libwetclutch.a -lm -o $(README_EX_DIR)/example
+	$(README_EX_DIR)/example
+
+TEST_TARGETS += test-readme
