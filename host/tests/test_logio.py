@@ -1,5 +1,4 @@
 """Every log format round-trips through FrameLogger and read_frames; candump text parses."""
-import time
 
 import can
 import pytest
