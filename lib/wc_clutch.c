@@ -71,6 +71,12 @@ wc_status_t wc_clutch_reset(wc_clutch_t *s) {
     return wc__init(s, s->params, s->dt_s);
 }
 
+// ---- out-of-line evaluations (declared in wc_core.h) ----
+
+void wc__eval_lumped_ool(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
+    wc__eval_lumped(s, force_N, omega_rad_s, share, e);
+}
+
 // ---- radial-model paths (declared in wc_core.h) ----
 #if WC_RADIAL
 
@@ -79,19 +85,18 @@ void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad
     const wc_friction_params_t *f = &p->friction;
     const int n = p->thermal.rings;
     const wc_real_t aw = WC_FABS(omega_rad_s);
-    const wc_real_t nw = (wc_real_t)p->clutch.faces * force_N;
     wc__rgeo_t q;
     wc__rgeo(&p->clutch, n, &q);
-    // Stribeck with uniform wear and delta 1 or 2: the ring speeds are equally spaced, so the ring
-    // factors exp(-(v_i/v_s)^delta) follow an exact geometric recurrence: one exp per step, not per ring.
+    // Pass 1: the kinetic mu of every ring into share[] (few values live across the libm calls).
+    // Stribeck with uniform wear and delta 1 or 2: the ring speeds are equally spaced, so the factors
+    // exp(-(v_i/v_s)^delta) follow an exact geometric recurrence: one exp per step, not per ring.
     //   delta 1: x_i = x_0 + i*h   ->  E_(i+1) = E_i * exp(-h)
     //   delta 2: E_(i+1) = E_i * R_i, R_i = exp(-(2 x_0 h + h^2 (2i+1))), R_(i+1) = R_i * exp(-2 h^2)
     const bool d1 = wc__eq(f->delta, WC_R(1.0)), d2 = wc__eq(f->delta, WC_R(2.0));
-    const bool rec = f->model == WC_MU_STRIBECK && !q.up && (d1 || d2);
-    wc_real_t ex = WC_R(0.0), rt = WC_R(0.0), qq = WC_R(0.0);
-    if (rec) {
+    if (f->model == WC_MU_STRIBECK && !q.up && (d1 || d2)) {
         const wc_real_t x0 = (q.ri + WC_R(0.5) * q.dr) * aw / f->v_stribeck_m_s;
         const wc_real_t hx = q.dr * aw / f->v_stribeck_m_s;
+        wc_real_t ex, rt, qq;
         if (d1) {
             ex = WC_EXP(-x0);
             rt = WC_EXP(-hx);
@@ -101,7 +106,28 @@ void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad
             rt = WC_EXP(-(WC_R(2.0) * x0 * hx + hx * hx));
             qq = WC_EXP(-WC_R(2.0) * hx * hx);
         }
+        for (int i = 0; i < WC_MAX_RINGS; i++) {
+            if (i >= n) {
+                break;
+            }
+            const wc_real_t v = (q.ri + ((wc_real_t)i + WC_R(0.5)) * q.dr) * aw;
+            const wc_real_t fac = WC_R(1.0) - f->k_per_C * (s->temp_C[i] - f->t_ref_C);
+            share[i] = wc__max(f->mu_min, (f->mu_kinetic + (f->mu_static - f->mu_kinetic) * ex + f->viscous_s_per_m * v) * fac);
+            ex *= rt;
+            rt *= qq;
+        }
+    } else {
+        for (int i = 0; i < WC_MAX_RINGS; i++) {
+            if (i >= n) {
+                break;
+            }
+            wc__ring_t g;
+            wc__ring_at(&q, i, &g);
+            share[i] = wc__mu(f, g.r_eff * aw, s->temp_C[i]);
+        }
     }
+    // Pass 2 (no calls): ring torques and the static capacity.
+    const wc_real_t nw = (wc_real_t)p->clutch.faces * force_N;
     wc_real_t sum = WC_R(0.0), sums = WC_R(0.0);
     for (int i = 0; i < WC_MAX_RINGS; i++) {
         if (i >= n) {
@@ -109,21 +135,10 @@ void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad
         }
         wc__ring_t g;
         wc__ring_at(&q, i, &g);
-        const wc_real_t t = s->temp_C[i];
-        const wc_real_t fac = WC_R(1.0) - f->k_per_C * (t - f->t_ref_C);
-        wc_real_t mu;
-        if (rec) {
-            const wc_real_t v = g.r_eff * aw;
-            mu = wc__max(f->mu_min, (f->mu_kinetic + (f->mu_static - f->mu_kinetic) * ex + f->viscous_s_per_m * v) * fac);
-            ex *= rt;
-            rt *= qq;
-        } else {
-            mu = wc__mu(f, g.r_eff * aw, t);
-        }
-        const wc_real_t mus = wc__mu_static(f, t);
+        const wc_real_t mu = share[i];
         share[i] = nw * mu * g.arm;
         sum += mu * g.arm;
-        sums += mus * g.arm;
+        sums += wc__mu_static(f, s->temp_C[i]) * g.arm;
     }
     e->mu_eff = sum / s->rm_m;
     e->mu_static = sums / s->rm_m;
@@ -244,20 +259,25 @@ wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *o
     const wc_real_t n2 = wc__sanitize(in->speed_out_rpm, -vmax, vmax, &s->last_in[2], &flags);
     const wc_real_t oil = wc__sanitize(in->oil_temp_C, WC_OIL_MIN_C, WC_OIL_MAX_C, &s->last_in[3], &flags);
     wc__count_faults(s, flags);
-
-    const wc_real_t w = wc__actuate(s, cmd, oil);
-    const wc_real_t slip_rpm = n1 - n2;
-    const wc_real_t omega = wc__rpm_to_rad_s(slip_rpm);
-    wc_real_t *const share = s->scratch_;
+    // The step's values go to *out as soon as they are known and are read back from there after each
+    // out-of-line call (the radial model's): no floating-point value stays live across those calls,
+    // which keeps this frame, and so the deepest call chain of the radial step, small.
+    out->speed_in_rpm = n1;
+    out->speed_out_rpm = n2;
+    out->slip_rpm = n1 - n2;
+    out->slip_rad_s = wc__rpm_to_rad_s(out->slip_rpm);
+    out->oil_temp_C = oil;
+    out->force_N = wc__actuate(s, cmd, oil);
     wc__eval_t e;
-    wc__eval(s, w, omega, share, &e);
+    wc__eval(s, out->force_N, out->slip_rad_s, s->scratch_, &e);
 
+    const wc_real_t w = out->force_N, omega = out->slip_rad_s;
     wc_clutch_state_t st;
     wc_real_t tf = WC_R(0.0), td = WC_R(0.0), scale = WC_R(0.0);
     if (!(w > WC_R(0.0))) {
         st = WC_STATE_OPEN;
         td = e.drag_c_Nms * omega;
-    } else if (WC_FABS(slip_rpm) <= p->clutch.lock_slip_rpm) {
+    } else if (WC_FABS(out->slip_rpm) <= p->clutch.lock_slip_rpm) {
         st = WC_STATE_LOCKED;
     } else {
         st = WC_STATE_SLIPPING;
@@ -266,22 +286,17 @@ wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *o
     }
     const wc_real_t qf = e.tf_Nm * scale; // friction heat rate, W (0 unless slipping)
     const wc_real_t qd = td * omega;      // drag heat rate, W (>= 0)
-    wc__thermal(s, share, scale, qd, oil);
-    wc__account(s, qf * s->dt_s, qd * s->dt_s);
     s->state = (uint8_t)st;
-
     out->state = st;
-    out->speed_in_rpm = n1;
-    out->speed_out_rpm = n2;
-    out->slip_rpm = slip_rpm;
-    out->slip_rad_s = omega;
     out->sliding_speed_m_s = s->rm_m * WC_FABS(omega);
     out->friction_torque_Nm = tf;
     out->drag_torque_Nm = td;
     out->torque_Nm = tf + td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__fill_out(s, w, omega, &e, oil, out);
+    wc__account(s, qf * s->dt_s, qd * s->dt_s);
+    wc__thermal(s, s->scratch_, scale, qd, out->oil_temp_C);
+    wc__fill_out(s, out->force_N, out->slip_rad_s, &e, out->oil_temp_C, out);
     return wc__flags_status(flags);
 }
 

@@ -77,14 +77,13 @@ void wc__eval_rings(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad
 void wc__thermal_rings(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t drag_heat_W, wc_real_t oil_C);
 void wc__out_rings(const wc_clutch_t *s, wc_out_t *out);
 
-static inline void wc__eval(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
+// wc__eval_lumped out of line (the engagement step uses it: one copy of the friction law in flash).
+void wc__eval_lumped_ool(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e);
+
+// Lumped evaluation: mu at Rm*|omega| and the bulk temperature.
+static inline void wc__eval_lumped(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share,
+                                   wc__eval_t *e) {
     const wc_params_t *p = s->params;
-#if WC_RADIAL
-    if (p->thermal.rings != 0) {
-        wc__eval_rings(s, force_N, omega_rad_s, share, e);
-        return;
-    }
-#endif
     const wc_friction_params_t *f = &p->friction;
     const wc_real_t nw = (wc_real_t)p->clutch.faces * force_N;
     const wc_real_t t = s->temp_C[0];
@@ -96,6 +95,16 @@ static inline void wc__eval(const wc_clutch_t *s, wc_real_t force_N, wc_real_t o
     e->cap_Nm = nw * mus * s->rm_m;
     share[0] = e->tf_Nm;
     e->drag_c_Nms = (force_N > WC_R(0.0)) ? WC_R(0.0) : s->drag_coef_m3 * s->eta_Pa_s;
+}
+
+static inline void wc__eval(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *share, wc__eval_t *e) {
+#if WC_RADIAL
+    if (s->params->thermal.rings != 0) {
+        wc__eval_rings(s, force_N, omega_rad_s, share, e);
+        return;
+    }
+#endif
+    wc__eval_lumped(s, force_N, omega_rad_s, share, e);
 }
 
 static inline void wc__thermal(wc_clutch_t *s, wc_real_t *share, wc_real_t scale, wc_real_t drag_heat_W, wc_real_t oil_C) {

@@ -54,6 +54,7 @@ typedef struct {
     wc_real_t fric_J, drag_J;    // dissipated energies of the step, J
     wc_real_t tc_mean, td;       // step-mean friction torque, drag torque, N m
     wc_clutch_state_t st;
+    wc_real_t slip0;             // slip at the start of the step, rad/s
 } wc__dyn_t;
 
 // Advances both sides by tau seconds with constant clutch torque tc.
@@ -225,6 +226,7 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     d.tc_mean = WC_R(0.0);
     d.td = WC_R(0.0);
     d.st = WC_STATE_OPEN;
+    d.slip0 = WC_R(0.0);
     const wc_real_t slip0 = d.w_in - d.w_out;
     wc__dynamics(k, e, dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm), &d);
     s->omega_in_rad_s = wc__clamp(d.w_in, -wmax, wmax);
@@ -232,11 +234,13 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     s->state = (uint8_t)d.st;
     c->state = (uint8_t)d.st;
 
+    // Outputs go to *out before the out-of-line calls and are read back after them: no floating-point
+    // value stays live across the radial model's calls (small frame, short deepest call chain).
+    d.slip0 = slip0;
+    out->force_N = w;
+    out->oil_temp_C = oil;
     const wc_real_t qf = d.fric_J / dt, qd = d.drag_J / dt;
     const wc_real_t scale = (e->tf_Nm > WC_R(0.0)) ? qf / e->tf_Nm : WC_R(0.0);
-    wc__thermal(c, c->scratch_, scale, qd, oil);
-    wc__account(c, d.fric_J, d.drag_J);
-
     const wc_real_t slip_end = s->omega_in_rad_s - s->omega_out_rad_s;
     out->state = d.st;
     out->speed_in_rpm = wc__rad_s_to_rpm(s->omega_in_rad_s);
@@ -249,7 +253,9 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     out->torque_Nm = d.tc_mean + d.td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__fill_out(c, w, slip0, e, oil, out);
+    wc__account(c, d.fric_J, d.drag_J);
+    wc__thermal(c, c->scratch_, scale, qd, out->oil_temp_C);
+    wc__fill_out(c, out->force_N, d.slip0, e, out->oil_temp_C, out);
 }
 
 wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out) {
@@ -266,7 +272,11 @@ wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *o
     wc_real_t oil;
     const wc_real_t w = wc__engage_inputs(s, in, &k, &oil, &flags);
     wc__eval_t e;
-    wc__eval(c, w, s->omega_in_rad_s - s->omega_out_rad_s, c->scratch_, &e);
+    if (WC_RADIAL && c->params->thermal.rings != 0) {
+        wc__eval(c, w, s->omega_in_rad_s - s->omega_out_rad_s, c->scratch_, &e);
+    } else {
+        wc__eval_lumped_ool(c, w, s->omega_in_rad_s - s->omega_out_rad_s, c->scratch_, &e);
+    }
     wc__engage_finish(s, &k, &e, w, oil, flags, out);
     return wc__flags_status(flags);
 }

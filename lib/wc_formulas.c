@@ -66,7 +66,7 @@ wc_real_t wc_mu_stribeck(wc_real_t v_m_s, wc_real_t mu_static, wc_real_t mu_kine
 }
 
 // Index i and weight w with x between a[i] and a[i+1] (clamped to the ends); n >= 2.
-static void wc__bracket(const wc_real_t *a, int n, wc_real_t x, int *idx, wc_real_t *w) {
+static WC_ALWAYS_INLINE void wc__bracket(const wc_real_t *a, int n, wc_real_t x, int *idx, wc_real_t *w) {
     if (!(x > a[0])) {
         *idx = 0;
         *w = WC_R(0.0);

@@ -31,7 +31,7 @@
 #endif
 
 #if defined(__GNUC__) || defined(__clang__)
-#define WC_ALWAYS_INLINE inline
+#define WC_ALWAYS_INLINE inline __attribute__((always_inline))
 #define WC_NOINLINE __attribute__((noinline))
 #else
 #define WC_ALWAYS_INLINE inline
@@ -39,15 +39,15 @@
 #endif
 
 // Exact equality without tripping -Wfloat-equal; false if either is NaN.
-static WC_ALWAYS_INLINE bool wc__eq(wc_real_t a, wc_real_t b) {
+static inline bool wc__eq(wc_real_t a, wc_real_t b) {
     return !(a < b) && !(a > b) && !isnan(a) && !isnan(b);
 }
-static WC_ALWAYS_INLINE bool wc__fin(wc_real_t x) { return isfinite(x) != 0; }
-static WC_ALWAYS_INLINE wc_real_t wc__clamp(wc_real_t x, wc_real_t lo, wc_real_t hi) {
+static inline bool wc__fin(wc_real_t x) { return isfinite(x) != 0; }
+static inline wc_real_t wc__clamp(wc_real_t x, wc_real_t lo, wc_real_t hi) {
     return (x < lo) ? lo : ((x > hi) ? hi : x);
 }
-static WC_ALWAYS_INLINE wc_real_t wc__max(wc_real_t a, wc_real_t b) { return (a > b) ? a : b; }
-static WC_ALWAYS_INLINE wc_real_t wc__sgn(wc_real_t x) { return (x > WC_R(0.0)) ? WC_R(1.0) : ((x < WC_R(0.0)) ? WC_R(-1.0) : WC_R(0.0)); }
+static inline wc_real_t wc__max(wc_real_t a, wc_real_t b) { return (a > b) ? a : b; }
+static inline wc_real_t wc__sgn(wc_real_t x) { return (x > WC_R(0.0)) ? WC_R(1.0) : ((x < WC_R(0.0)) ? WC_R(-1.0) : WC_R(0.0)); }
 
 // ---- Formula kernels, inlined into the step code (the public wc_* helpers wrap them) ----
 
@@ -117,7 +117,7 @@ static inline wc_real_t wc__mu(const wc_friction_params_t *f, wc_real_t v_m_s, w
     return wc__max(f->mu_min, mv * (WC_R(1.0) - f->k_per_C * (temp_C - f->t_ref_C)));
 }
 
-static WC_ALWAYS_INLINE wc_real_t wc__mu_static(const wc_friction_params_t *f, wc_real_t temp_C) {
+static inline wc_real_t wc__mu_static(const wc_friction_params_t *f, wc_real_t temp_C) {
     switch (f->model) {
     case WC_MU_CONSTANT: return f->mu0;
     case WC_MU_LINEAR_TEMP:

@@ -84,55 +84,52 @@ const char *wc_status_str(wc_status_t status) {
     }
 }
 
+// The defaults as data (flash: a copy is smaller than the code that would store each field).
+static const wc_params_t wc__defaults = {
+    .clutch = {.faces = 8,
+               .r_inner_m = WC_R(0.064),
+               .r_outer_m = WC_R(0.085),
+               .pressure_law = WC_LAW_UNIFORM_WEAR,
+               .piston_area_m2 = WC_R(0.006),
+               .spring_force_N = WC_R(600.0),
+               .pressure_lag_s = WC_R(0.02),
+               .lock_slip_rpm = WC_R(1.0),
+               .max_pressure_kPa = WC_R(3000.0),
+               .max_speed_rpm = WC_R(10000.0)},
+    .friction = {.model = WC_MU_STRIBECK,
+                 .mu0 = WC_R(0.12),
+                 .k_per_C = WC_R(0.0005),
+                 .t_ref_C = WC_R(80.0),
+                 .mu_min = WC_R(0.05),
+                 .mu_static = WC_R(0.11),
+                 .mu_kinetic = WC_R(0.13),
+                 .v_stribeck_m_s = WC_R(0.5),
+                 .delta = WC_R(1.0),
+                 .viscous_s_per_m = WC_R(0.0005),
+                 .hersey_mixed = WC_R(1.0e-7),
+                 .hersey_hydro = WC_R(1.0e-5),
+                 .table = NULL},
+    .thermal = {.mass_kg = WC_R(0.6),
+                .cp_J_kgK = WC_R(480.0),
+                .h_W_m2K = WC_R(400.0),
+                .cool_area_m2 = WC_R(0.0787),
+                .rings = (WC_MAX_RINGS >= 8) ? 8 : 0,
+                .conductivity_W_mK = WC_R(45.0),
+                .thickness_m = WC_R(0.008),
+                .warn_C = WC_R(150.0),
+                .crit_C = WC_R(200.0)},
+    .oil = {.temp_C = WC_R(80.0),
+            .drag_gap_m = WC_R(0.0001),
+            .walther_a = WC_R(8.472),
+            .walther_b = WC_R(3.326),
+            .density_kg_m3 = WC_R(850.0)},
+    .wear = {.coeff_m3_J = WC_R(5.0e-15), .allowance_m = WC_R(0.0002)},
+};
+
 void wc_params_default(wc_params_t *p) {
-    if (p == NULL) {
-        return;
+    if (p != NULL) {
+        *p = wc__defaults;
     }
-    wc_params_t d;
-    d.clutch.faces = 8;
-    d.clutch.r_inner_m = WC_R(0.064);
-    d.clutch.r_outer_m = WC_R(0.085);
-    d.clutch.pressure_law = WC_LAW_UNIFORM_WEAR;
-    d.clutch.piston_area_m2 = WC_R(0.006);
-    d.clutch.spring_force_N = WC_R(600.0);
-    d.clutch.pressure_lag_s = WC_R(0.02);
-    d.clutch.lock_slip_rpm = WC_R(1.0);
-    d.clutch.max_pressure_kPa = WC_R(3000.0);
-    d.clutch.max_speed_rpm = WC_R(10000.0);
-
-    d.friction.model = WC_MU_STRIBECK;
-    d.friction.mu0 = WC_R(0.12);
-    d.friction.k_per_C = WC_R(0.0005);
-    d.friction.t_ref_C = WC_R(80.0);
-    d.friction.mu_min = WC_R(0.05);
-    d.friction.mu_static = WC_R(0.11);
-    d.friction.mu_kinetic = WC_R(0.13);
-    d.friction.v_stribeck_m_s = WC_R(0.5);
-    d.friction.delta = WC_R(1.0);
-    d.friction.viscous_s_per_m = WC_R(0.0005);
-    d.friction.hersey_mixed = WC_R(1.0e-7);
-    d.friction.hersey_hydro = WC_R(1.0e-5);
-    d.friction.table = NULL;
-
-    d.thermal.mass_kg = WC_R(0.6);
-    d.thermal.cp_J_kgK = WC_R(480.0);
-    d.thermal.h_W_m2K = WC_R(400.0);
-    d.thermal.cool_area_m2 = WC_R(0.0787);
-    d.thermal.rings = (WC_MAX_RINGS >= 8) ? 8 : 0;
-    d.thermal.conductivity_W_mK = WC_R(45.0);
-    d.thermal.thickness_m = WC_R(0.008);
-    d.thermal.warn_C = WC_R(150.0);
-    d.thermal.crit_C = WC_R(200.0);
-
-    d.oil.temp_C = WC_R(80.0);
-    d.oil.drag_gap_m = WC_R(0.0001);
-    d.oil.walther_a = WC_R(8.472);
-    d.oil.walther_b = WC_R(3.326);
-    d.oil.density_kg_m3 = WC_R(850.0);
-
-    d.wear.coeff_m3_J = WC_R(5.0e-15);
-    d.wear.allowance_m = WC_R(0.0002);
-    *p = d;
 }
 
 void wc_params_paper_example(wc_params_t *p) {
