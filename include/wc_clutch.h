@@ -124,11 +124,11 @@ wc_status_t wc_clutch_reset(wc_clutch_t *s);
 /// last two). The regime and mu use the slip of this step's inputs.
 /// Cost: lumped O(1): at most one exp (Stribeck, skipped where (v/v_s)^delta > 24), one Walther
 /// evaluation only in steps where the oil temperature changed; measured (default parameters, x86-64 gcc
-/// -O2, callgrind, libm included): 311-385 instructions, ~580 when the oil temperature changes every
+/// -O2, callgrind, libm included): 372-382 instructions, ~570 when the oil temperature changes every
 /// step. Radial O(rings): one mu per ring (for Stribeck with uniform wear and delta 1 or 2 the ring
-/// factors use an exact recurrence: one exp per step), one tridiagonal solve; 16 rings: ~3200-3400
-/// instructions. Stack on Cortex-M4F (-Os, libm included): lumped path <= 176 B; radial path up to
-/// 344 B (table friction; the -DWC_MAX_RINGS=1 build has no radial path).
+/// factors use an exact recurrence: one exp per step), one tridiagonal solve; 16 rings: ~3200-3500
+/// instructions. Worst-case stack on Cortex-M4F (-Os, through the call graph, libm included): 220 B
+/// (156 B in the -DWC_MAX_RINGS=1 build).
 wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *out);
 
 /// Bulk (mass-weighted) temperature of the state, degC. NaN-free; 0 for NULL/uninitialised.

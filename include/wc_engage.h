@@ -67,8 +67,7 @@ wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_pa
 /// is returned, the fault counted in s->clutch, and *out fully written and finite. The resulting speeds
 /// are clamped to +-clutch.max_speed_rpm. Returns WC_OK, WC_ERR_NONFINITE, WC_ERR_RANGE, WC_ERR_NULL or
 /// WC_ERR_NOT_INIT. Cost: one clutch evaluation plus O(1) (lumped) or O(rings) (radial); x86-64 -O2:
-/// ~530 instructions lumped, ~3400 at 16 rings. Stack on Cortex-M4F -Os: lumped path < 256 B, radial
-/// path up to ~330 B.
+/// ~550 instructions lumped, ~3500 at 16 rings. Worst-case stack on Cortex-M4F -Os: 244 B.
 wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out);
 
 #ifdef __cplusplus
