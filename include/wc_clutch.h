@@ -109,7 +109,8 @@ wc_status_t wc_clutch_init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s,
 /// Restores the state of a fresh init with the same parameters and dt (keeps nothing else).
 wc_status_t wc_clutch_reset(wc_clutch_t *s);
 
-/// One fixed step of the clutch model with measured speeds (the speeds do not evolve here):
+/// One fixed step of the clutch model with measured speeds (the speeds do not evolve here). *out must
+/// not overlap *s or *in.
 /// 1. inputs checked: NaN/Inf -> the last valid value of that input (faults_nonfinite += 1, returns
 ///    WC_ERR_NONFINITE); finite but out of range -> clamped (faults_range += 1, WC_ERR_RANGE);
 ///    the step is still computed and *out is fully written and finite in every case;
