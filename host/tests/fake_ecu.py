@@ -77,6 +77,7 @@ class FakeEcu:
         self.corrupt_status = 0
         self.repeat_status = 0
         self.skip_status = 0
+        self.stall_s = 0.0
         self._stop = threading.Event()
         self._pending: collections.deque = collections.deque()
         self._stamp = 0.0
@@ -253,6 +254,9 @@ class FakeEcu:
         its frames and their due timestamps (``burst``; wetclutch-ecu instead sends one set
         after catching up: burst=False)."""
         while not self._stop.is_set():
+            if self.stall_s > 0:  # injected: this thread stops as a descheduled ECU would
+                time.sleep(self.stall_s)
+                self.stall_s = 0.0
             due = int((time.time() - self.t_start) / self.dt)
             first = self.cycle
             while self.cycle < due:

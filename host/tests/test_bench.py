@@ -211,3 +211,53 @@ def test_rig_commands_reach_the_ecu_with_a_stale_counter(channel, ecu, bench):
     bench.rig("spin_up", 600.0)
     assert bench.wait_for("Speeds", lambda s: abs(s["SpeedIn_rpm"] - 600.0) < 1.0, 1.0)
     assert ecu.seq_errors == 1
+
+
+def test_ecu_stall_with_one_status_after_catching_up(channel):
+    """wetclutch-ecu after a stall computes the missed steps and sends one Status: the counter
+    then advances by 1 over several cycles, so only the timestamps are a clock."""
+    injected = []
+    with FakeEcu(channel, burst=False) as ecu, \
+            wetclutch.Bench(interface="virtual", channel=channel) as bench:
+        def inject(name, signals, _t):
+            if name == "Status" and signals["Torque_Nm"] > 0.95 * torque_Nm(100.0) \
+                    and not injected:
+                injected.append(1)
+                ecu.stall_s = 0.06
+        bench.add_decoded_listener(inject)
+        r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0)
+    w0 = 1000 * RPM
+    gaps = [b - a for a, b in zip(r.samples["t_s"], r.samples["t_s"][1:])]
+    assert max(gaps) >= 0.05                   # one Status for the stalled cycles
+    assert r.e2e.lost == 0 and r.e2e.rejected == 0
+    t_lock = expected_lockup_s(ecu, bench, step_lockup_s(torque_Nm(100.0), w0))
+    assert t_lock <= r.lockup_time_s <= t_lock + CYCLE_S
+    assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
+    assert_impulse_balance(r)
+
+
+def test_bench_on_a_bus_the_caller_owns(channel, ecu):
+    with can.Bus(interface="virtual", channel=channel) as bus:
+        with wetclutch.Bench(bus=bus) as bench:
+            assert bench.wait_status()["ClutchState"] == 0
+        bus.send(can.Message(arbitration_id=0x7FF, data=b"", is_extended_id=False))  # still open
+
+
+def test_frame_time_maps_a_foreign_clock(bench):
+    """A remote socketcand or an interface counting from 0 stamps on another clock: frames
+    are mapped with the smallest delay seen (transit delays only ever add)."""
+    import random
+
+    rng = random.Random(1)
+    errors = []
+    for i in range(60):
+        sent = time.time()
+        delay = 0.0 if i % 10 == 0 else rng.uniform(0.0, 0.02)  # delivered up to 20 ms late
+        time.sleep(delay)
+        mapped = bench.frame_time(can.Message(timestamp=sent - 1000.0))  # clock 1000 s behind
+        errors.append(mapped - sent)
+        time.sleep(0.002)
+    assert all(abs(e) < 0.003 for e in errors[10:])
+    # the same clock as ours (socketcan, virtual, a local socketcand): used as it is
+    now = time.time()
+    assert bench.frame_time(can.Message(timestamp=now)) == now

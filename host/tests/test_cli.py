@@ -286,3 +286,14 @@ def test_engage_ctrl_c_finishes_the_log(endpoint, tmp_path):
     frames = logio.read_frames(out)
     assert sum(1 for f in frames if f.arbitration_id == 0x100) >= 10
     assert sum(1 for f in frames if f.arbitration_id == 0x200) >= 10
+
+
+def test_python_can_configuration_is_used(tmp_path):
+    """No -i/-c: python-can's environment variables, then ~/.canrc, pick the bus."""
+    p = run_cli("monitor", "--duration", "0.2", env_extra={"CAN_INTERFACE": "virtual",
+                                                          "CAN_CHANNEL": "from-env",
+                                                          "HOME": str(tmp_path)}, cwd=tmp_path)
+    assert_one_line_error(p, 5, "no frames received on Virtual bus channel from-env")
+    (tmp_path / ".canrc").write_text("[default]\ninterface = virtual\nchannel = from-canrc\n")
+    p = run_cli("monitor", "--duration", "0.2", env_extra={"HOME": str(tmp_path)}, cwd=tmp_path)
+    assert_one_line_error(p, 5, "no frames received on Virtual bus channel from-canrc")
