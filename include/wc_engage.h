@@ -62,7 +62,8 @@ typedef struct {
 wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_params_t *r,
                            wc_real_t dt_s, wc_field_t *bad_field);
 
-/// One fixed step of the rig + clutch (see the module comment); *out must not overlap *s or *in. Input checking as in wc_clutch_step:
+/// One fixed step of the rig + clutch (see the module comment); *out must not overlap *s or *in.
+/// Input checking as in wc_clutch_step:
 /// NaN/Inf -> last valid value (speeds: the current speed), out of range -> clamped; the error status
 /// is returned, the fault counted in s->clutch, and *out fully written and finite. The resulting speeds
 /// are clamped to +-clutch.max_speed_rpm. Returns WC_OK, WC_ERR_NONFINITE, WC_ERR_RANGE, WC_ERR_NULL or
