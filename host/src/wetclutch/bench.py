@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import collections
 import errno
 import logging
 import math
@@ -80,7 +81,8 @@ class Bench:
         self._latest: dict[str, Latest] = {}
         self._listeners: list[FrameListener] = []
         self._decoded_listeners: list[Callable[[str, dict, float], None]] = []  # (name, sig, t_frame)
-        self.rejections: list[Rejection] = []
+        self.rejections: collections.deque[Rejection] = collections.deque(maxlen=1000)  # newest
+        self.rejected_total = 0
         self.frames_received = 0
         self.frames_sent = 0
         self.unknown_frames = 0
@@ -217,9 +219,10 @@ class Bench:
             status = receiver.check(bytes(msg.data))
             if not status.accepted:
                 self.rejections.append(Rejection(t_rx_s, m.name, status))
-                if len(self.rejections) <= 5 or len(self.rejections) % 100 == 0:
+                self.rejected_total += 1
+                if self.rejected_total <= 5 or self.rejected_total % 100 == 0:
                     log.warning("%s frame rejected: %s (%d rejected so far)", m.name,
-                                status.value, len(self.rejections))
+                                status.value, self.rejected_total)
                 return
         try:
             signals = m.decode(bytes(msg.data), decode_choices=False)

@@ -24,7 +24,7 @@ def render(bench: Any, now_s: float | None = None) -> str:
     now_s = time.monotonic() if now_s is None else now_s
     snap = bench.snapshot()
     lines = [f"wetclutch monitor on {bench.channel_info}: {bench.frames_received} frames received, "
-             f"{bench.unknown_frames} unknown, {len(bench.rejections)} rejected by E2E, "
+             f"{bench.unknown_frames} unknown, {bench.rejected_total} rejected by E2E, "
              f"{bench.malformed_frames} malformed"]
     for name, st in bench.e2e_stats().items():
         if st.ok or st.rejected:
