@@ -3,6 +3,8 @@
 # genuine false positives are suppressed inline with a comment saying why.
 #   make lint            both tools; logs in build/lint/
 .PHONY: lint lint-cppcheck lint-clang-tidy
+# Clean on the code of 2026-12-12 15:05 UTC, so it is a test tier (run by `make test` and CI).
+TEST_TARGETS += lint
 
 CPPCHECK   ?= cppcheck
 CLANG_TIDY ?= clang-tidy
@@ -14,7 +16,7 @@ LINT_GEN   := $(BUILD)/gen/wcf.h
 LINT_DEFS  := -D_POSIX_C_SOURCE=200809L
 
 lint: lint-cppcheck lint-clang-tidy
-	@echo "lint: cppcheck and clang-tidy clean over $(words $(LINT_SRCS)) files"
+	@echo "lint: cppcheck and clang-tidy clean over $(words $(LINT_SRCS)) files (+ lib/ as double)"
 
 lint-cppcheck: $(LINT_GEN)
 	@mkdir -p $(LINT_DIR)/cppcheck $(LINT_DIR)/cppcheck-double
