@@ -8,6 +8,7 @@
 #          timeout - the command timeout never puts the ECU into its safe state
 # Exit 0 when every mutant was killed (its tests failed), 1 when one survived.
 set -uo pipefail
+main() {
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 BUILD=${BUILD:-$ROOT/build}
 cd "$ROOT"
@@ -52,7 +53,12 @@ for m in "${mutants[@]}"; do
     if HIL_ECU=$dir/wetclutch-ecu bash tests/hil/tier.sh -k "$sel"; then
         echo "=== mutant $m SURVIVED: the HIL tier passed with a broken ECU"; survived=1
     else
-        echo "=== mutant $m killed: the HIL tier failed as it must"
+        echo "=== mutant $m killed: the HIL tier failed as it must; its assertions:"
+        grep -E '^E +[A-Za-z]*Error' "$BUILD/hil/results/pytest.log" | sed 's/^/    /' | head -10
     fi
+    cp "$BUILD/hil/results/pytest.log" "$dir/pytest.log" 2>/dev/null
 done
-exit $survived
+return $survived
+}
+main "$@"
+exit $?
