@@ -48,15 +48,15 @@ def callgrind_per_step(valgrind, bench, fn, phase, rings, n, workdir):
 
 
 def callgrind_profile(outfile, n, top=8):
-    """Inclusive instructions per step of the functions under the step, largest first."""
-    r = subprocess.run(['callgrind_annotate', '--inclusive=yes', '--threshold=100', outfile],
+    """Instructions per step spent in each function itself (exclusive), largest first."""
+    r = subprocess.run(['callgrind_annotate', '--inclusive=no', '--threshold=100', outfile],
                        capture_output=True, text=True)
     rows = []
     for line in r.stdout.splitlines():
-        m = re.match(r'^\s*([\d,]+)\s+\([\d. ]+%\)\s+(\S+):(\S+)\s+\[', line)
+        m = re.match(r'^\s*([\d,]+)\s+\([\d. ]+%\)\s+(\S+):(\S+)(?:\s+\[.*)?$', line)
         if m:
             fn = m.group(3)
-            if fn in ('main', 'count', '(below', 'wc_clutch_step') or fn.startswith('0x') or 'libc_start' in fn:
+            if fn in ('main', 'count', '(below') or fn.startswith('0x') or 'libc_start' in fn:
                 continue
             rows.append((int(m.group(1).replace(',', '')) / n, fn))
     per = {}
@@ -92,7 +92,7 @@ def bench_instructions(args):
         emit(f'step_instructions_{name}_slip_check', f'{(whole[1] - whole[0]) / n:.0f}  '
              f'(whole program, (I(2N) - I(N)) / N, driver loop included)')
         prof = callgrind_profile(os.path.join(args.work, f'cg.wc_clutch_step.slip.{rings}.out'), n)
-        emit(f'step_profile_{name}_slip', f'inclusive per step: {prof}')
+        emit(f'step_profile_{name}_slip', f'self instructions per step: {prof}')
         eng = callgrind_per_step(args.valgrind, args.bench, 'wc_engage_step', 'engage_step', rings, 4 * n, args.work)
         emit(f'engage_step_instructions_{name}', f'{eng:.0f}  (wc_engage_step, mean over inertia-stop cycles)')
 
