@@ -296,8 +296,13 @@ class SocketcandBridge:
     """A minimal socketcand raw-mode server (linux-can/socketcand doc/protocol.md) that bridges
     TCP clients to a virtual-bus channel, so a CLI subprocess can reach a FakeEcu."""
 
-    def __init__(self, channel: str, can_channel_name: str = "vcan0") -> None:
+    def __init__(self, channel: str, can_channel_name: str = "vcan0",
+                 spoil_handshakes: int = 0) -> None:
         self.channel = channel
+        # the first N clients get the rawmode "< ok >" glued to a frame in one segment, as a
+        # careless server would send it (python-can's client then fails its handshake)
+        self.spoil_handshakes = spoil_handshakes
+        self.connections = 0
         self.name = can_channel_name
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -343,8 +348,16 @@ class SocketcandBridge:
             conn.sendall(b"< ok >")
             if not conn.recv(256).startswith(b"< rawmode >"):
                 return
-            bus = can.Bus(interface="virtual", channel=self.channel)
+            self.connections += 1
+            if self.spoil_handshakes > 0:
+                self.spoil_handshakes -= 1
+                conn.sendall(b"< ok >< frame 201 0.000000 0000000000000000 >")
+                return
             conn.sendall(b"< ok >")
+            # python-can's client reads the reply with one recv() and wants exactly "< ok >":
+            # give it time to do so before the first frame can share its TCP segment
+            time.sleep(0.3)
+            bus = can.Bus(interface="virtual", channel=self.channel)
             self.clients += 1
             conn.settimeout(0.0)
             buf = b""

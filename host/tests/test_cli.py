@@ -233,7 +233,8 @@ def test_decode_and_plot_commands(endpoint, tmp_path):
     _, bus = endpoint
     log = tmp_path / "cap.log"
     p = run_cli(*bus, "log", log, "--duration", "0.5")
-    assert p.returncode == 0 and log.read_text().startswith("(")
+    assert p.returncode == 0, p.stderr
+    assert log.read_text().startswith("(")
     csv_path = tmp_path / "cap.csv"
     p = run_cli("decode", log, "-o", csv_path)
     assert p.returncode == 0, p.stderr
@@ -297,3 +298,12 @@ def test_python_can_configuration_is_used(tmp_path):
     (tmp_path / ".canrc").write_text("[default]\ninterface = virtual\nchannel = from-canrc\n")
     p = run_cli("monitor", "--duration", "0.2", env_extra={"HOME": str(tmp_path)}, cwd=tmp_path)
     assert_one_line_error(p, 5, "no frames received on Virtual bus channel from-canrc")
+
+
+def test_socketcand_handshake_glued_to_a_frame_is_retried(channel):
+    with FakeEcu(channel), SocketcandBridge(channel, spoil_handshakes=2) as bridge:
+        p = run_cli("-i", "socketcand", "-c", "vcan0", "--port", bridge.port, "monitor",
+                    "--duration", "1.0")
+        assert p.returncode == 0, p.stderr
+        assert bridge.connections == 3 and bridge.clients == 1
+        assert "Status (0x200" in p.stdout

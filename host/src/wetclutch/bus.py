@@ -105,24 +105,31 @@ def open_bus(interface: Optional[str] = None, channel: Optional[str] = None,
     if iface == "socketcan" and not chan:
         raise UsageError("socketcan needs a channel: -c vcan0 (" + vcan_hint(None) + ")")
 
-    result: dict[str, Any] = {}
+    for attempt in range(3):
+        result: dict[str, Any] = {}
 
-    def _open() -> None:
-        try:
-            result["bus"] = can.Bus(interface=iface, channel=chan, **bus_kwargs)
-        except BaseException as exc:  # handed to the caller's thread
-            result["exc"] = exc
+        def _open() -> None:
+            try:
+                result["bus"] = can.Bus(interface=iface, channel=chan, **bus_kwargs)
+            except BaseException as exc:  # handed to the caller's thread
+                result["exc"] = exc
 
-    # Some clients (socketcand's handshake) block without a timeout: open in a worker.
-    worker = threading.Thread(target=_open, name="wetclutch-open-bus", daemon=True)
-    worker.start()
-    worker.join(connect_timeout_s + 2.0)
-    if worker.is_alive():
-        raise BusError(f"opening {iface} channel {chan!r} did not finish within "
-                       f"{connect_timeout_s + 2.0:g} s (no handshake from the server?)")
-    exc = result.get("exc")
-    if exc is None:
-        return result["bus"]
+        # Some clients (socketcand's handshake) block without a timeout: open in a worker.
+        worker = threading.Thread(target=_open, name="wetclutch-open-bus", daemon=True)
+        worker.start()
+        worker.join(connect_timeout_s + 2.0)
+        if worker.is_alive():
+            raise BusError(f"opening {iface} channel {chan!r} did not finish within "
+                           f"{connect_timeout_s + 2.0:g} s (no handshake from the server?)")
+        exc = result.get("exc")
+        if exc is None:
+            return result["bus"]
+        # python-can's socketcand client compares one recv() to exactly "< ok >"; a frame in
+        # the same TCP segment fails the handshake although the server is fine: try again
+        if not (iface == "socketcand" and isinstance(exc, can.CanError)
+                and "Expected '<" in str(exc)) or attempt == 2:
+            break
+        time.sleep(0.1)
     if isinstance(exc, can.CanInterfaceNotImplementedError):
         raise UsageError(f"python-can interface {iface!r} is not available: {exc}") from None
     if isinstance(exc, OSError):
