@@ -231,7 +231,9 @@ def test_ecu_stall_with_one_status_after_catching_up(channel):
     assert max(gaps) >= 0.05                   # one Status for the stalled cycles
     assert r.e2e.lost == 0 and r.e2e.rejected == 0
     t_lock = expected_lockup_s(ecu, bench, step_lockup_s(torque_Nm(100.0), w0))
-    assert t_lock <= r.lockup_time_s <= t_lock + CYCLE_S
+    # the lock is reported by the first Status after it (which may cover a catch-up)
+    i_lock = r.samples["ClutchState"].index(2)
+    assert r.samples["t_s"][i_lock - 1] - CYCLE_S <= t_lock <= r.lockup_time_s
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
     assert_impulse_balance(r)
 
