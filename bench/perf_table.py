@@ -91,7 +91,8 @@ def main():
     load = bench.get('rt_loadavg_before', '?')
     rv = verdict(v, 200, unit=' us')
     if v is not None and v > 200 and b is not None and b > 200:
-        rv += f'; machine not idle (load {load}), a sleep-only loop had p99 {b:,.0f} us'
+        rv = (f'**not decidable here**: the machine was not idle (load {load}); a loop that only sleeps '
+              f'had p99 {b:,.0f} us by itself')
     row('real-time p99 lateness, 1 ms loop, socketcand, 30 s', v, f'{v:,.0f} us' if v is not None else '',
         '<= 200 us on an idle machine', rv, 'make bench: rt_lateness_p99_us')
     row('host vs Cortex-M4F, every step of the golden scenarios', golden_max,
