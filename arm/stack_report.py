@@ -230,6 +230,10 @@ def main():
             failed = True
     for f, su, od in mismatches:
         print(f'stack: note: {f}: .su {su} B, disassembly {od} B', file=sys.stderr)
+    both = [f for f in ci_frames if f in od_frames]
+    if not args.summary_only:
+        print(f'{args.prefix}stack_frames_cross_checked: {len(both)} functions in both GCC .su and the '
+              f'disassembly, {len(mismatches)} differ')
     print(f'{args.prefix}stack_worst_public_B: {worst_all}  (target <= {args.limit}: '
           f'{"met" if worst_all <= args.limit else "MISSED by %d B" % (worst_all - args.limit)})')
     return 1 if failed else 0
