@@ -24,7 +24,7 @@ typedef enum {
     SC_NOUT
 } sc_column_t;
 
-#define SC_COUNT 4
+#define SC_COUNT 5
 
 typedef void (*sc_sink_t)(void *ctx, int step, const float row[SC_NOUT]);
 
