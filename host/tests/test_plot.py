@@ -94,3 +94,18 @@ def test_series_of_several_engagements(stribeck_run):
     assert len(t) == 2 * n + 1 and math.isnan(v[n])          # a break between the two
     assert all(b > a for a, b in zip(t, t[1:]))              # one increasing time axis
     assert t[n + 1] - t[n - 1] == pytest.approx(0.5, abs=1e-9)
+
+
+def test_stribeck_against_sliding_speed(stribeck_run):
+    result, _ = stribeck_run
+    series = plot.series_from_samples([result])
+    rpm = plot.figure(series).axes[5].collections[0].get_offsets()
+    rm = plot.mean_radius_m(0.06, 0.09)                      # uniform wear: (Ri+Ro)/2
+    assert rm == pytest.approx(0.075)
+    assert plot.mean_radius_m(0.06, 0.09, "uniform_pressure") == pytest.approx(
+        2 / 3 * (0.09 ** 3 - 0.06 ** 3) / (0.09 ** 2 - 0.06 ** 2))   # 0.0760 m
+    fig = plot.figure(series, mean_radius_m=rm)
+    v = fig.axes[5].collections[0].get_offsets()
+    assert fig.axes[5].get_xlabel() == plot.STRIBECK_V_LABEL
+    for (x_rpm, mu_a), (x_v, mu_b) in zip(rpm, v):
+        assert x_v == pytest.approx(x_rpm * math.pi / 30 * 0.075) and mu_a == mu_b

@@ -119,7 +119,7 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
     e = add("engage", "SAE No. 2-style engagement test(s): spin up, coast, apply pressure "
                       "until lock-up; summary table, log and plot")
     e.add_argument("--config", help="the ECU's config INI: default --speed-rpm from [rig] "
-                   "speed_in_rpm, pressure limit, 1/2 J w^2 check")
+                   "speed_in_rpm, pressure limit, 1/2 J w^2 check, mu-v plot in m/s")
     e.add_argument("--profile", default="step:1000",
                    help="step:KPA, ramp:KPA:SECONDS or FILE.csv of t_s,pressure_kPa "
                         "(default step:1000)")
@@ -177,6 +177,8 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
     pl.add_argument("input", help="log file or decoded CSV")
     pl.add_argument("-o", "--output", help="plot file .png/.svg/.pdf (default INPUT.png)")
     pl.add_argument("--title")
+    pl.add_argument("--config", help="the ECU's config INI: mu over the sliding speed in m/s "
+                    "(mean radius from [clutch] r_inner_m, r_outer_m, pressure_law)")
 
     m = add("monitor", "live decoded view of every signal's latest value, fault bits spelled out")
     m.add_argument("--duration", type=_positive(float, "--duration"),
@@ -221,9 +223,17 @@ def _read_ecu_config(path: str) -> dict[str, Any]:
             raise UsageError(f"bad config {path}: [{section}] {key} = {text!r} is not a number")\
                 from None
 
+    ri, ro = num("clutch", "r_inner_m"), num("clutch", "r_outer_m")
+    rm = None
+    if ri is not None and ro is not None:
+        from .plot import mean_radius_m
+        try:
+            rm = mean_radius_m(ri, ro, cp.get("clutch", "pressure_law", fallback="uniform_wear"))
+        except UsageError as exc:
+            raise UsageError(f"bad config {path}: {exc}") from None
     return {"speed_in_rpm": num("rig", "speed_in_rpm"), "j_in_kgm2": num("rig", "j_in_kgm2"),
             "rig_type": cp.get("rig", "type", fallback=None),
-            "max_pressure_kPa": num("clutch", "max_pressure_kPa")}
+            "max_pressure_kPa": num("clutch", "max_pressure_kPa"), "mean_radius_m": rm}
 
 
 def cmd_engage(args: argparse.Namespace) -> int:
@@ -290,7 +300,8 @@ def cmd_engage(args: argparse.Namespace) -> int:
         print(f"log: {args.log} ({logger.frames} frames)")
     if args.plot and results:
         _plot.save(_plot.series_from_samples(results), args.plot,
-                   title=f"wetclutch engagement {prof.name} from {speed:g} rpm")
+                   title=f"wetclutch engagement {prof.name} from {speed:g} rpm",
+                   mean_radius_m=cfg.get("mean_radius_m"))
         print(f"plot: {args.plot}")
     unlocked = [r.index for r in results if not r.locked]
     if unlocked:
@@ -459,8 +470,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     out = args.output or str(Path(args.input).with_suffix(".png"))
     _plot.check_output(out)
+    rm = _read_ecu_config(args.config)["mean_radius_m"] if args.config else None
     series = _plot.series_from_file(args.input)
-    _plot.save(series, out, title=args.title or Path(args.input).name)
+    _plot.save(series, out, title=args.title or Path(args.input).name, mean_radius_m=rm)
     print(f"plot: {out}", file=sys.stderr)
     return 0
 

@@ -23,6 +23,7 @@ PANELS = (
 )
 TIME_LABEL = "time [s]"
 STRIBECK_X_LABEL = "slip speed |N_in - N_out| [rpm]"
+STRIBECK_V_LABEL = "sliding speed v = Rm |omega_slip| [m/s]"
 STRIBECK_Y_LABEL = "friction coefficient mu [-]"
 SUFFIXES = (".png", ".svg", ".pdf")
 
@@ -56,8 +57,20 @@ def _stribeck_points(series: Series) -> tuple[list[float], list[float]]:
     return xs, ys
 
 
-def figure(series: Series, title: Optional[str] = None):
-    """The matplotlib Figure (Agg) for ``series``: signal -> (t_s, values)."""
+def mean_radius_m(r_inner_m: float, r_outer_m: float, pressure_law: str = "uniform_wear") -> float:
+    """Rm of the paper: (Ro+Ri)/2 for uniform wear, 2/3 (Ro^3-Ri^3)/(Ro^2-Ri^2) for uniform
+    pressure."""
+    if not 0 <= r_inner_m < r_outer_m:
+        raise UsageError(f"friction radii {r_inner_m:g} m / {r_outer_m:g} m: need 0 <= Ri < Ro")
+    if pressure_law == "uniform_pressure":
+        return 2.0 / 3.0 * (r_outer_m ** 3 - r_inner_m ** 3) / (r_outer_m ** 2 - r_inner_m ** 2)
+    return 0.5 * (r_inner_m + r_outer_m)
+
+
+def figure(series: Series, title: Optional[str] = None, mean_radius_m: Optional[float] = None):
+    """The matplotlib Figure (Agg) for ``series``: signal -> (t_s, values). With the pack's
+    mean friction radius the mu-v scatter is against the sliding speed in m/s, else the slip
+    speed in rpm."""
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -88,8 +101,10 @@ def figure(series: Series, title: Optional[str] = None):
     axes[-1].set_xlabel(TIME_LABEL)
     ax_s = fig.add_subplot(gs[:, 1])
     xs, ys = _stribeck_points(series)
+    if mean_radius_m is not None:
+        xs = [x * 2.0 * math.pi / 60.0 * mean_radius_m for x in xs]
     ax_s.scatter(xs, ys, s=8, alpha=0.6)
-    ax_s.set_xlabel(STRIBECK_X_LABEL)
+    ax_s.set_xlabel(STRIBECK_X_LABEL if mean_radius_m is None else STRIBECK_V_LABEL)
     ax_s.set_ylabel(STRIBECK_Y_LABEL)
     ax_s.set_title("mu-v (Stribeck) while slipping")
     ax_s.grid(True, alpha=0.3)
@@ -98,9 +113,10 @@ def figure(series: Series, title: Optional[str] = None):
     return fig
 
 
-def save(series: Series, path: str | Path, title: Optional[str] = None):
+def save(series: Series, path: str | Path, title: Optional[str] = None,
+         mean_radius_m: Optional[float] = None):
     p = check_output(path)
-    fig = figure(series, title)
+    fig = figure(series, title, mean_radius_m)
     try:
         fig.savefig(p)
     except OSError as exc:
