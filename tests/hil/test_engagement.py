@@ -8,7 +8,8 @@ is the kernel timestamp of the first PressureCmd frame carrying the step.
 Tolerances (stated): lock-up time within 20 ms + 5 % of the offline value (+ the tier's slack
 in the emulated guest); torque in the pressure plateau within 5 % + 1 N m (median) of the
 offline trace at the same time; engagement energy within 2 % of the offline value and of
-1/2 J w0^2; torque within 5 % of n*mu*F*Rm plus the open-clutch drag bound.
+1/2 J w0^2; torque within 5 % of n*mu*F*Rm plus the open-clutch drag bound; Status and Speeds
+mean period 10 ms within 25 % in the emulated guest (3 % natively).
 """
 from __future__ import annotations
 
@@ -18,10 +19,11 @@ import math
 import statistics
 import time
 
-from conftest import (DEFAULT_INI, ECU_BIN, SLACK_S, WAIT_S, PressureCycle, cmd_frame, ini,
+from conftest import (DEFAULT_INI, ECU_BIN, IN_VM, SLACK_S, WAIT_S, PressureCycle, cmd_frame, ini,
                       reach_normal, run)
 
 P_STEP_kPa = 400.0
+PERIOD_TOL = 0.25 if IN_VM else 0.03
 
 
 def _walther_eta_Pa_s(cfg, temp_C: float) -> float:
@@ -80,6 +82,11 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
     t_lock_bus = locked.t - t_p
     speeds = monitor.since(t_p - 0.05, "Speeds")
     status = monitor.since(t_p, "Status")
+    # Status and Speeds keep their 10 ms DBC period through the engagement (mean over the run).
+    for name, frames in (("Status", status), ("Speeds", [f for f in speeds if f.t >= t_p])):
+        span = [f.t for f in frames if f.t <= locked.t + 0.4]
+        mean_s = (span[-1] - span[0]) / (len(span) - 1)
+        assert abs(mean_s - 0.010) <= 0.010 * PERIOD_TOL, f"{name} mean period {mean_s*1e3:.2f} ms during the engagement"
     speed_at_step = [f.decode()["SpeedIn_rpm"] for f in speeds if f.t <= t_p][-1]
     # Precondition for comparing with the offline run (which starts at [rig] speed_in_rpm):
     # the coasting gap between COAST and the step cost less than 1 % of the speed.
