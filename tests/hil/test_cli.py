@@ -8,7 +8,7 @@ import time
 import can
 import e2e.p01
 
-from conftest import (CHANNEL, DB, DEFAULT_INI, IN_VM, WAIT_S, WETCLUTCH_CLI, data_id, ini, run)
+from conftest import CHANNEL, DB, DEFAULT_INI, IN_VM, WETCLUTCH_CLI, data_id, ini, run
 
 CLI_TIMEOUT_S = 240.0 if IN_VM else 60.0   # the emulated guest imports matplotlib slowly
 
@@ -43,9 +43,6 @@ def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
     row = rows[0]
     assert str(row.get("locked")).lower() in ("true", "1"), row
     e_ref_J = 0.5 * j_kgm2 * (speed_rpm * math.pi / 30.0) ** 2     # inertia stopped by the pack
-    # The CLI's own integral of 10 ms samples within 10 %.
-    assert abs(float(row["energy_J"]) - e_ref_J) <= 0.10 * e_ref_J, \
-        f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
     assert 0.0 < float(row["lockup_time_s"]) < 20.0, row
 
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and plot.stat().st_size > 5000
@@ -66,6 +63,22 @@ def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
               for m in by_id[sid]]
     t_lock = next((t for t, s in states if s == 2), None)
     assert t_lock is not None, "no LOCKED Status in the CLI's log"
+    # The CLI integrates torque x slip over the frames' receive times. That is faithful unless
+    # the ECU stepped late (FaultOverrun: it then catches up in a burst and the timestamps
+    # bunch up), which happens in the emulated guest: there the check needs an on-time run.
+    rig = DB.get_message_by_name("RigCmd").frame_id
+    t_coast = next((m.timestamp for m in by_id.get(rig, []) if DB.decode_message(rig, m.data,
+                    decode_choices=False)["RigMode"] == 2), None)
+    assert t_coast is not None, "no RigCmd COAST in the CLI's log"
+    overrun = any(DB.decode_message(sid, m.data)["FaultOverrun"] == 1 for m in by_id[sid]
+                  if t_coast <= m.timestamp <= t_lock + 0.3)
+    if not overrun:
+        assert abs(float(row["energy_J"]) - e_ref_J) <= 0.10 * e_ref_J, \
+            f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
+    else:
+        assert IN_VM, "the ECU overran during `wetclutch engage` natively"
+        print(f"NOTE: the ECU overran during the engagement (emulated guest); CLI energy {row['energy_J']} J "
+              f"from receive times not checked")
     # The ECU's engagement energy as the CLI logged it, first EnergyWear after lock-up: 5 %.
     ew = DB.get_message_by_name("EnergyWear").frame_id
     after = [DB.decode_message(ew, m.data)["EnergyEngage_kJ"] * 1e3 for m in by_id.get(ew, [])
@@ -116,4 +129,3 @@ def test_wetclutch_log_records_the_bus(ecu, monitor, tmp_path):
     assert dec.returncode == 0, dec.stderr
     header = (tmp_path / "bus.csv").read_text().splitlines()[0]
     assert "Torque_Nm" in header and "ClutchState" in header, header
-    _ = WAIT_S

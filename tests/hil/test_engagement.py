@@ -2,12 +2,12 @@
 checked against closed forms and against `wetclutch-ecu --offline` on the same profile.
 
 Procedure (shared contract): RigCmd SPIN_UP to [rig] speed_in_rpm, wait for SpeedIn, RigCmd
-COAST, then the cyclic PressureCmd step until ClutchState == LOCKED. Time zero of the bus run
-is the kernel timestamp of the first PressureCmd frame carrying the step.
+COAST, then the cyclic PressureCmd step until ClutchState == LOCKED.
 
-Tolerances (stated): lock-up time within 20 ms + 5 % of the offline value (+ the tier's slack
-in the emulated guest); torque in the pressure plateau within 5 % + 1 N m (median) of the
-offline trace at the same time; engagement energy within 2 % of the offline value and of
+Times on the bus side are model times (the unwrapped Status alive counter, 10 ms per frame)
+aligned at the pressure step through the actuator lag, so guest stalls do not distort them.
+Tolerances (stated): lock-up time within 20 ms + 5 % of the offline value; torque in the
+pressure plateau within 5 % + 1 N m (median) of the offline trace at the same time; engagement energy within 2 % of the offline value and of
 1/2 J w0^2; torque within 5 % of n*mu*F*Rm plus the open-clutch drag bound; Status and Speeds
 mean period 10 ms within 25 % in the emulated guest (3 % natively).
 """
@@ -19,7 +19,7 @@ import math
 import statistics
 import time
 
-from conftest import (DEFAULT_INI, ECU_BIN, IN_VM, SLACK_S, WAIT_S, PressureCycle, cmd_frame, ini,
+from conftest import (DB, DEFAULT_INI, ECU_BIN, IN_VM, WAIT_S, PressureCycle, cmd_frame, ini,
                       reach_normal, run)
 
 P_STEP_kPa = 400.0
@@ -30,6 +30,29 @@ def _walther_eta_Pa_s(cfg, temp_C: float) -> float:
     a, b = cfg.getfloat("oil", "walther_a"), cfg.getfloat("oil", "walther_b")
     nu_cSt = 10 ** (10 ** (a - b * math.log10(temp_C + 273.15))) - 0.7
     return nu_cSt * 1e-6 * cfg.getfloat("oil", "density_kg_m3")
+
+
+def _timeline(monitor, t_from: float, t_to: float) -> list[dict]:
+    """Status frames in arrival order with model time T (s) from the unwrapped alive counter,
+    each with the Speeds frame of the same step (or None)."""
+    status_id = DB.get_message_by_name("Status").frame_id
+    speeds_id = DB.get_message_by_name("Speeds").frame_id
+    with monitor.lock:
+        frames = [f for f in monitor.frames if t_from <= f.t <= t_to and f.frame_id in (status_id, speeds_id)]
+    rows: list[dict] = []
+    n, last = 0, None
+    for f in frames:
+        if f.frame_id == status_id:
+            c = f.data[1] & 0x0F
+            if last is not None:
+                step = (c - last) % 15
+                assert step != 0, "repeated Status alive counter"
+                n += step
+            last = c
+            rows.append({"T": n * 0.010, "st": f.decode(), "sp": None})
+        elif rows and rows[-1]["sp"] is None:
+            rows[-1]["sp"] = f.decode()
+    return rows
 
 
 def _offline(tmp_path, duration_s: float) -> list[dict]:
@@ -73,21 +96,18 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
     locked = monitor.wait_for("Status", lambda d: d["ClutchState"] == 2, WAIT_S, after=t_cmd,
                               what="ClutchState LOCKED")
     time.sleep(0.5)
-    cyc.stop()
+    t_stop = cyc.stop()
 
     step_frames = [f for f in monitor.since(t_cmd - 0.05, "PressureCmd")
                    if f.decode()["Pressure_kPa"] == P_STEP_kPa]
     assert step_frames, "the pressure step never appeared on the bus"
     t_p = step_frames[0].t
-    t_lock_bus = locked.t - t_p
-    speeds = monitor.since(t_p - 0.05, "Speeds")
-    status = monitor.since(t_p, "Status")
-    # Status and Speeds keep their 10 ms DBC period through the engagement (mean over the run).
-    for name, frames in (("Status", status), ("Speeds", [f for f in speeds if f.t >= t_p])):
-        span = [f.t for f in frames if f.t <= locked.t + 0.4]
+    # Status and Speeds keep their 10 ms DBC period through the engagement (wall clock, mean).
+    for name in ("Status", "Speeds"):
+        span = [f.t for f in monitor.since(t_p, name) if f.t <= locked.t + 0.4]
         mean_s = (span[-1] - span[0]) / (len(span) - 1)
         assert abs(mean_s - 0.010) <= 0.010 * PERIOD_TOL, f"{name} mean period {mean_s*1e3:.2f} ms during the engagement"
-    speed_at_step = [f.decode()["SpeedIn_rpm"] for f in speeds if f.t <= t_p][-1]
+    speed_at_step = [f.decode()["SpeedIn_rpm"] for f in monitor.since(t_p - 0.05, "Speeds") if f.t <= t_p][-1]
     # Precondition for comparing with the offline run (which starts at [rig] speed_in_rpm):
     # the coasting gap between COAST and the step cost less than 1 % of the speed.
     assert abs(speed_at_step - speed0_rpm) <= 0.01 * speed0_rpm, \
@@ -95,47 +115,62 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
     # Open clutch before the step: drag only, no clamp force.
     assert pre and all(abs(s["Torque_Nm"]) <= drag_bound_Nm * 1.05 + 0.1 for s in pre), (pre[:2], drag_bound_Nm)
 
-    # Torque follows the pressure: n*mu*F*Rm (Mu from Status, Force from Speeds of the same cycle).
-    sp_t = [f.t for f in speeds]
+    # Model time: the ECU emits Status every 10 ms of its scheduled time (also while catching up
+    # after a stall of the emulated guest, when the wall-clock timestamps bunch up), so the
+    # unwrapped alive counter is the model clock. Speeds follows Status in the same step.
+    rows = _timeline(monitor, t_cmd - 0.2, t_stop - 0.06)
+    dt_s = cfg.getfloat("sim", "dt_s")
+    lag_s = cfg.getfloat("clutch", "pressure_lag_s")
+    first = next(r for r in rows if r["sp"] is not None and r["sp"]["PressureAct_kPa"] > 0.0)
+    # The actuator is a backward-Euler lag: p_n = P (1 - (1 - a)^n), a = dt / (lag + dt); the
+    # offline run starts the step at t = 0, so this sample sits n steps after offline t = 0.
+    a = dt_s / (lag_s + dt_s)
+    n_steps = math.log(1.0 - first["sp"]["PressureAct_kPa"] / P_STEP_kPa) / math.log(1.0 - a)
+    t0_model = first["T"] - n_steps * dt_s
+    for r in rows:
+        r["tau"] = r["T"] - t0_model
+    lock_row = next(r for r in rows if r["tau"] > 0 and r["st"]["ClutchState"] == 2)
+    t_lock_bus = lock_row["tau"]
+
+    # Torque follows the pressure: n*mu*F*Rm (Mu from Status, Force from Speeds of the same step).
     checked = 0
-    for f in status:
-        if f.t > locked.t - 0.005:
-            break
-        st = f.decode()
-        i = bisect.bisect_left(sp_t, f.t - 0.004)
-        if i >= len(speeds) or abs(speeds[i].t - f.t) > 0.004:
+    for r in rows:
+        st, sp = r["st"], r["sp"]
+        if r["tau"] <= 0 or r["tau"] >= t_lock_bus or sp is None or st["ClutchState"] != 1:
             continue
-        force = speeds[i].decode()["Force_N"]
-        if force < 0.1 * (P_STEP_kPa * 1e3 * area - spring) or st["ClutchState"] != 1:
+        force = sp["Force_N"]
+        if force < 0.1 * (P_STEP_kPa * 1e3 * area - spring):
             continue
         t_fric = faces * st["Mu"] * force * rm
         assert abs(st["Torque_Nm"] - t_fric) <= 0.05 * t_fric + drag_bound_Nm + 0.5, \
             f"torque {st['Torque_Nm']:.1f} N m vs n*mu*F*Rm = {t_fric:.1f} N m (F {force} N, mu {st['Mu']})"
         checked += 1
     assert checked >= 5, f"only {checked} slipping samples with clamp force to compare"
-    final = monitor.since(locked.t, "Speeds")[-1].decode()
-    assert abs(final["SpeedIn_rpm"]) <= 1.0 and abs(final["PressureAct_kPa"] - P_STEP_kPa) <= 0.01 * P_STEP_kPa + 1
+    final = [r["sp"] for r in rows if r["sp"] is not None][-1]
+    assert abs(final["SpeedIn_rpm"]) <= 1.0 and abs(final["PressureAct_kPa"] - P_STEP_kPa) <= 0.01 * P_STEP_kPa + 1, final
     energy = monitor.wait_for("EnergyWear", lambda _d: True, WAIT_S, after=locked.t + 0.05).decode()
 
     # The same profile offline: same model, no bus.
     trace = _offline(tmp_path, max(2.0, 3 * t_lock_bus))
+    wall_lock_s = locked.t - t_p
     lock_rows = [r for r in trace if r["state"] == 2]
     assert lock_rows, "the offline run never locked"
     t_lock_off = lock_rows[0]["t_s"]
-    tol = 0.020 + 0.05 * t_lock_off + SLACK_S
-    print(f"lock-up on the bus {t_lock_bus:.3f} s, offline {t_lock_off:.3f} s (tol {tol*1e3:.0f} ms); "
+    tol = 0.020 + 0.05 * t_lock_off          # model time: no scheduling slack needed
+    print(f"lock-up on the bus {t_lock_bus:.3f} s model time ({wall_lock_s:.3f} s wall), offline "
+          f"{t_lock_off:.3f} s (tol {tol*1e3:.0f} ms); "
           f"speed at step {speed_at_step} rpm; {checked} torque samples; drag bound {drag_bound_Nm:.1f} N m")
     assert abs(t_lock_bus - t_lock_off) <= tol, f"lock-up {t_lock_bus:.3f} s on the bus vs {t_lock_off:.3f} s offline"
 
     t_off = [r["t_s"] for r in trace]
     plateau = [r["t_s"] for r in trace if r["pressure_kPa"] >= 0.98 * P_STEP_kPa and r["state"] == 1]
     diffs, refs = [], []
-    for f in status:
-        tau = f.t - t_p
+    for r in rows:
+        tau = r["tau"]
         if not plateau or tau < plateau[0] or tau > plateau[-1] - 0.02:
             continue
         k = min(bisect.bisect_left(t_off, tau), len(trace) - 1)
-        diffs.append(abs(f.decode()["Torque_Nm"] - trace[k]["torque_Nm"]))
+        diffs.append(abs(r["st"]["Torque_Nm"] - trace[k]["torque_Nm"]))
         refs.append(trace[k]["torque_Nm"])
     assert len(diffs) >= 3, f"only {len(diffs)} plateau samples (lock-up {t_lock_bus:.3f} s)"
     assert statistics.median(diffs) <= 0.05 * statistics.median(refs) + 1.0, \
