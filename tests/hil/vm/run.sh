@@ -67,8 +67,10 @@ done
 for t in qemu-system-x86_64 dpkg depmod cpio gzip apt-get apt-cache; do
     command -v "$t" >/dev/null || die 101 "'$t' not found (install the packages of tools/apt-packages.txt)"
 done
-[[ -x /bin/busybox ]] && file -L /bin/busybox 2>/dev/null | grep -q static || [[ -x /bin/busybox ]] \
-    || die 101 "/bin/busybox missing (package busybox-static)"
+[[ -x /bin/busybox ]] || die 101 "/bin/busybox missing (package busybox-static)"
+if command -v readelf >/dev/null && readelf -l /bin/busybox 2>/dev/null | grep -q 'program interpreter'; then
+    die 101 "/bin/busybox is dynamically linked; the initramfs needs busybox-static"
+fi
 mkdir -p "$VMDIR" "$HILDIR"
 
 # ---- kernel: linux-image-<version>-amd64 from Debian, cached in build/vm -----------------------
