@@ -196,9 +196,11 @@ t0=$(date +%s.%N)
 qemu-system-x86_64 -accel tcg -cpu max -smp "$SMP" -m "$MEM_MB" -nodefaults -display none -no-reboot \
     -serial "file:$CONSOLE" \
     -kernel "$VMLINUZ" -initrd "$INITRD" \
-    -append "console=ttyS0 quiet panic=-1 wc_guest=$ROOT/tests/hil/vm/guest.sh wc_res=$RES" \
+    -append "console=ttyS0 quiet panic=-1 wc_guest=$ROOT/tests/hil/vm/guest.sh wc_res=$RES wc_repo=$ROOT" \
     -fsdev "local,id=r,path=/,security_model=passthrough,readonly=on,multidevs=remap" \
     -device "virtio-9p-pci,fsdev=r,mount_tag=hostroot" \
+    -fsdev "local,id=c,path=$ROOT,security_model=passthrough,readonly=on,multidevs=remap" \
+    -device "virtio-9p-pci,fsdev=c,mount_tag=repo" \
     -fsdev "local,id=w,path=$RES,security_model=passthrough,multidevs=remap" \
     -device "virtio-9p-pci,fsdev=w,mount_tag=results" \
     > "$QERR" 2>&1 &
