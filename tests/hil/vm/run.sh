@@ -7,8 +7,9 @@
 #   tests/hil/vm/run.sh -- python3 x.py ARGS   # any command, run from the repo root in the guest
 #   tests/hil/vm/run.sh -q -- ip -d link show vcan0
 # The guest sees the host's files read-only at the same paths (so build outputs and .venv work
-# as they are), except /tmp, /run and /dev, which are fresh in the guest: keep scripts and
-# inputs in the repo or under build/. Only the results dir (-r) is writable and comes back.
+# as they are), except /tmp, /run and /dev, which are fresh in the guest; the repository is
+# shared on its own, so it is visible wherever it lives: keep scripts and inputs in the repo
+# or under build/. Only the results dir (-r) is writable and comes back.
 # Concurrent runs are fine with distinct -r dirs (console: DIR.console.log).
 #
 # Options: -q  do not stream the guest console (its tail is printed on failure)
