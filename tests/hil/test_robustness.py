@@ -56,11 +56,11 @@ def test_cangen_flood_of_unrelated_ids(ecu, monitor, bus):
     assert max(gaps) <= 0.010 + 2 * SLACK_S, f"Status gap of {max(gaps)*1e3:.0f} ms under the flood"
     counters = [f.data[1] & 0x0F for f in frames]
     assert all((b - a) % 15 == 1 for a, b in zip(counters, counters[1:])), "Status counter skipped or repeated"
-    # Commands must still get through. Natively: not one is lost. In the emulated guest the flood
-    # starves the ECU of CPU (a stall > 50 ms reads as a timeout), so there most of the window
-    # must be in normal operation.
+    # Commands must still get through. Natively: not one is lost. In the emulated guest a stall
+    # of the ECU process > 50 ms reads as a command timeout whatever the ECU does, so there at
+    # most 10 % of the window may be spent in the safe state (a few stall-induced timeouts).
     if IN_VM:
-        assert n_safe <= 0.5 * len(status), \
+        assert n_safe <= 0.1 * len(status), \
             f"commands did not get through the flood: {n_safe} of {len(status)} Status frames in the safe state, diag {diag}"
     else:
         assert n_safe == 0 and d1["Timeouts"] == d0["Timeouts"], \
