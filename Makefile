@@ -30,9 +30,19 @@ include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)
 
+# Fast tiers first, the emulated ones last; every tier runs even when an earlier one fails,
+# and `make test` fails at the end naming the tiers that failed.
+TEST_ORDER := test-lib test-readme test-ecu test-py test-studies test-socketcand test-arm lint test-hil
+TEST_RUN   := $(filter $(TEST_TARGETS),$(TEST_ORDER)) $(filter-out $(TEST_ORDER),$(TEST_TARGETS))
+
 test: deps
-	@set -e; for t in $(TEST_TARGETS); do echo "=== make $$t ==="; $(MAKE) --no-print-directory $$t; done
-	@echo "=== all test tiers passed: $(TEST_TARGETS) ==="
+	@failed=""; for t in $(TEST_RUN); do \
+	    echo "=== make $$t ==="; start=$$(date +%s); \
+	    if $(MAKE) --no-print-directory $$t; then echo "=== $$t: ok ($$(( $$(date +%s) - start )) s) ==="; \
+	    else echo "=== $$t: FAILED ($$(( $$(date +%s) - start )) s) ==="; failed="$$failed $$t"; fi; \
+	done; \
+	if [ -n "$$failed" ]; then echo "=== test tiers FAILED:$$failed ==="; exit 1; fi; \
+	echo "=== all test tiers passed: $(TEST_RUN) ==="
 
 clean:
 	rm -rf $(BUILD)
