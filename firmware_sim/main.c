@@ -7,6 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 
 #include "bus.h"
 #include "config.h"
@@ -145,6 +148,10 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
+#if defined(__linux__) && defined(PR_SET_TIMERSLACK)
+    /* The default 50 us timer slack is added to every absolute-deadline wake-up. */
+    (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+#endif
 
     const uint64_t step_ns = (uint64_t)((double)cfg->dt_s * 1e9 + 0.5);
     const uint64_t end_ns = duration_s > 0.0 ? (uint64_t)(duration_s * 1e9) : UINT64_MAX;
