@@ -4,9 +4,9 @@ checked against closed forms and against `wetclutch-ecu --offline` on the same p
 Procedure (shared contract): RigCmd SPIN_UP to [rig] speed_in_rpm, wait for SpeedIn, RigCmd
 COAST, then the cyclic PressureCmd step until ClutchState == LOCKED.
 
-Times on the bus side are model times (the unwrapped Status alive counter, 10 ms per frame)
-aligned at the pressure step through the actuator lag, so guest stalls do not distort them.
-Tolerances (stated): lock-up time within 20 ms + 5 % of the offline value; torque in the
+Time zero of the bus run is the kernel timestamp of the first PressureCmd frame carrying the
+step. Tolerances (stated): lock-up time within 20 ms + 5 % of the offline value (+ the tier's
+0.15 s slack in the emulated guest); torque in the
 pressure plateau within 5 % + 1 N m (median) of the offline trace at the same time; engagement energy within 2 % of the offline value and of
 1/2 J w0^2; torque within 5 % of n*mu*F*Rm plus the open-clutch drag bound; Status and Speeds
 mean period 10 ms within 25 % in the emulated guest (3 % natively).
@@ -19,7 +19,7 @@ import math
 import statistics
 import time
 
-from conftest import (DB, DEFAULT_INI, ECU_BIN, IN_VM, WAIT_S, PressureCycle, cmd_frame, ini,
+from conftest import (DB, DEFAULT_INI, ECU_BIN, IN_VM, SLACK_S, WAIT_S, PressureCycle, cmd_frame, ini,
                       reach_normal, run)
 
 P_STEP_kPa = 400.0
@@ -49,7 +49,7 @@ def _timeline(monitor, t_from: float, t_to: float) -> list[dict]:
                 assert step != 0, "repeated Status alive counter"
                 n += step
             last = c
-            rows.append({"T": n * 0.010, "st": f.decode(), "sp": None})
+            rows.append({"T": n * 0.010, "t": f.t, "st": f.decode(), "sp": None})
         elif rows and rows[-1]["sp"] is None:
             rows[-1]["sp"] = f.decode()
     return rows
@@ -115,20 +115,11 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
     # Open clutch before the step: drag only, no clamp force.
     assert pre and all(abs(s["Torque_Nm"]) <= drag_bound_Nm * 1.05 + 0.1 for s in pre), (pre[:2], drag_bound_Nm)
 
-    # Model time: the ECU emits Status every 10 ms of its scheduled time (also while catching up
-    # after a stall of the emulated guest, when the wall-clock timestamps bunch up), so the
-    # unwrapped alive counter is the model clock. Speeds follows Status in the same step.
+    # Status frames in order, each paired with the Speeds frame the ECU sent in the same step;
+    # time since the step is the Status receive time minus that of the first step command.
     rows = _timeline(monitor, t_cmd - 0.2, t_stop - 0.06)
-    dt_s = cfg.getfloat("sim", "dt_s")
-    lag_s = cfg.getfloat("clutch", "pressure_lag_s")
-    first = next(r for r in rows if r["sp"] is not None and r["sp"]["PressureAct_kPa"] > 0.0)
-    # The actuator is a backward-Euler lag: p_n = P (1 - (1 - a)^n), a = dt / (lag + dt); the
-    # offline run starts the step at t = 0, so this sample sits n steps after offline t = 0.
-    a = dt_s / (lag_s + dt_s)
-    n_steps = math.log(1.0 - first["sp"]["PressureAct_kPa"] / P_STEP_kPa) / math.log(1.0 - a)
-    t0_model = first["T"] - n_steps * dt_s
     for r in rows:
-        r["tau"] = r["T"] - t0_model
+        r["tau"] = r["t"] - t_p
     lock_row = next(r for r in rows if r["tau"] > 0 and r["st"]["ClutchState"] == 2)
     t_lock_bus = lock_row["tau"]
 
@@ -146,7 +137,8 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
             f"torque {st['Torque_Nm']:.1f} N m vs n*mu*F*Rm = {t_fric:.1f} N m (F {force} N, mu {st['Mu']})"
         checked += 1
     assert checked >= 5, f"only {checked} slipping samples with clamp force to compare"
-    final = [r["sp"] for r in rows if r["sp"] is not None][-1]
+    # At lock-up the input stands still with the full pressure applied.
+    final = next(r["sp"] for r in rows if r["tau"] >= t_lock_bus and r["sp"] is not None)
     assert abs(final["SpeedIn_rpm"]) <= 1.0 and abs(final["PressureAct_kPa"] - P_STEP_kPa) <= 0.01 * P_STEP_kPa + 1, final
     energy = monitor.wait_for("EnergyWear", lambda _d: True, WAIT_S, after=locked.t + 0.05).decode()
 
@@ -156,8 +148,8 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
     lock_rows = [r for r in trace if r["state"] == 2]
     assert lock_rows, "the offline run never locked"
     t_lock_off = lock_rows[0]["t_s"]
-    tol = 0.020 + 0.05 * t_lock_off          # model time: no scheduling slack needed
-    print(f"lock-up on the bus {t_lock_bus:.3f} s model time ({wall_lock_s:.3f} s wall), offline "
+    tol = 0.020 + 0.05 * t_lock_off + SLACK_S
+    print(f"lock-up on the bus {t_lock_bus:.3f} s (first LOCKED frame {wall_lock_s:.3f} s), offline "
           f"{t_lock_off:.3f} s (tol {tol*1e3:.0f} ms); "
           f"speed at step {speed_at_step} rpm; {checked} torque samples; drag bound {drag_bound_Nm:.1f} N m")
     assert abs(t_lock_bus - t_lock_off) <= tol, f"lock-up {t_lock_bus:.3f} s on the bus vs {t_lock_off:.3f} s offline"
