@@ -140,7 +140,12 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
     # At lock-up the input stands still with the full pressure applied.
     final = next(r["sp"] for r in rows if r["tau"] >= t_lock_bus and r["sp"] is not None)
     assert abs(final["SpeedIn_rpm"]) <= 1.0 and abs(final["PressureAct_kPa"] - P_STEP_kPa) <= 0.01 * P_STEP_kPa + 1, final
-    energy = monitor.wait_for("EnergyWear", lambda _d: True, WAIT_S, after=locked.t + 0.05).decode()
+    # EnergyEngage rises monotonically within an engagement and restarts with the next one (in
+    # the emulated guest a stall can cause a command timeout and a re-apply after lock-up):
+    # the completed engagement's value is the largest one sent between lock-up and the stop.
+    ew = [f.decode() for f in monitor.since(locked.t, "EnergyWear") if f.t <= t_stop - 0.06]
+    assert ew, "no EnergyWear frame between lock-up and the end of the commands"
+    energy = max(ew, key=lambda d: d["EnergyEngage_kJ"])
 
     # The same profile offline: same model, no bus.
     trace = _offline(tmp_path, max(2.0, 3 * t_lock_bus))
