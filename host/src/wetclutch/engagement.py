@@ -37,7 +37,7 @@ class EngagementResult:
     mu_max: float
     energy_J: float                 # host integral of Torque * slip speed over the record
                                     # (trapezoid rule on the 10 ms status samples)
-    ecu_energy_J: Optional[float]   # the ECU's EnergyEngage at the end
+    ecu_energy_J: Optional[float]   # the ECU's EnergyEngage of this engagement (see engagement_energy_kJ)
     temp_start_C: Optional[float]
     temp_rise_C: Optional[float]    # max bulk temperature minus the value at the start
     peak_hot_C: Optional[float]     # peak hot-spot temperature
@@ -203,6 +203,29 @@ def _finite(values: list[float]) -> list[float]:
     return [v for v in values if math.isfinite(v)]
 
 
+def engagement_energy_kJ(energy_kJ: list[float], lock_i: Optional[int]) -> Optional[float]:
+    """The ECU's EnergyEngage of this engagement from its samples.
+
+    EnergyEngage only grows during an engagement and drops when the next one starts. A drop
+    before lock-up means the first samples still held the previous engagement (restart); the
+    first drop after lock-up is the next engagement (stop). The engagement's energy is the
+    largest value in between, so neither a stale nor a reset sample is reported.
+    """
+    best: Optional[float] = None
+    prev: Optional[float] = None
+    for i, v in enumerate(energy_kJ):
+        if not math.isfinite(v):
+            continue
+        if prev is not None and v < prev:
+            if lock_i is not None and i > lock_i:
+                break
+            best = v
+        else:
+            best = v if best is None else max(best, v)
+        prev = v
+    return best
+
+
 def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str = "",
               speed_rpm: float = math.nan, temp_start_C: Optional[float] = None,
               e2e: Optional[E2EStats] = None) -> EngagementResult:
@@ -243,14 +266,14 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
     if temp_start_C is None and bulk:
         temp_start_C = bulk[0]
     faults = tuple(name for name, _ in _dbc.FAULT_BITS if any(v == 1 for v in col[name]))
-    ecu_energy = _finite(col["EnergyEngage_kJ"])
+    ecu_energy_kJ = engagement_energy_kJ(col["EnergyEngage_kJ"], lock_i)
     return EngagementResult(
         index=index, profile=profile, speed_rpm=speed_rpm, locked=lock_i is not None,
         lockup_time_s=t[lock_i] if lock_i is not None else None,
         peak_torque_Nm=peak, mean_torque_Nm=mean, slip_time_s=slip_time,
         mu_min=min(mu_slip, default=math.nan), mu_max=max(mu_slip, default=math.nan),
         energy_J=energy_J,
-        ecu_energy_J=ecu_energy[-1] * 1000.0 if ecu_energy else None,
+        ecu_energy_J=ecu_energy_kJ * 1000.0 if ecu_energy_kJ is not None else None,
         temp_start_C=temp_start_C,
         temp_rise_C=(max(bulk) - temp_start_C) if bulk and temp_start_C is not None else None,
         peak_hot_C=max(hot) if hot else None,
