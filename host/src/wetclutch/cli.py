@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, Optional, Sequence
 
+from .argtypes import finite as _finite, positive as _positive
 from .errors import UsageError, WetclutchError
 
 PROG = "wetclutch"
@@ -23,31 +23,6 @@ EXAMPLES = """examples:
   wetclutch -i socketcan -c vcan0 log run.asc                      (until Ctrl-C)
   wetclutch decode run.blf -o run.csv ; wetclutch plot run.csv -o run.svg
 """
-
-
-def _positive(kind: Callable[[str], Any], name: str, allow_zero: bool = False):
-    def parse(text: str):
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
-        if isinstance(value, float) and not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
-        if value < 0 or (value == 0 and not allow_zero):
-            raise argparse.ArgumentTypeError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, "
-                                             f"got {text!r}")
-        return value
-    return parse
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
 
 
 def _bus_arg(text: str) -> tuple[str, Any]:

@@ -19,6 +19,7 @@ import math
 import sys
 from typing import Callable, Sequence
 
+from ..argtypes import finite, positive
 from .common import StudyError
 
 Handler = Callable[[argparse.Namespace], int]
@@ -126,36 +127,6 @@ def _cmd_stribeck(args: argparse.Namespace) -> int:
     return 0
 
 
-def _positive_float(s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{s}' is not a number") from None
-    if not math.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"'{s}' must be a positive number")
-    return v
-
-
-def _finite_float(s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{s}' is not a number") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"'{s}' is not finite")
-    return v
-
-
-def _positive_int(s: str) -> int:
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{s}' is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"'{s}' must be >= 1")
-    return v
-
-
 def _one_line_errors(parser: argparse.ArgumentParser, name: str) -> None:
     """Argument errors of this subcommand as one line on stderr (no usage dump), exit 2."""
     def error(message: str) -> None:  # type: ignore[misc]
@@ -189,11 +160,11 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
                     help="a fixed override applied to every point")
     sp.add_argument("--profile", default="step:800",
                     help="step:KPA | ramp:KPA:SECONDS | FILE.csv (default step:800)")
-    sp.add_argument("--duration-s", type=_positive_float, default=3.0,
+    sp.add_argument("--duration-s", type=positive(float, "--duration-s"), default=3.0,
                     help="simulated time per point (default 3)")
-    sp.add_argument("--every", type=_positive_int, default=1,
+    sp.add_argument("--every", type=positive(int, "--every"), default=1,
                     help="keep every Nth step in the traces (default 1)")
-    sp.add_argument("--jobs", type=_positive_int, default=None,
+    sp.add_argument("--jobs", type=positive(int, "--jobs"), default=None,
                     help="parallel runs (default: the number of CPUs)")
     sp.add_argument("--ecu", default=None, help="path of wetclutch-ecu (default build/ecu/)")
     sp.add_argument("--keep-traces", metavar="DIR", default=None,
@@ -214,17 +185,17 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
         epilog="example:\n  wetclutch steady --config firmware_sim/config/default.ini "
                "--slip-rpm 100 --pressure-kPa 300")
     st.add_argument("--config", required=True, help="ECU INI file")
-    st.add_argument("--slip-rpm", type=_finite_float, required=True, help="imposed slip speed")
+    st.add_argument("--slip-rpm", type=finite, required=True, help="imposed slip speed")
     grp = st.add_mutually_exclusive_group()
-    grp.add_argument("--pressure-kPa", type=_finite_float, default=None,
+    grp.add_argument("--pressure-kPa", type=finite, default=None,
                      help="apply pressure (force = p*A_piston - F_spring)")
-    grp.add_argument("--force-N", type=_finite_float, default=None, help="axial force directly")
-    st.add_argument("--oil-temp-C", type=_finite_float, default=None,
+    grp.add_argument("--force-N", type=finite, default=None, help="axial force directly")
+    st.add_argument("--oil-temp-C", type=finite, default=None,
                     help="oil temperature (default: [oil] temp_C)")
-    st.add_argument("--tol-C", type=_positive_float, default=1e-4,
+    st.add_argument("--tol-C", type=positive(float, "--tol-C"), default=1e-4,
                     help="convergence: |T_k - T_k-1| < tol (default 1e-4 K)")
-    st.add_argument("--max-iter", type=_positive_int, default=100, help="iteration bound (default 100)")
-    st.add_argument("--relax", type=_positive_float, default=1.0,
+    st.add_argument("--max-iter", type=positive(int, "--max-iter"), default=100, help="iteration bound (default 100)")
+    st.add_argument("--relax", type=positive(float, "--relax"), default=1.0,
                     help="under-relaxation in (0, 1] (default 1: the plain iteration)")
     st.add_argument("--lib", default=None, help="path of libwetclutch_py.so (default build/lib/)")
     st.set_defaults(func=_guard("steady", _cmd_steady))
@@ -240,10 +211,10 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
                "--temps 40,80,120 --out stribeck.png")
     sb.add_argument("--config", required=True, help="ECU INI file")
     sb.add_argument("--temps", default="40,80,120", help="temperatures in C, comma separated")
-    sb.add_argument("--v-max-m-s", type=_positive_float, default=20.0,
+    sb.add_argument("--v-max-m-s", type=positive(float, "--v-max-m-s"), default=20.0,
                     help="highest sliding speed (default 20 m/s)")
-    sb.add_argument("--points", type=_positive_int, default=400, help="points per curve")
-    sb.add_argument("--pressure-kPa", type=_positive_float, default=None,
+    sb.add_argument("--points", type=positive(int, "--points"), default=400, help="points per curve")
+    sb.add_argument("--pressure-kPa", type=positive(float, "--pressure-kPa"), default=None,
                     help="contact (face) pressure for the regime (default 300 kPa)")
     sb.add_argument("--out", default="stribeck.png", help="figure to write (PNG/SVG)")
     sb.add_argument("--csv", default=None, help="also write the curves as CSV")
