@@ -6,11 +6,27 @@ void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns)
 {
     memset(s, 0, sizeof *s);
     s->timeout_ns = ECU_SUP_TIMEOUT_CYCLES * cmd_cycle_ns;
+    s->stall_ns = cmd_cycle_ns;
     s->safe = true;
+}
+
+/* Moves last_valid_ns forward by the part of a gap between own calls beyond one command
+ * cycle, unless a valid frame already arrived after the previous call. */
+static void uncharge_stall(ecu_supervisor_t *s, uint64_t now_ns)
+{
+    if (s->ran && now_ns > s->last_run_ns + s->stall_ns && s->have_valid &&
+        s->last_valid_ns <= s->last_run_ns) {
+        s->last_valid_ns += now_ns - s->last_run_ns - s->stall_ns;
+    }
+    if (!s->ran || now_ns > s->last_run_ns) {
+        s->last_run_ns = now_ns;
+    }
+    s->ran = true;
 }
 
 void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous)
 {
+    uncharge_stall(s, now_ns);
     if (!valid) {
         s->consecutive_valid = 0;
         return;
@@ -30,6 +46,7 @@ void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bo
 
 bool ecu_sup_tick(ecu_supervisor_t *s, uint64_t now_ns)
 {
+    uncharge_stall(s, now_ns);
     if (s->safe || !s->have_valid || now_ns - s->last_valid_ns < s->timeout_ns) {
         return false;
     }

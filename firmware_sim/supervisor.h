@@ -8,6 +8,12 @@
  * sequence, malformed) between them, an alive-counter jump (frames lost) or a gap of a full
  * timeout restarts the run (the AUTOSAR E2E state machine with no error allowed in the window).
  *
+ * Silence is charged in the ECU's own running time, as a task-cycle deadline monitor would
+ * count it: when the supervisor itself has not run for more than one command cycle (the
+ * process or the whole machine stalled), only one cycle of that gap counts, since a sender
+ * stalled with the machine is no lost sender and frames queued meanwhile are read first.
+ * On time (one call per step) this is plain wall time since the last valid frame.
+ *
  * Event fault bits (FaultE2E, FaultModel, FaultBus, FaultOverrun) are latched: set by an
  * event, held for ECU_SUP_FAULT_HOLD_NS (1 s, "in the last second" in the DBC) after the last
  * one, and cleared at once by a valid PressureCmd with ClearFaults=1 (level, not edge).
@@ -34,7 +40,10 @@ typedef struct {
     uint64_t timeout_ns;        /* ECU_SUP_TIMEOUT_CYCLES * command cycle */
     bool     safe;
     bool     have_valid;
-    uint64_t last_valid_ns;
+    uint64_t last_valid_ns;     /* shifted forward by the uncharged part of own stalls */
+    uint64_t stall_ns;          /* the most of one gap between own calls that is charged */
+    bool     ran;
+    uint64_t last_run_ns;       /* the last call of ecu_sup_pressure_frame or ecu_sup_tick */
     uint32_t consecutive_valid;
     uint32_t timeouts;          /* entries into the safe state after start */
     bool     latched[ECU_FAULT_COUNT];
@@ -48,7 +57,8 @@ void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns);
 /// no frame was lost before it (E2E counter +1, or the first after a resync).
 void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous);
 
-/// Once per step. Returns true exactly when the safe state was entered by this call.
+/// Once per step (a catch-up after a stall may call it several times with the same now_ns).
+/// Returns true exactly when the safe state was entered by this call.
 bool ecu_sup_tick(ecu_supervisor_t *s, uint64_t now_ns);
 
 void ecu_sup_fault_event(ecu_supervisor_t *s, ecu_fault_t f, uint64_t now_ns);

@@ -100,14 +100,71 @@ static void widely_spaced_frames_are_no_run(void **state)
     (void)state;
     ecu_supervisor_t s;
     ecu_sup_init(&s, CYCLE);
+    uint64_t t = 0;
     ecu_sup_pressure_frame(&s, 0, true, true);
+    (void)run_ticks(&s, &t, 59 * MS);                   /* the ECU runs on time in between */
     ecu_sup_pressure_frame(&s, 60 * MS, true, true);    /* 60 ms after the last: the run restarts */
+    (void)run_ticks(&s, &t, 119 * MS);
     ecu_sup_pressure_frame(&s, 120 * MS, true, true);
     assert_true(s.safe);
     ecu_sup_pressure_frame(&s, 130 * MS, true, true);
     assert_true(s.safe);
     ecu_sup_pressure_frame(&s, 140 * MS, true, true);
     assert_false(s.safe);
+}
+
+/* Normal operation with commands every 10 ms and a tick every ms, up to t_end. */
+static void run_normal(ecu_supervisor_t *s, uint64_t *t, uint64_t t_end)
+{
+    for (; *t <= t_end; *t += MS) {
+        if (*t % CYCLE == 0) {
+            ecu_sup_pressure_frame(s, *t, true, true);
+        }
+        assert_false(ecu_sup_tick(s, *t));
+    }
+}
+
+static void own_stall_is_charged_one_cycle(void **state)
+{
+    (void)state;
+    ecu_supervisor_t s;
+    ecu_sup_init(&s, CYCLE);
+    uint64_t t = 0;
+    run_normal(&s, &t, 505 * MS);          /* last command at 500 ms, ticks to 505 ms */
+    assert_false(s.safe);
+    /* The machine stalls 90 ms: the first call after it (with its catch-up steps at the same
+     * time) charges 10 ms of the gap, so 15 ms of silence, no timeout. */
+    const uint64_t wake = 595 * MS;
+    for (int i = 0; i < 90; ++i) {
+        assert_false(ecu_sup_tick(&s, wake));
+    }
+    assert_false(s.safe);
+    /* The sender stays silent with the ECU on time: 50 ms of charged silence at 630 ms. */
+    t = wake + MS;
+    assert_int_equal(run_ticks(&s, &t, 629 * MS), 0);
+    assert_false(s.safe);
+    assert_true(ecu_sup_tick(&s, 630 * MS));
+    assert_int_equal(s.timeouts, 1);
+}
+
+static void queued_frames_after_a_stall_keep_it_alive(void **state)
+{
+    (void)state;
+    ecu_supervisor_t s;
+    ecu_sup_init(&s, CYCLE);
+    uint64_t t = 0;
+    run_normal(&s, &t, 505 * MS);
+    /* Only the ECU stalled (200 ms): the frames sent meanwhile are read at the wake-up, before
+     * the steps; the run of valid frames goes on and nothing times out. */
+    const uint64_t wake = 705 * MS;
+    for (int i = 0; i < 20; ++i) {
+        ecu_sup_pressure_frame(&s, wake, true, true);
+    }
+    for (int i = 0; i < 200; ++i) {
+        assert_false(ecu_sup_tick(&s, wake));
+    }
+    assert_false(s.safe);
+    assert_int_equal(s.timeouts, 0);
 }
 
 static void lost_frames_break_the_run(void **state)
@@ -158,6 +215,8 @@ int main(void)
         cmocka_unit_test(five_missed_cycles_enter_safe),
         cmocka_unit_test(invalid_frame_breaks_the_run),
         cmocka_unit_test(widely_spaced_frames_are_no_run),
+        cmocka_unit_test(own_stall_is_charged_one_cycle),
+        cmocka_unit_test(queued_frames_after_a_stall_keep_it_alive),
         cmocka_unit_test(lost_frames_break_the_run),
         cmocka_unit_test(faults_hold_one_second_and_clear),
     };
