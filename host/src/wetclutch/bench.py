@@ -19,7 +19,7 @@ from . import dbc as _dbc
 from .bus import DEFAULT_CONNECT_TIMEOUT_S, open_bus
 from .errors import BusError, NoResponseError, UsageError
 from .profile import Profile, check_pressure
-from .protection import E2EReceiver, E2ESender, E2EStats, E2EStatus
+from .protection import COUNTER_MODULO, E2EReceiver, E2ESender, E2EStats, E2EStatus, protect
 
 log = logging.getLogger("wetclutch")
 
@@ -52,13 +52,21 @@ class Bench:
     ``interface``/``channel``/``bitrate``/``host``/``port`` and further keyword arguments go to
     ``can.Bus`` (python-can's config files and environment fill in what is None). Pass an
     already open ``bus`` instead to use any ``can.BusABC`` (it is not shut down on close).
+
+    The cyclic PressureCmd: on python-can's ``socketcan`` interface (and ``kernel_cyclic``) the
+    Linux broadcast manager (BCM) sends it, 15 frames carrying the alive counters 0..14, so
+    a stall of this process never lets the ECU time out; this process only reloads the frames
+    when the commanded pressure changes (a ramp follows at this process's pace, within one
+    period when it is not stalled). Sent frames are then counted and logged from their local
+    echo on the bus. Other interfaces send it from a Python thread.
     """
 
     def __init__(self, interface: Optional[str] = None, channel: Optional[str] = None,
                  bitrate: Optional[int] = None, *, host: Optional[str] = None,
                  port: Optional[int] = None, bus: Any = None, dbc: Optional[str] = None,
                  connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S,
-                 status_timeout_s: float = 2.0, **bus_kwargs: Any) -> None:
+                 status_timeout_s: float = 2.0, kernel_cyclic: bool = True,
+                 **bus_kwargs: Any) -> None:
         self.db = _dbc.load(dbc)
         self._bus_args = dict(interface=interface, channel=channel, bitrate=bitrate, host=host,
                               port=port, connect_timeout_s=connect_timeout_s, **bus_kwargs)
@@ -107,6 +115,13 @@ class Bench:
         self.pressure_cmd_kPa = 0.0
         self._tx_thread: Optional[threading.Thread] = None
         self._tx_stop = threading.Event()
+        self.kernel_cyclic = kernel_cyclic
+        self.cyclic_mode = "none"      # "kernel BCM" or "python thread" once commands run
+        self._k_lock = threading.Lock()
+        self._k_task: Any = None
+        self._k_frames: frozenset[bytes] = frozenset()   # the 15 payloads the kernel sends now
+        self._k_prev: frozenset[bytes] = frozenset()     # ... and before the last reload
+        self._k_start: Optional[tuple[float, frozenset[bytes]]] = None  # (wall mark, payloads)
 
     # ---------------------------------------------------------------- lifecycle
     def open(self) -> "Bench":
@@ -124,8 +139,10 @@ class Bench:
         if self._tx_thread is not None and self._rx_error is None:
             try:
                 self.set_pressure(0.0)
-                sent = self.frames_sent
                 deadline = time.monotonic() + 0.5
+                while self.pressure_cmd_kPa != 0.0 and time.monotonic() < deadline:
+                    time.sleep(0.002)   # the command thread has taken the 0 kPa
+                sent = self.frames_sent
                 while self.frames_sent < sent + 3 and time.monotonic() < deadline:
                     time.sleep(0.002)
             except Exception:  # closing must not fail on a broken bus
@@ -214,6 +231,8 @@ class Bench:
         if m is None or msg.is_remote_frame:
             self.unknown_frames += 1
             return
+        if self._k_task is not None and m.name == _dbc.PRESSURE_CMD:
+            self._own_cyclic_echo(msg)
         receiver = self._receivers.get(m.name)
         if receiver is not None:
             status = receiver.check(bytes(msg.data))
@@ -236,6 +255,24 @@ class Bench:
             self._cond.notify_all()
         for listener in listeners:
             listener(m.name, signals, t_frame)
+
+    def _own_cyclic_echo(self, msg: Any) -> None:
+        """The local echo of a PressureCmd: counts the kernel's sends of ours and marks the
+        profile's t = 0 at the first frame sent after the profile's frames were loaded."""
+        data = bytes(msg.data)
+        with self._k_lock:
+            if data not in self._k_frames and data not in self._k_prev:
+                return
+            self.frames_sent += 1
+            start = self._k_start
+            if start is None or data not in start[1]:
+                return
+            t_frame = self.frame_time(msg)
+            if t_frame < start[0]:
+                return
+            self._k_start = None
+            self.profile_t0_wall_s = t_frame
+        self._profile_started.set()
 
     def _check_rx(self) -> None:
         if self._rx_error is not None:
@@ -336,6 +373,7 @@ class Bench:
     def _pressure_loop(self) -> None:
         period = self.pressure_period_s
         next_due = time.monotonic()
+        kernel = self._k_task is not None
         while not self._tx_stop.is_set():
             now = time.monotonic()
             with self._p_lock:
@@ -349,14 +387,17 @@ class Bench:
             p = 0.0 if fn is None else fn(now - t0)
             lo, hi = self.pressure_limits_kPa
             p = min(max(p, lo), hi)
+            signals = {"Pressure_kPa": p, "ClearFaults": 1 if clear else 0}
+            if kernel:
+                self._load_kernel_cyclic(signals, starting)
+            else:
+                msg = self.encode(_dbc.PRESSURE_CMD, signals)
+                if starting:
+                    self.profile_t0_wall_s = time.time()
+                self._send(msg)
+                if starting:
+                    self._profile_started.set()
             self.pressure_cmd_kPa = p
-            msg = self.encode(_dbc.PRESSURE_CMD, {"Pressure_kPa": p,
-                                                  "ClearFaults": 1 if clear else 0})
-            if starting:
-                self.profile_t0_wall_s = time.time()
-            self._send(msg)
-            if starting:
-                self._profile_started.set()
             late = now - next_due
             if late > self.tx_worst_late_s:
                 self.tx_worst_late_s = late
@@ -368,11 +409,72 @@ class Bench:
             if delay > 0:
                 self._tx_stop.wait(delay)
 
+    def _kernel_frames(self, signals: dict[str, float]) -> tuple[bytes, ...]:
+        m = self._pressure_msg
+        full = {s.name: 0 for s in m.signals}
+        full.update(signals)
+        data = m.encode(full, scaling=True, strict=True)
+        data_id = self._senders[_dbc.PRESSURE_CMD].data_id
+        return tuple(protect(data, data_id, c) for c in range(COUNTER_MODULO))
+
+    def _messages(self, frames: tuple[bytes, ...]) -> list[Any]:
+        import can
+
+        m = self._pressure_msg
+        return [can.Message(arbitration_id=m.frame_id, is_extended_id=bool(m.is_extended_frame),
+                            data=f, is_rx=False) for f in frames]
+
+    def _new_kernel_task(self, messages: list[Any]) -> Any:
+        """A BCM cyclic task sending ``messages`` in turn, or None off python-can's socketcan."""
+        try:
+            from can.interfaces.socketcan import SocketcanBus
+        except ImportError:  # not Linux
+            return None
+        if not isinstance(self.bus, SocketcanBus):
+            return None
+        return self.bus.send_periodic(messages, self.pressure_period_s, store_task=False)
+
+    def _start_kernel_cyclic(self) -> bool:
+        """Starts the kernel's cyclic PressureCmd (at 0 kPa) where the bus offers one."""
+        if not self.kernel_cyclic or _dbc.PRESSURE_CMD not in self._senders:
+            return False
+        frames = self._kernel_frames({"Pressure_kPa": 0.0, "ClearFaults": 0})
+        try:
+            task = self._new_kernel_task(self._messages(frames))
+        except Exception as exc:  # a BCM the kernel refuses: the thread sends instead
+            log.warning("the kernel broadcast manager refused the cyclic PressureCmd (%s); "
+                        "sending it from a Python thread", exc)
+            return False
+        if task is None:
+            return False
+        with self._k_lock:
+            self._k_task, self._k_frames, self._k_prev = task, frozenset(frames), frozenset()
+        return True
+
+    def _load_kernel_cyclic(self, signals: dict[str, float], starting: bool) -> None:
+        frames = self._kernel_frames(signals)
+        new = frozenset(frames)
+        with self._k_lock:
+            changed = new != self._k_frames
+            if starting:
+                self._k_start = (time.time(), new)
+            if changed:
+                self._k_prev, self._k_frames = self._k_frames, new
+        if changed:
+            try:
+                with self._tx_lock:
+                    self._k_task.modify_data(self._messages(frames))
+            except Exception as exc:
+                self.last_tx_error = exc
+                self.tx_failures += 1
+                log.error("cannot reload the cyclic PressureCmd in the kernel: %s", exc)
+
     def _ensure_pressure_thread(self) -> None:
         if self.bus is None:
             raise BusError("bench is not open")
         if self._tx_thread is None:
             self._tx_stop.clear()
+            self.cyclic_mode = "kernel BCM" if self._start_kernel_cyclic() else "python thread"
             self._tx_thread = threading.Thread(target=self._pressure_loop,
                                                name="wetclutch-pressure", daemon=True)
             self._tx_thread.start()
@@ -396,7 +498,15 @@ class Bench:
             self._pressure_fn, self._profile_pending = profile, True
         self._ensure_pressure_thread()
         if not self._profile_started.wait(1.0 + 10 * self.pressure_period_s):
-            raise BusError(f"the pressure command thread stalled on {self.channel_info}")
+            with self._k_lock:
+                start, self._k_start = self._k_start, None
+            if start is None:
+                raise BusError(f"the pressure command thread stalled on {self.channel_info}")
+            # the kernel sends it, but no echo came back (local loopback off): t = 0 is the
+            # reload, at most one period early
+            log.warning("no local echo of the cyclic PressureCmd on %s: profile times count "
+                        "from the reload", self.channel_info)
+            self.profile_t0_wall_s = start[0]
         return self.profile_t0_wall_s
 
     def clear_faults(self, cycles: int = 3) -> None:
@@ -412,6 +522,13 @@ class Bench:
             self._tx_stop.set()
             self._tx_thread.join(2.0)
             self._tx_thread = None
+        with self._k_lock:
+            task, self._k_task, self._k_start = self._k_task, None, None
+        if task is not None:
+            try:
+                task.stop()
+            except Exception as exc:  # a bus already gone has no task left to stop
+                log.debug("stopping the BCM task: %s", exc)
 
     def rig(self, mode: int | str, speed_in_rpm: float = 0.0, speed_out_rpm: float = 0.0,
             repeats: int = 2) -> None:

@@ -230,6 +230,7 @@ def cmd_engage(args: argparse.Namespace) -> int:
         _plot.check_output(args.plot)
     results: list[engagement.EngagementResult] = []
     logger = None
+    cyclic = ""
     try:
         with _bench_from_args(args) as bench:
             if args.log:
@@ -254,6 +255,7 @@ def cmd_engage(args: argparse.Namespace) -> int:
                         f"lock-up {r.lockup_time_s:.3f} s" if r.locked else "no lock-up")
             if progress is not None:
                 progress.close()
+            cyclic = f"PressureCmd every {bench.pressure_period_s * 1000:g} ms by {bench.cyclic_mode}"
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted after {len(results)} engagement(s)", file=sys.stderr)
         if not results:
@@ -271,6 +273,8 @@ def cmd_engage(args: argparse.Namespace) -> int:
         print(engagement.series_table(results))
     if args.results:
         _write_results(args.results, results)
+    if results and cyclic:
+        print(cyclic)
     if args.log and logger is not None:
         print(f"log: {args.log} ({logger.frames} frames)")
     if args.plot and results:
@@ -338,7 +342,8 @@ def cmd_send(args: argparse.Namespace) -> int:
         if args.clear_faults:
             bench.clear_faults()
         print(f"sending PressureCmd every {bench.pressure_period_s * 1000:g} ms on "
-              f"{bench.channel_info}" + ("" if args.duration else " (Ctrl-C to stop)"),
+              f"{bench.channel_info} ({bench.cyclic_mode})"
+              + ("" if args.duration else " (Ctrl-C to stop)"),
               file=sys.stderr)
 
         def tick() -> bool:
