@@ -213,19 +213,40 @@ def test_rig_commands_reach_the_ecu_with_a_stale_counter(channel, ecu, bench):
     assert ecu.seq_errors == 1
 
 
-def test_ecu_stall_with_one_status_after_catching_up(channel):
-    """wetclutch-ecu after a stall computes the missed steps and sends one Status: the counter
-    then advances by 1 over several cycles, so only the timestamps are a clock."""
+def _stalled_engagement(channel: str):
+    """One engagement in which the fake ECU stalls 60 ms once the torque has settled (0.99 T).
+    Returns the result, the fake ECU and the bench, and whether the run was as intended: the
+    60 ms catch-up is the only gap over 1.5 cycles and ends before the lock-up. An unintended
+    scheduling stall of this process (the fake ECU also sends one Status after it) during the
+    torque rise, or one that stretches the injected gap over the lock-up, leaves the power
+    T*omega unresolved in one long sample interval: the trapezoid is then a few % off."""
     injected = []
     with FakeEcu(channel, burst=False) as ecu, \
             wetclutch.Bench(interface="virtual", channel=channel) as bench:
         def inject(name, signals, _t):
-            if name == "Status" and signals["Torque_Nm"] > 0.95 * torque_Nm(100.0) \
+            if name == "Status" and signals["Torque_Nm"] > 0.99 * torque_Nm(100.0) \
                     and not injected:
                 injected.append(1)
                 ecu.stall_s = 0.06
         bench.add_decoded_listener(inject)
         r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0)
+    t, st = r.samples["t_s"], r.samples["ClutchState"]
+    i_lock = st.index(2)
+    long_gaps = [i for i in range(1, i_lock + 1) if t[i] - t[i - 1] > 1.5 * CYCLE_S]
+    intended = len(long_gaps) == 1 and t[long_gaps[0]] - t[long_gaps[0] - 1] < 0.06 + 2 * CYCLE_S \
+        and st[long_gaps[0]] == 1
+    return r, ecu, bench, intended
+
+
+def test_ecu_stall_with_one_status_after_catching_up(channel):
+    """wetclutch-ecu after a stall computes the missed steps and sends one Status: the counter
+    then advances by 1 over several cycles, so only the timestamps are a clock."""
+    for attempt in range(4):
+        r, ecu, bench, intended = _stalled_engagement(f"{channel}-{attempt}")
+        if intended:
+            break
+    else:
+        pytest.fail("4 runs in a row had an unintended stall of this process around the injected one")
     w0 = 1000 * RPM
     gaps = [b - a for a, b in zip(r.samples["t_s"], r.samples["t_s"][1:])]
     assert max(gaps) >= 0.05                   # one Status for the stalled cycles
@@ -234,6 +255,7 @@ def test_ecu_stall_with_one_status_after_catching_up(channel):
     # the lock is reported by the first Status after it (which may cover a catch-up)
     i_lock = r.samples["ClutchState"].index(2)
     assert r.samples["t_s"][i_lock - 1] - CYCLE_S <= t_lock <= r.lockup_time_s
+    # settled torque over the 70 ms interval: T*omega is nearly linear, trapezoid error ~1 %
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
     assert_impulse_balance(r)
 
