@@ -206,6 +206,7 @@ class Ecu:
         self.proc = subprocess.Popen(self.args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                      stderr=self._err)
         self.t_started = time.time()
+        self.stopped_rc: int | None = None    # exit status once stop() ended it
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -216,6 +217,8 @@ class Ecu:
 
     def stop(self, timeout_s: float = 10.0) -> int:
         """SIGTERM and wait (bounded); returns the exit status (SIGKILL after the bound)."""
+        if self.stopped_rc is not None:
+            return self.stopped_rc
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
             try:
@@ -225,6 +228,7 @@ class Ecu:
                 self.proc.wait(5.0)
                 self._err.close()
                 raise AssertionError(f"wetclutch-ecu ignored SIGTERM for {timeout_s} s; killed")
+            self.stopped_rc = self.proc.returncode
         self._err.close()
         return self.proc.returncode
 
@@ -296,7 +300,7 @@ def ecu_factory(ecu_bin: Path) -> Iterable[Callable[..., Ecu]]:
     yield start
     problems = []
     for e in started:
-        was_alive = e.alive()
+        was_alive = e.alive() or e.stopped_rc is not None   # or the test stopped it
         rc = e.stop()
         if not was_alive:
             problems.append(f"wetclutch-ecu died during the test with status {rc}: {e.stderr()[-2000:]}")

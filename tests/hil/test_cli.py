@@ -59,47 +59,55 @@ def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
     steps = [((b.data[1] & 0xF) - (a.data[1] & 0xF)) % 15 for a, b in zip(cmds, cmds[1:])]
     assert steps.count(0) == 0, "the CLI repeated an alive counter"
     assert max(DB.decode_message(pid, m.data)["Pressure_kPa"] for m in cmds) == p_kPa
-    states = [(m.timestamp, DB.decode_message(sid, m.data, decode_choices=False)["ClutchState"])
-              for m in by_id[sid]]
-    t_lock = next((t for t, s in states if s == 2), None)
+    status = [(m.timestamp, DB.decode_message(sid, m.data, decode_choices=False)) for m in by_id[sid]]
+    t_lock = next((t for t, s in status if s["ClutchState"] == 2), None)
     assert t_lock is not None, "no LOCKED Status in the CLI's log"
-    # The CLI integrates torque x slip over the frames' receive times. That is faithful unless
-    # the ECU stepped late (FaultOverrun: it then catches up in a burst and the timestamps
-    # bunch up), which happens in the emulated guest: there the check needs an on-time run.
-    rig = DB.get_message_by_name("RigCmd").frame_id
-    t_coast = next((m.timestamp for m in by_id.get(rig, []) if DB.decode_message(rig, m.data,
-                    decode_choices=False)["RigMode"] == 2), None)
-    assert t_coast is not None, "no RigCmd COAST in the CLI's log"
-    overrun = any(DB.decode_message(sid, m.data)["FaultOverrun"] == 1 for m in by_id[sid]
-                  if t_coast <= m.timestamp <= t_lock + 0.3)
-    if not overrun:
-        assert abs(float(row["energy_J"]) - e_ref_J) <= 0.10 * e_ref_J, \
-            f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
+    t_apply = next((m.timestamp for m in cmds if DB.decode_message(pid, m.data)["Pressure_kPa"] > 0), None)
+    assert t_apply is not None and t_apply < t_lock, "no pressurised PressureCmd before the lock-up"
+    # On socketcan the kernel's broadcast manager sends the CLI's cycle, not a Python thread.
+    assert "PressureCmd every 10 ms by kernel BCM" in r.stdout, r.stdout
+    during = [m.timestamp for m in cmds if t_apply - 0.1 <= m.timestamp <= t_lock]
+    worst_gap_ms = max((b - a) * 1e3 for a, b in zip(during, during[1:]))
+    # A safe state between the apply and the lock-up interrupts the engagement: the pack opens
+    # and the ECU's next engagement starts its energy from 0. Natively that must not happen;
+    # in the emulated guest a stall of the whole guest can still cause it (reported).
+    interrupted = [round(t - t_apply, 3) for t, s in status if t_apply <= t <= t_lock and s["SafeState"] == 1]
+    if interrupted:
+        assert IN_VM, f"the ECU went to its safe state at t = {interrupted} s during `wetclutch engage` " \
+                      f"natively (worst PressureCmd gap {worst_gap_ms:.1f} ms)"
+        print(f"NOTE: the emulated guest stalled: safe state at t = {interrupted} s during the engagement "
+              f"(worst PressureCmd gap {worst_gap_ms:.1f} ms); energies of the interrupted engagement not checked")
     else:
-        assert IN_VM, "the ECU overran during `wetclutch engage` natively"
-        print(f"NOTE: the ECU overran during the engagement (emulated guest); CLI energy {row['energy_J']} J "
-              f"from receive times not checked")
-    # The ECU's engagement energy as the CLI logged it, first EnergyWear after lock-up: 5 %.
-    ew = DB.get_message_by_name("EnergyWear").frame_id
-    after = [DB.decode_message(ew, m.data)["EnergyEngage_kJ"] * 1e3 for m in by_id.get(ew, [])
-             if m.timestamp > t_lock]
-    assert after, "no EnergyWear frame after lock-up in the CLI's log"
-    assert abs(after[0] - e_ref_J) <= 0.05 * e_ref_J, f"ECU energy at lock-up {after[0]} J vs {e_ref_J:.1f} J"
-    # The ECU saw no bad frame from the CLI during the whole engagement.
+        assert IN_VM or worst_gap_ms < 25.0, f"PressureCmd gap {worst_gap_ms:.1f} ms natively"
+        # The CLI integrates torque x slip over the frames' timestamps. That is faithful unless
+        # the ECU stepped late (FaultOverrun: it then catches up in a burst and the timestamps
+        # bunch up), which happens in the emulated guest: there the check needs an on-time run.
+        rig = DB.get_message_by_name("RigCmd").frame_id
+        t_coast = next((m.timestamp for m in by_id.get(rig, []) if DB.decode_message(rig, m.data,
+                        decode_choices=False)["RigMode"] == 2), None)
+        assert t_coast is not None, "no RigCmd COAST in the CLI's log"
+        overrun = any(s["FaultOverrun"] == 1 for t, s in status if t_coast <= t <= t_lock + 0.3)
+        if not overrun:
+            assert abs(float(row["energy_J"]) - e_ref_J) <= 0.10 * e_ref_J, \
+                f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
+        else:
+            assert IN_VM, "the ECU overran during `wetclutch engage` natively"
+            print(f"NOTE: the ECU overran during the engagement (emulated guest); CLI energy {row['energy_J']} J "
+                  f"from receive times not checked")
+        # The ECU's engagement energy as the CLI logged it, first EnergyWear after lock-up: 5 %.
+        ew = DB.get_message_by_name("EnergyWear").frame_id
+        after = [DB.decode_message(ew, m.data)["EnergyEngage_kJ"] * 1e3 for m in by_id.get(ew, [])
+                 if m.timestamp > t_lock]
+        assert after, "no EnergyWear frame after lock-up in the CLI's log"
+        assert abs(after[0] - e_ref_J) <= 0.05 * e_ref_J, f"ECU energy at lock-up {after[0]} J vs {e_ref_J:.1f} J"
+        # ... and as the CLI reports it ("energy (ECU)", the engagement's EnergyEngage).
+        assert abs(float(row["ecu_energy_J"]) - e_ref_J) <= 0.05 * e_ref_J, \
+            f"CLI reports ECU energy {row['ecu_energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
+    print(f"worst PressureCmd gap during the engagement {worst_gap_ms:.1f} ms")
+    # The ECU saw no bad frame from the CLI during the whole run.
     d = monitor.diag(time.time())
     assert d["CrcErrors"] == 0 and d["SeqErrors"] == 0 and d["Malformed"] == 0, d
     assert monitor.since(t0, "Status")
-    # The CLI keeps the 10 ms PressureCmd cycle from a Python thread. Natively it must never let
-    # the ECU time out; in the emulated guest a stall can, and then the ECU starts a new
-    # engagement after the lock-up (EnergyEngage restarts), so its "energy (ECU)" is only
-    # checked when no timeout happened.
-    if d["Timeouts"] == 0:
-        assert abs(float(row["ecu_energy_J"]) - e_ref_J) <= 0.05 * e_ref_J, \
-            f"CLI reports ECU energy {row['ecu_energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
-    else:
-        assert IN_VM, f"the ECU timed out {d['Timeouts']} times during `wetclutch engage`"
-        print(f"NOTE: {d['Timeouts']} command timeout(s) during `wetclutch engage` (the CLI's TX thread "
-              f"stalled in the emulated guest); CLI's 'energy (ECU)' {row['ecu_energy_J']} J not checked")
 
 
 def test_wetclutch_log_records_the_bus(ecu, monitor, tmp_path):

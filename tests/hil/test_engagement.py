@@ -66,20 +66,9 @@ def _offline(tmp_path, duration_s: float) -> list[dict]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
-def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus, tmp_path):
-    cfg = ini()
-    speed0_rpm = cfg.getfloat("rig", "speed_in_rpm")
-    j_kgm2 = cfg.getfloat("rig", "j_in_kgm2")
-    faces = cfg.getint("clutch", "faces")
-    ri, ro = cfg.getfloat("clutch", "r_inner_m"), cfg.getfloat("clutch", "r_outer_m")
-    rm = (ri + ro) / 2 if cfg.get("clutch", "pressure_law") == "uniform_wear" else \
-        2.0 / 3.0 * (ro ** 3 - ri ** 3) / (ro ** 2 - ri ** 2)
-    area, spring = cfg.getfloat("clutch", "piston_area_m2"), cfg.getfloat("clutch", "spring_force_N")
-    gap = cfg.getfloat("oil", "drag_gap_m")
-    eta = _walther_eta_Pa_s(cfg, cfg.getfloat("oil", "temp_C"))
-    w0 = speed0_rpm * math.pi / 30
-    drag_bound_Nm = faces * math.pi * eta * w0 * (ro ** 4 - ri ** 4) / (2 * gap) if gap > 0 else 0.0
-
+def _engage(ecu, monitor, bus, speed0_rpm: float) -> dict:
+    """One engagement on the running ECU: SPIN_UP, COAST and at once the pressure step, until
+    LOCKED and 0.5 s more. Returns the times and the Status/Speeds timeline."""
     cyc = PressureCycle(bus, 0.0)
     reach_normal(monitor, 0.0, ecu.t_started, tol_kPa=0.5)
     t_spin = time.time()
@@ -102,6 +91,52 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
                    if f.decode()["Pressure_kPa"] == P_STEP_kPa]
     assert step_frames, "the pressure step never appeared on the bus"
     t_p = step_frames[0].t
+    # Status frames in order, each paired with the Speeds frame the ECU sent in the same step;
+    # time since the step is the Status receive time minus that of the first step command.
+    rows = _timeline(monitor, t_cmd - 0.2, t_stop - 0.06)
+    for r in rows:
+        r["tau"] = r["t"] - t_p
+    lock_row = next(r for r in rows if r["tau"] > 0 and r["st"]["ClutchState"] == 2)
+    # A safe state between the step and the lock-up (a command timeout) opens the pack and
+    # re-applies it: not the engagement the offline run computes.
+    safe = [round(r["tau"], 3) for r in rows if 0 <= r["tau"] <= lock_row["tau"] and r["st"]["SafeState"] == 1]
+    return dict(pre=pre, locked=locked, t_cmd=t_cmd, t_stop=t_stop, t_p=t_p, rows=rows,
+                t_lock_bus=lock_row["tau"], safe=safe)
+
+
+def test_engagement_status_torque_lockup_and_offline_agreement(ecu, ecu_factory, monitor, bus, tmp_path):
+    cfg = ini()
+    speed0_rpm = cfg.getfloat("rig", "speed_in_rpm")
+    j_kgm2 = cfg.getfloat("rig", "j_in_kgm2")
+    faces = cfg.getint("clutch", "faces")
+    ri, ro = cfg.getfloat("clutch", "r_inner_m"), cfg.getfloat("clutch", "r_outer_m")
+    rm = (ri + ro) / 2 if cfg.get("clutch", "pressure_law") == "uniform_wear" else \
+        2.0 / 3.0 * (ro ** 3 - ri ** 3) / (ro ** 2 - ri ** 2)
+    area, spring = cfg.getfloat("clutch", "piston_area_m2"), cfg.getfloat("clutch", "spring_force_N")
+    gap = cfg.getfloat("oil", "drag_gap_m")
+    eta = _walther_eta_Pa_s(cfg, cfg.getfloat("oil", "temp_C"))
+    w0 = speed0_rpm * math.pi / 30
+    drag_bound_Nm = faces * math.pi * eta * w0 * (ro ** 4 - ri ** 4) / (2 * gap) if gap > 0 else 0.0
+
+    attempts = 2 if IN_VM else 1
+    for attempt in range(1, attempts + 1):
+        e = ecu if attempt == 1 else ecu_factory()
+        if attempt > 1:
+            monitor.wait_for("Status", lambda _d: True, WAIT_S, after=e.t_started, what="Status of the new ECU")
+        eng = _engage(e, monitor, bus, speed0_rpm)
+        if not eng["safe"]:
+            break
+        # Natively a safe state here is a defect; in the emulated guest a stall of the whole
+        # guest (the kernel's BCM and the ECU together) can time the command out: the run is
+        # repeated once on a fresh ECU (same initial temperature), since the offline reference
+        # knows no interruption.
+        assert IN_VM and attempt < attempts, \
+            f"the ECU went to its safe state at t = {eng['safe']} s after the step, before the lock-up"
+        print(f"NOTE: attempt {attempt}: guest stall, safe state at t = {eng['safe']} s before the lock-up; "
+              f"repeating the engagement on a fresh ECU")
+        assert e.stop() == 0, "wetclutch-ecu did not exit 0 on SIGTERM"
+    pre, locked, t_cmd, t_stop, t_p, rows = (eng[k] for k in ("pre", "locked", "t_cmd", "t_stop", "t_p", "rows"))
+    t_lock_bus = eng["t_lock_bus"]
     # Status and Speeds keep their 10 ms DBC period through the engagement (wall clock, mean).
     for name in ("Status", "Speeds"):
         span = [f.t for f in monitor.since(t_p, name) if f.t <= locked.t + 0.4]
@@ -114,14 +149,6 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, monitor, bus
         f"speed at the step {speed_at_step} rpm, {t_p - t_cmd:.3f} s after COAST (config {speed0_rpm} rpm)"
     # Open clutch before the step: drag only, no clamp force.
     assert pre and all(abs(s["Torque_Nm"]) <= drag_bound_Nm * 1.05 + 0.1 for s in pre), (pre[:2], drag_bound_Nm)
-
-    # Status frames in order, each paired with the Speeds frame the ECU sent in the same step;
-    # time since the step is the Status receive time minus that of the first step command.
-    rows = _timeline(monitor, t_cmd - 0.2, t_stop - 0.06)
-    for r in rows:
-        r["tau"] = r["t"] - t_p
-    lock_row = next(r for r in rows if r["tau"] > 0 and r["st"]["ClutchState"] == 2)
-    t_lock_bus = lock_row["tau"]
 
     # Torque follows the pressure: n*mu*F*Rm (Mu from Status, Force from Speeds of the same step).
     checked = 0

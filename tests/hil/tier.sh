@@ -80,6 +80,17 @@ if tot["skipped"]:
 if rc != 0 and not bad:
     bad.append(f"the suite exited with status {rc}")
 if bad:
+    # The failures' own messages last, where a CI log's tail shows them.
+    for case in root.iter("testcase"):
+        for kind in ("failure", "error"):
+            for el in case.findall(kind):
+                text = (el.get("message") or "").strip()
+                body = (el.text or "").strip().splitlines()
+                where = [ln for ln in body if ln.startswith(("E ", "E\t"))][:12]
+                print(f"HIL: {kind.upper()} {case.get('classname')}::{case.get('name')}: {text[:600]}",
+                      file=sys.stderr)
+                for ln in where:
+                    print(f"HIL:   {ln[:300]}", file=sys.stderr)
     print("HIL: FAILED: " + "; ".join(bad), file=sys.stderr)
     sys.exit(1)
 print("HIL: tier passed")
