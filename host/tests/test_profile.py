@@ -14,14 +14,14 @@ def test_step_and_ramp():
     assert r(3.0) == pytest.approx(1000.0)
 
 
-def test_csv_profile_interpolates(tmp_path):
+def test_csv_profile_holds_each_row(tmp_path):
     f = tmp_path / "p.csv"
     f.write_text("t_s,pressure_kPa\n# comment\n0.1,200\n0.3,600\n\n0.5,100\n")
     p = profile.parse(str(f))
     assert p(0.05) == 0.0          # nothing commanded before the first point
-    assert p(0.2) == pytest.approx(400.0)
-    assert p(0.4) == pytest.approx(350.0)
-    assert p(9.0) == pytest.approx(100.0)
+    assert p(0.1) == 200.0 and p(0.2) == 200.0 and p(0.2999) == 200.0
+    assert p(0.3) == 600.0 and p(0.4) == 600.0
+    assert p(0.5) == 100.0 and p(9.0) == 100.0
     assert p.peak_kPa == 600.0
 
 

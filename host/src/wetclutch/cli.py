@@ -96,8 +96,9 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
     e.add_argument("--config", help="the ECU's config INI: default --speed-rpm from [rig] "
                    "speed_in_rpm, pressure limit, 1/2 J w^2 check, mu-v plot in m/s")
     e.add_argument("--profile", default="step:1000",
-                   help="step:KPA, ramp:KPA:SECONDS or FILE.csv of t_s,pressure_kPa "
-                        "(default step:1000)")
+                   help="step:KPA, ramp:KPA:SECONDS (linear) or FILE.csv of t_s,pressure_kPa "
+                        "(each row held until the next, as wetclutch-ecu --offline does; "
+                        "default step:1000)")
     e.add_argument("--speed-rpm", type=_positive(float, "--speed-rpm"),
                    help="input speed before the apply")
     e.add_argument("--timeout-s", type=_positive(float, "--timeout-s"), default=10.0,
@@ -120,7 +121,7 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
                     "(optionally a RigCmd/RigLoadCmd first)")
     grp = s.add_mutually_exclusive_group()
     grp.add_argument("--pressure-kpa", type=_finite, help="constant pressure (default 0)")
-    grp.add_argument("--profile", help="step:KPA, ramp:KPA:SECONDS or FILE.csv")
+    grp.add_argument("--profile", help="step:KPA, ramp:KPA:SECONDS or FILE.csv (rows held)")
     s.add_argument("--duration", type=_positive(float, "--duration"),
                    help="stop after S seconds instead of Ctrl-C")
     s.add_argument("--clear-faults", action="store_true", help="set ClearFaults for 3 cycles")

@@ -1,4 +1,8 @@
-"""Pressure profiles: ``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file of ``t_s,pressure_kPa``."""
+"""Pressure profiles: ``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file of ``t_s,pressure_kPa``.
+
+A CSV file means what it means to ``wetclutch-ecu --offline``: each row's pressure is held
+until the next row, so the same file commands the same pressure on the bus and offline.
+A ramp rises linearly."""
 from __future__ import annotations
 
 import bisect
@@ -23,17 +27,20 @@ def check_pressure(pressure_kPa: float, where: str = "pressure",
 
 
 class Profile:
-    """Piecewise-linear pressure against time since the start of the apply.
+    """Pressure against time since the start of the apply, through its points: held from
+    each point to the next (``hold``, as CSV rows are) or linear between them.
 
     0 before the first point, the last value held after the end.
     """
 
-    def __init__(self, times_s: Sequence[float], pressures_kPa: Sequence[float], name: str) -> None:
+    def __init__(self, times_s: Sequence[float], pressures_kPa: Sequence[float], name: str,
+                 hold: bool = False) -> None:
         if len(times_s) != len(pressures_kPa) or not times_s:
             raise UsageError(f"profile {name}: needs at least one (t_s, pressure_kPa) point")
         self.times_s = tuple(float(t) for t in times_s)
         self.pressures_kPa = tuple(float(p) for p in pressures_kPa)
         self.name = name
+        self.hold = hold
 
     def __call__(self, t_s: float) -> float:
         ts, ps = self.times_s, self.pressures_kPa
@@ -43,6 +50,8 @@ class Profile:
             return ps[-1]
         i = bisect.bisect_right(ts, t_s)
         t0, t1, p0, p1 = ts[i - 1], ts[i], ps[i - 1], ps[i]
+        if self.hold:
+            return p0
         return p0 + (p1 - p0) * (t_s - t0) / (t1 - t0)
 
     @property
@@ -80,7 +89,8 @@ def _number(text: str, where: str) -> float:
 
 
 def from_csv(path: str | Path) -> Profile:
-    """Reads ``t_s,pressure_kPa`` rows (an optional header line, ``#`` comments allowed)."""
+    """Reads ``t_s,pressure_kPa`` rows (an optional header line, ``#`` comments allowed);
+    each pressure holds until the next row."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -108,7 +118,7 @@ def from_csv(path: str | Path) -> Profile:
         pressures.append(p_kPa)
     if not times:
         raise UsageError(f"profile {path}: no data rows (expected t_s,pressure_kPa)")
-    return Profile(times, pressures, str(path))
+    return Profile(times, pressures, str(path), hold=True)
 
 
 def _looks_numeric(text: str) -> bool:

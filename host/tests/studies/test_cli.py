@@ -68,7 +68,7 @@ def test_sweep_other_usage_errors(default_ini, tmp_path):
     assert_one_line_error(run_cli("sweep", "--config", cfg, "--vary", "clutch.faces=2,4",
                                   "--set", "clutch.nokey=3"), "sweep", "unknown config key")
     assert_one_line_error(run_cli("sweep", "--config", cfg, "--vary", "clutch.faces=2,4",
-                                  "--profile", "step:abc"), "sweep", "bad profile")
+                                  "--profile", "step:abc"), "sweep", "profile 'step:abc': 'abc' is not a number")
     assert_one_line_error(run_cli("sweep", "--config", cfg, "--vary", "clutch.faces=2,4",
                                   "--duration-s", "-1"), "sweep", "--duration-s")
     assert_one_line_error(run_cli("sweep", "--config", str(tmp_path / "none.ini"), "--vary",

@@ -102,3 +102,33 @@ def test_config_keys_checked(default_ini):
     with pytest.raises(StudyError, match="not found"):
         load_config("/nonexistent/x.ini")
     assert math.isfinite(float(cfg.get("clutch", "r_inner_m")))
+
+
+def test_one_csv_means_one_pressure_history_for_engage_sweep_and_the_offline_ecu(tmp_path, ecu, default_ini):
+    """`wetclutch engage --profile F.csv` (wetclutch.profile), `wetclutch sweep --profile F.csv`
+    (parse_profile) and `wetclutch-ecu --offline F.csv` all hold each row until the next one."""
+    import csv
+    import subprocess
+
+    from wetclutch import profile as host_profile
+
+    f = tmp_path / "p.csv"
+    f.write_text("t_s,pressure_kPa\n0,0\n0.0105,200\n0.0307,600\n0.0505,100\n")
+    engage = host_profile.parse(str(f))
+    sweep = parse_profile(str(f))
+    out = tmp_path / "trace.csv"
+    r = subprocess.run([str(ecu), "--offline", str(f), "--out", str(out), "--config", str(default_ini),
+                        "--duration", "0.08"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    dt = float(rows[1]["t_s"]) - float(rows[0]["t_s"])
+    assert len(rows) == 81 and dt == pytest.approx(0.001)
+    checked = 0
+    for row in rows[1:]:
+        t_start = float(row["t_s"]) - dt          # a row shows the step that ends at its t_s
+        held = next(p for t, p in zip(reversed(sweep.t_s), reversed(sweep.pressure_kPa)) if t <= t_start + 1e-12)
+        assert float(row["pressure_cmd_kPa"]) == pytest.approx(engage(t_start), abs=1e-3), row
+        assert held == engage(t_start)
+        checked += 1
+    assert checked == 80
+    assert {engage(t) for t in (0.02, 0.03)} == {200.0} and engage(0.0306) == 200.0 and engage(0.031) == 600.0

@@ -295,48 +295,26 @@ class Profile:
                        f"{self.source} scaled to {pressure_kPa:g} kPa", self.constant)
 
 
+RAMP_STEPS = 50  # a ramp becomes this many held rows for the offline ECU
+
+
 def parse_profile(spec: str) -> Profile:
-    """``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file with columns ``t_s,pressure_kPa``."""
-    if spec.startswith("step:"):
-        p = _num(spec[5:], spec, "profile")
-        if p < 0:
-            raise StudyError(f"bad profile '{spec}': pressure must be >= 0")
-        return Profile((0.0,), (p,), spec)
-    if spec.startswith("ramp:"):
-        parts = spec.split(":")
-        if len(parts) != 3:
-            raise StudyError(f"bad profile '{spec}': expected ramp:KPA:SECONDS")
-        p, t = _num(parts[1], spec, "profile"), _num(parts[2], spec, "profile")
-        if p < 0 or t <= 0:
-            raise StudyError(f"bad profile '{spec}': need KPA >= 0 and SECONDS > 0")
-        n = 50
-        ts = tuple(t * i / n for i in range(n + 1))
-        return Profile(ts, tuple(p * i / n for i in range(n + 1)), spec)
-    path = Path(spec)
-    if not path.is_file():
-        raise StudyError(f"bad profile '{spec}': expected step:KPA, ramp:KPA:SECONDS or a CSV file")
-    ts_l: list[float] = []
-    ps_l: list[float] = []
-    with path.open(encoding="utf-8") as fh:
-        header = [h.strip() for h in fh.readline().strip().split(",")]
-        if "t_s" not in header or "pressure_kPa" not in header:
-            raise StudyError(f"profile {path}: header must contain t_s and pressure_kPa")
-        it, ip = header.index("t_s"), header.index("pressure_kPa")
-        for lineno, line in enumerate(fh, start=2):
-            if not line.strip():
-                continue
-            cols = line.strip().split(",")
-            try:
-                t, p = float(cols[it]), float(cols[ip])
-            except (ValueError, IndexError):
-                raise StudyError(f"profile {path} line {lineno}: bad row '{line.strip()}'") from None
-            if ts_l and t <= ts_l[-1]:
-                raise StudyError(f"profile {path} line {lineno}: t_s must increase")
-            ts_l.append(t)
-            ps_l.append(p)
-    if not ts_l:
-        raise StudyError(f"profile {path}: no rows")
-    return Profile(tuple(ts_l), tuple(ps_l), str(path))
+    """``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file ``t_s,pressure_kPa``: read and checked
+    by ``wetclutch.profile`` (the parser of ``wetclutch engage``), as offline ECU rows."""
+    from ..errors import UsageError
+    from ..profile import parse
+
+    try:
+        prof = parse(spec)
+    except UsageError as exc:
+        raise StudyError(str(exc)) from None
+    if prof.hold or len(prof.times_s) == 1:
+        return Profile(prof.times_s, prof.pressures_kPa, spec)
+    # linear between points (a ramp): held rows every 1/RAMP_STEPS of each segment
+    ts: list[float] = [prof.times_s[0]]
+    for t0, t1 in zip(prof.times_s, prof.times_s[1:]):
+        ts.extend(t0 + (t1 - t0) * i / RAMP_STEPS for i in range(1, RAMP_STEPS + 1))
+    return Profile(tuple(ts), tuple(prof(t) for t in ts), spec)
 
 
 def as_sequence(x: object) -> Sequence[object]:
