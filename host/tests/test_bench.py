@@ -89,6 +89,7 @@ def test_ramp_engagement_matches_closed_form(channel):
                    - J * w0, 0.0, 0.5)
     with FakeEcu(channel) as ecu, wetclutch.Bench(interface="virtual", channel=channel) as bench:
         r = bench.engage(profile.ramp(200.0, 0.5), speed_rpm=1000.0, timeout_s=3.0)
+        late_s = bench.tx_worst_late_s     # the sender thread's worst lateness against its slot
     assert r.locked
     # the ramp reaches the ECU as 10 ms samples of the bench's sender, each applied from the
     # ECU's next cycle (up to a cycle late) and the lock reported at the end of its cycle; a
@@ -97,12 +98,13 @@ def test_ramp_engagement_matches_closed_form(channel):
 
     def torque_at(t):
         return k * (t - TAU * (1 - math.exp(-t / TAU)))
-    # the torque rises to lock-up; the peak is the last slipping sample (up to one cycle before
-    # it), of a command that reached the ECU up to one cycle late and was held for a cycle
-    # a ramp delayed by a constant d locks at t_lock + d with the torque T(t_lock) whatever d
-    # is; the peak is the last slipping sample, up to a cycle before the lock; the 10 ms
-    # staircase of held samples varies d within a cycle
-    assert torque_at(t_lock - 2 * CYCLE_S) <= r.peak_torque_Nm <= torque_at(t_lock + CYCLE_S)
+    # the torque rises to lock-up; a ramp delayed by a constant d locks at t_lock + d with the
+    # torque T(t_lock) whatever d is; the peak is the last slipping sample, up to a cycle
+    # before the lock; the 10 ms staircase of held samples varies d within a cycle; a sender
+    # thread that stalls (a loaded host) holds its last value meanwhile, so by its measured
+    # worst lateness the last slipping samples may carry an older command
+    assert torque_at(t_lock - 2 * CYCLE_S - late_s) <= r.peak_torque_Nm <= torque_at(t_lock + CYCLE_S), \
+        f"peak {r.peak_torque_Nm:.2f} N m, sender worst lateness {late_s * 1e3:.1f} ms"
     assert_impulse_balance(r)
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
 
