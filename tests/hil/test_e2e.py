@@ -96,11 +96,33 @@ def test_wrong_crc_repeated_counter_wrong_dlc_ignored_and_counted(ecu, monitor, 
 
     sent = [_classify(f.data) for f in monitor.since(t_bad, "PressureCmd") if f.t <= t_clean]
     n = {k: sent.count(k) for k in ("crc", "repeat", "dlc", "valid")}
-    print(f"bad frames on the bus {n}; DiagRx deltas {delta}")
+    # What the ECU must have counted between the two DiagRx snapshots: the receive checks
+    # (firmware_sim/README.md, 3/4/6) walked over every PressureCmd on the bus in between. Beyond
+    # the injected frames this includes a switch of sender whose first counter equals the last
+    # accepted one (the BCM task stopped on counter 0 and the next starts at 0): a real repeat.
+    window = monitor.since(d0_frame.t - 1.0, "PressureCmd")
+    before = [f for f in window if f.t < d0_frame.t]
+    last = before[-1].data[1] & 0x0F if before else None
+    expect = {"CrcErrors": 0, "SeqErrors": 0, "Malformed": 0}
+    for f in window:
+        if not d0_frame.t <= f.t < d1_frame.t:
+            continue
+        if len(f.data) != 8:
+            expect["Malformed"] += 1
+        elif not e2e.p01.e2e_p01_check(bytearray(f.data), data_id("PressureCmd")):
+            expect["CrcErrors"] += 1
+        elif (f.data[1] & 0x0F) == last:
+            expect["SeqErrors"] += 1
+        else:
+            last = f.data[1] & 0x0F
+    print(f"bad frames on the bus {n}; expected counts {expect}; DiagRx deltas {delta}")
     assert n["crc"] >= 5 and n["repeat"] >= 5 and n["dlc"] >= 5, f"bad frames on the bus: {n}"
-    assert delta["CrcErrors"] == n["crc"], f"wrong-CRC frames sent {n['crc']}, counted {delta}"
-    assert delta["SeqErrors"] == n["repeat"], f"repeated-counter frames sent {n['repeat']}, counted {delta}"
-    assert delta["Malformed"] == n["dlc"], f"7-byte frames sent {n['dlc']}, counted {delta}"
+    # (n counts the injected kinds by content; expect is what reached the ECU, the only exact one)
+    assert min(expect.values()) >= 5 and expect["SeqErrors"] <= n["repeat"] + 2, (expect, n)
+    assert delta["CrcErrors"] == expect["CrcErrors"], f"wrong-CRC frames sent {n['crc']}, counted {delta}"
+    assert delta["SeqErrors"] == expect["SeqErrors"], \
+        f"repeated-counter frames on the bus {expect['SeqErrors']} ({n['repeat']} injected), counted {delta}"
+    assert delta["Malformed"] == expect["Malformed"], f"7-byte frames sent {n['dlc']}, counted {delta}"
 
     # Ignored: none of the 2500 kPa frames reached the actuator, normal operation held.
     applied = [f.decode()["PressureAct_kPa"] for f in monitor.since(t_bad, "Speeds") if f.t <= t_clean]
