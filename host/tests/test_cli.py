@@ -120,13 +120,21 @@ def test_out_of_range_pressure():
 
 def test_config_limits_and_defaults(tmp_path):
     ini = tmp_path / "ecu.ini"
-    ini.write_text("[clutch]\nmax_pressure_kPa = 500 ; comment\n[rig]\ntype = inertia_stop\n")
+    ini.write_text("[clutch]\n; the actuator's limit\nmax_pressure_kPa = 500\n[rig]\ntype = inertia_stop\n")
     p = run_cli("-i", "virtual", "engage", "--config", ini, "--profile", "step:800")
     assert_one_line_error(p, 2, "above the ECU's [clutch] max_pressure_kPa 500 kPa")
     p = run_cli("-i", "virtual", "engage", "--config", ini, "--profile", "step:400")
     assert_one_line_error(p, 2, "give --speed-rpm N")
     p = run_cli("-i", "virtual", "engage", "--config", tmp_path / "nope.ini")
-    assert_one_line_error(p, 2, "cannot read config")
+    assert_one_line_error(p, 2, "config file not found")
+    # keys match case-insensitively, as in wetclutch-ecu
+    ini.write_text("[clutch]\nMax_Pressure_KPA = 500\n")
+    p = run_cli("-i", "virtual", "engage", "--config", ini, "--profile", "step:800", "--speed-rpm", "100")
+    assert_one_line_error(p, 2, "above the ECU's [clutch] max_pressure_kPa 500 kPa")
+    # an inline comment is part of the value for wetclutch-ecu (inih): rejected here too
+    ini.write_text("[clutch]\nmax_pressure_kPa = 500 ; comment\n")
+    p = run_cli("-i", "virtual", "engage", "--config", ini, "--profile", "step:400")
+    assert_one_line_error(p, 2, "[clutch] max_pressure_kPa = '500 ; comment' is not a number")
 
 
 def test_bad_output_names(tmp_path):

@@ -178,16 +178,12 @@ def _bench_from_args(args: argparse.Namespace):
 
 
 def _read_ecu_config(path: str) -> dict[str, Any]:
-    import configparser
+    from . import ecuconfig
 
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"))
     try:
-        with open(path, encoding="utf-8") as fh:
-            cp.read_file(fh)
-    except OSError as exc:
-        raise UsageError(f"cannot read config {path}: {exc.strerror or exc}") from None
-    except configparser.Error as exc:
-        raise UsageError(f"bad config {path}: {str(exc).splitlines()[0]}") from None
+        cp = ecuconfig.read(path, keep_case=False)   # keys match case-insensitively, as in the ECU
+    except ecuconfig.ConfigReadError as exc:
+        raise UsageError(str(exc)) from None
 
     def num(section: str, key: str) -> Optional[float]:
         if not cp.has_option(section, key):

@@ -132,3 +132,28 @@ def test_one_csv_means_one_pressure_history_for_engage_sweep_and_the_offline_ecu
         checked += 1
     assert checked == 80
     assert {engage(t) for t in (0.02, 0.03)} == {200.0} and engage(0.0306) == 200.0 and engage(0.031) == 600.0
+
+
+def test_configs_are_read_as_the_ecu_reads_them(tmp_path, ecu, default_ini):
+    """Full-line comments only: a config wetclutch-ecu refuses for an inline comment is refused
+    by the studies too (naming the key), and one it takes is taken."""
+    import subprocess
+
+    text = default_ini.read_text()
+    assert "\nfaces = " in text
+    bad = tmp_path / "inline.ini"
+    import re
+    bad.write_text(re.sub(r"\nr_outer_m = ([^\n]*)", r"\nr_outer_m = \1 ; note",
+                          text.replace("\nfaces = ", "\n; a full-line comment\nfaces = ", 1), count=1))
+    prof = tmp_path / "p.csv"
+    prof.write_text("t_s,pressure_kPa\n0,100\n")
+    r = subprocess.run([str(ecu), "--offline", str(prof), "--out", str(tmp_path / "t.csv"), "--config", str(bad),
+                        "--duration", "0.01"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 3 and "r_outer_m" in r.stderr, r.stderr
+    cfg = load_config(bad)
+    assert cfg.get("clutch", "r_outer_m").endswith(" ; note")
+    with pytest.raises(StudyError, match="r_outer_m"):
+        from wetclutch.studies.common import get_float
+        get_float(cfg, "clutch.r_outer_m")
+    ok = load_config(default_ini)
+    assert get_float(ok, "clutch.r_outer_m") == float(re.search(r"\nr_outer_m = ([^\n]*)", text).group(1))

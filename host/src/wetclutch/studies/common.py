@@ -1,8 +1,8 @@
 """Shared pieces of the studies: config files, value ranges, pressure profiles, locating the
 build products (the offline ECU and the ctypes build of the C library).
 
-Configs are the ECU's INI files (parsed by inih on the C side). configparser reads them with the
-key case kept (``spring_force_N`` is not ``spring_force_n``) and ``;``/``#`` inline comments.
+Configs are the ECU's INI files, read by ``wetclutch.ecuconfig`` as inih reads them on the C
+side: key case kept (``spring_force_N`` is not ``spring_force_n``), full-line comments only.
 """
 from __future__ import annotations
 
@@ -15,6 +15,8 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+from .. import ecuconfig as _ecuconfig
 
 
 class StudyError(Exception):
@@ -74,24 +76,14 @@ def find_pylib(explicit: str | os.PathLike[str] | None = None) -> Path:
 # --------------------------------------------------------------------------------------------
 
 def new_parser() -> configparser.ConfigParser:
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None,
-                                   strict=True)
-    cp.optionxform = str  # type: ignore[assignment,method-assign]  # keep key case as inih does
-    return cp
+    return _ecuconfig.new_parser()
 
 
 def load_config(path: str | os.PathLike[str]) -> configparser.ConfigParser:
-    p = Path(path)
-    if not p.is_file():
-        raise StudyError(f"config file not found: {p}")
-    cp = new_parser()
     try:
-        with p.open(encoding="utf-8") as fh:
-            cp.read_file(fh, source=str(p))
-    except (configparser.Error, UnicodeDecodeError) as exc:
-        first = str(exc).splitlines()[0]
-        raise StudyError(f"cannot parse config {p}: {first}") from None
-    return cp
+        return _ecuconfig.read(path)
+    except _ecuconfig.ConfigReadError as exc:
+        raise StudyError(str(exc)) from None
 
 
 def split_key(key: str) -> tuple[str, str]:
