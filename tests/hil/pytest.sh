@@ -9,6 +9,6 @@ PY=${PY:-$ROOT/.venv/bin/python}
 mkdir -p "$RES"
 cd "$ROOT"
 export PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg
-"$PY" -m pytest -p no:cacheprovider -v -rfEs --durations=0 \
+"$PY" -m pytest -p no:cacheprovider -v -rfEsP --durations=0 \
     --junitxml="$RES/junit.xml" -o junit_suite_name=hil "$@" tests/hil 2>&1 | tee "$RES/pytest.log"
 exit "${PIPESTATUS[0]}"

@@ -92,8 +92,11 @@ def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
                 f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J"
         else:
             assert IN_VM, "the ECU overran during `wetclutch engage` natively"
+            # bunched timestamps blur the integral, not its size (10 guest runs: within 3.6 %)
+            assert abs(float(row["energy_J"]) - e_ref_J) <= 0.25 * e_ref_J, \
+                f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J (25 % after an overrun)"
             print(f"NOTE: the ECU overran during the engagement (emulated guest); CLI energy {row['energy_J']} J "
-                  f"from receive times not checked")
+                  f"checked to 25 % only")
         # The ECU's engagement energy as the CLI logged it, first EnergyWear after lock-up: 5 %.
         ew = DB.get_message_by_name("EnergyWear").frame_id
         after = [DB.decode_message(ew, m.data)["EnergyEngage_kJ"] * 1e3 for m in by_id.get(ew, [])

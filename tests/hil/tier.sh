@@ -50,6 +50,8 @@ t1=$(date +%s)
 echo "---- HIL pytest summary ($where) ----"
 if [[ -f "$RES/pytest.log" ]]; then
     grep -E '^(PASSED|FAILED|ERROR|SKIPPED|XFAIL|XPASS) |^=+ .*(passed|failed|error|skipped|no tests ran).* =+$' "$RES/pytest.log" | tail -n 60
+    # what the tests reported about the guest (stalls, repeated runs, unchecked energies)
+    grep -E '^NOTE' "$RES/pytest.log" | sort | uniq -c | sed 's/^ */HIL: /' | head -n 20
 fi
 if [[ -s "$RES/vcan0.txt" ]]; then
     echo "HIL: tests ran on a real vcan0 $where:"
