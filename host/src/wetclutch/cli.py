@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, Callable, Optional, Sequence
@@ -378,8 +380,14 @@ def cmd_log(args: argparse.Namespace) -> int:
               " (Ctrl-C to stop)"), file=sys.stderr)
         end = None if args.duration is None else time.monotonic() + args.duration
         last_show = 0.0
+        # Ctrl-C only sets a flag: a KeyboardInterrupt raised inside on_frame could leave a
+        # frame half-written, or written but not counted.
+        stop = threading.Event()
+        old_handler = None
+        if threading.current_thread() is threading.main_thread():
+            old_handler = signal.signal(signal.SIGINT, lambda _sig, _frame: stop.set())
         try:
-            while end is None or time.monotonic() < end:
+            while (end is None or time.monotonic() < end) and not stop.is_set():
                 msg = bus.recv(timeout=0.05)
                 if msg is not None:
                     logger.on_frame(msg)
@@ -389,8 +397,10 @@ def cmd_log(args: argparse.Namespace) -> int:
                 if tty and now - last_show >= 0.25:
                     print(f"\r{logger.frames} frames", end="", file=sys.stderr, flush=True)
                     last_show = now
-        except KeyboardInterrupt:
-            interrupted = True
+        finally:
+            if old_handler is not None:
+                signal.signal(signal.SIGINT, old_handler)
+        interrupted = stop.is_set()
     finally:
         if logger is not None:
             logger.close()
