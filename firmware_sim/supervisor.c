@@ -11,17 +11,16 @@ void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns)
 }
 
 /* Moves last_valid_ns forward by the part of a gap between own calls beyond one command
- * cycle, unless a valid frame already arrived after the previous call. */
+ * cycle. (A valid frame is only taken at a call, after this, so last_valid_ns <= last_run_ns
+ * here and the shift keeps it below now_ns; have_valid implies an earlier call.) */
 static void uncharge_stall(ecu_supervisor_t *s, uint64_t now_ns)
 {
-    if (s->ran && now_ns > s->last_run_ns + s->stall_ns && s->have_valid &&
-        s->last_valid_ns <= s->last_run_ns) {
+    if (s->have_valid && now_ns > s->last_run_ns + s->stall_ns) {
         s->last_valid_ns += now_ns - s->last_run_ns - s->stall_ns;
     }
-    if (!s->ran || now_ns > s->last_run_ns) {
+    if (now_ns > s->last_run_ns) {
         s->last_run_ns = now_ns;
     }
-    s->ran = true;
 }
 
 void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous)

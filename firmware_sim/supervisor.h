@@ -42,8 +42,7 @@ typedef struct {
     bool     have_valid;
     uint64_t last_valid_ns;     /* shifted forward by the uncharged part of own stalls */
     uint64_t stall_ns;          /* the most of one gap between own calls that is charged */
-    bool     ran;
-    uint64_t last_run_ns;       /* the last call of ecu_sup_pressure_frame or ecu_sup_tick */
+    uint64_t last_run_ns;       /* the latest call of ecu_sup_pressure_frame or ecu_sup_tick */
     uint32_t consecutive_valid;
     uint32_t timeouts;          /* entries into the safe state after start */
     bool     latched[ECU_FAULT_COUNT];

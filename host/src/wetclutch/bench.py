@@ -347,22 +347,30 @@ class Bench:
             listener(msg)
         return True
 
-    def encode(self, message: str, signals: dict[str, float]) -> Any:
-        """A ``can.Message`` for ``message`` with E2E counter and CRC if the DBC asks for it."""
-        import can
-
+    def _payload(self, message: str, signals: dict[str, float]) -> bytes:
+        """The DBC encoding of ``signals`` (unnamed signals 0), before E2E protection."""
         m = self.db.get_message_by_name(message)
         full = {s.name: 0 for s in m.signals}
         full.update(signals)
         try:
-            data = m.encode(full, scaling=True, strict=True)
+            return m.encode(full, scaling=True, strict=True)
         except Exception as exc:
             raise UsageError(f"cannot encode {message}: {exc}") from None
+
+    def _message(self, message: str, data: bytes) -> Any:
+        import can
+
+        m = self.db.get_message_by_name(message)
+        return can.Message(arbitration_id=m.frame_id, is_extended_id=bool(m.is_extended_frame),
+                           data=data, is_rx=False)
+
+    def encode(self, message: str, signals: dict[str, float]) -> Any:
+        """A ``can.Message`` for ``message`` with E2E counter and CRC if the DBC asks for it."""
+        data = self._payload(message, signals)
         sender = self._senders.get(message)
         if sender is not None:
             data = sender.next(data)
-        return can.Message(arbitration_id=m.frame_id, is_extended_id=bool(m.is_extended_frame),
-                           data=data, is_rx=False)
+        return self._message(message, data)
 
     def send(self, message: str, signals: dict[str, float]) -> bool:
         """Sends one frame of ``message`` (E2E added); False if the bus refused it."""
@@ -410,19 +418,13 @@ class Bench:
                 self._tx_stop.wait(delay)
 
     def _kernel_frames(self, signals: dict[str, float]) -> tuple[bytes, ...]:
-        m = self._pressure_msg
-        full = {s.name: 0 for s in m.signals}
-        full.update(signals)
-        data = m.encode(full, scaling=True, strict=True)
+        """The PressureCmd payload protected with each alive counter 0..14 in turn."""
+        data = self._payload(_dbc.PRESSURE_CMD, signals)
         data_id = self._senders[_dbc.PRESSURE_CMD].data_id
         return tuple(protect(data, data_id, c) for c in range(COUNTER_MODULO))
 
     def _messages(self, frames: tuple[bytes, ...]) -> list[Any]:
-        import can
-
-        m = self._pressure_msg
-        return [can.Message(arbitration_id=m.frame_id, is_extended_id=bool(m.is_extended_frame),
-                            data=f, is_rx=False) for f in frames]
+        return [self._message(_dbc.PRESSURE_CMD, f) for f in frames]
 
     def _new_kernel_task(self, messages: list[Any]) -> Any:
         """A BCM cyclic task sending ``messages`` in turn, or None off python-can's socketcan."""
@@ -462,8 +464,7 @@ class Bench:
                 self._k_prev, self._k_frames = self._k_frames, new
         if changed:
             try:
-                with self._tx_lock:
-                    self._k_task.modify_data(self._messages(frames))
+                self._k_task.modify_data(self._messages(frames))   # on the BCM's own socket
             except Exception as exc:
                 self.last_tx_error = exc
                 self.tx_failures += 1

@@ -75,10 +75,6 @@ def find_pylib(explicit: str | os.PathLike[str] | None = None) -> Path:
 # Config files
 # --------------------------------------------------------------------------------------------
 
-def new_parser() -> configparser.ConfigParser:
-    return _ecuconfig.new_parser()
-
-
 def load_config(path: str | os.PathLike[str]) -> configparser.ConfigParser:
     try:
         return _ecuconfig.read(path)
@@ -148,7 +144,7 @@ def write_config(cfg: configparser.ConfigParser, path: str | os.PathLike[str]) -
 
 
 def copy_config(cfg: configparser.ConfigParser) -> configparser.ConfigParser:
-    out = new_parser()
+    out = _ecuconfig.new_parser()
     out.read_dict({s: dict(cfg.items(s)) for s in cfg.sections()})
     return out
 
