@@ -14,6 +14,10 @@ import subprocess
 import sys
 from collections import defaultdict
 
+import os as _os
+sys.path.insert(0, _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), '..', 'bench'))
+from budgets import BUDGETS  # noqa: E402
+
 # Symbols that mean a heap or stdio got linked. newlib's reentrant variants (_malloc_r, _printf_r ...)
 # and the stdio internals (__sinit, __sfp, _fwalk) are included, so an indirect pull is caught too.
 FORBIDDEN = re.compile(
@@ -161,10 +165,10 @@ def main():
     ap.add_argument('--lib1', help='the lumped-only library (-DWC_MAX_RINGS=1)')
     ap.add_argument('--sizes', action='append', default=[], help='objects built from arm/sizes.c')
     ap.add_argument('--objcopy', default='arm-none-eabi-objcopy')
-    ap.add_argument('--state-limit-lumped', type=int, default=128)
-    ap.add_argument('--state-limit-rings16', type=int, default=512)
-    ap.add_argument('--flash-limit-lib', type=int, default=12 * 1024)
-    ap.add_argument('--flash-limit-image', type=int, default=16 * 1024)
+    ap.add_argument('--state-limit-lumped', type=int, default=BUDGETS['state_lumped_B'])
+    ap.add_argument('--state-limit-rings16', type=int, default=BUDGETS['state_rings16_B'])
+    ap.add_argument('--flash-limit-lib', type=int, default=BUDGETS['lib_flash_B'])
+    ap.add_argument('--flash-limit-image', type=int, default=BUDGETS['fw_min_flash_B'])
     args = ap.parse_args()
 
     secs = section_sizes(args.size, args.lib)

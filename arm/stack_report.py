@@ -8,7 +8,7 @@ image (push/vpush/sub sp in the body, bl/blx/b.w to other symbols), which is als
 GCC's numbers. A cycle (recursion), an indirect call or a dynamic frame makes the bound unknown and
 fails the check (exit 1); exceeding --limit is reported (OVER LIMIT) but is not a failure.
 
-usage: stack_report.py --elf IMAGE.elf --objdump arm-none-eabi-objdump --limit 256 \
+usage: stack_report.py --elf IMAGE.elf --objdump arm-none-eabi-objdump --limit 512 \
                        [--public NAME]... [--public-from HEADER]... CI_FILE...
 """
 import argparse
@@ -16,6 +16,10 @@ import re
 import subprocess
 import sys
 from collections import defaultdict
+
+import os as _os
+sys.path.insert(0, _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), '..', 'bench'))
+from budgets import BUDGETS  # noqa: E402
 
 NODE_RE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"')
 EDGE_RE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
@@ -143,7 +147,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--elf', required=True)
     ap.add_argument('--objdump', default='arm-none-eabi-objdump')
-    ap.add_argument('--limit', type=int, default=256)
+    ap.add_argument('--limit', type=int, default=BUDGETS['stack_public_B'])
     ap.add_argument('--public', action='append', default=[])
     ap.add_argument('--public-from', action='append', default=[])
     ap.add_argument('--reachable-only', action='store_true',

@@ -26,6 +26,8 @@ import sys
 import tempfile
 import time
 
+from budgets import BUDGETS
+
 RESULTS = []
 
 
@@ -67,7 +69,7 @@ def callgrind_profile(outfile, n, top=8):
 
 
 def bench_instructions(args):
-    limits = {0: 400, 16: 4000}
+    limits = {0: BUDGETS['step_instructions_lumped'], 16: BUDGETS['step_instructions_rings16']}
     n = args.cg_steps
     for rings, name in ((0, 'lumped'), (16, 'rings16')):
         per = {}
@@ -143,9 +145,10 @@ def bench_offline(args):
     dt = args.dt
     steps = round(last_t / dt)
     sps = steps / best
-    verdict = 'met' if sps >= 2e6 else f'MISSED by {2e6 - sps:.3g} ({sps / 2e6:.2f}x)'
+    need = BUDGETS['offline_steps_per_s']
+    verdict = 'met' if sps >= need else f'MISSED by {need - sps:.3g} ({sps / need:.2f}x)'
     emit('offline_steps_per_s', f'{sps:.4g}  ({steps} steps of {dt * 1e3:g} ms in {best:.3f} s, '
-         f'--every 1000, default.ini; target >= 2e6: {verdict})')
+         f'--every 1000, default.ini; target >= {need:g}: {verdict})')
 
 
 def kv(text):
@@ -285,10 +288,11 @@ def bench_rt(args):
         emit('rt_steps_without_sleep', f'{nosleep} of {total}  (steps run late back-to-back to catch up; '
              f'the probe sees wake-ups only, so its percentiles are a lower bound when this is > 1 %)')
     p99 = float(r['p99_us'])
-    verdict = 'met' if p99 <= 200 else f'MISSED by {p99 - 200:.0f} us'
+    lat = BUDGETS['rt_lateness_p99_us']
+    verdict = 'met' if p99 <= lat else f'MISSED by {p99 - lat:.0f} us'
     emit('rt_lateness_p50_us', r['p50_us'])
     emit('rt_lateness_p99_us', f'{r["p99_us"]}  ({r["samples"]} steps over {args.rt_seconds} s at 1 ms, socketcand; '
-         f'target <= 200 on an idle machine: {verdict})')
+         f'target <= {lat} on an idle machine: {verdict})')
     emit('rt_lateness_max_us', f'{r["max_us"]}  (ECU DiagRt WorstLateness_us {diag.get("WorstLateness_us", "n/a")})')
     emit('overruns', f'{diag.get("Overruns", "n/a")}  (ECU DiagRt Overruns, last frame before SIGTERM)')
     try:

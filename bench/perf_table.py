@@ -12,6 +12,8 @@ import os
 import re
 import sys
 
+from budgets import BUDGETS
+
 
 def read_kv(path):
     out = {}
@@ -41,6 +43,7 @@ def verdict(value, limit, lower_is_better=True, unit=''):
 
 
 def main():
+    B = BUDGETS
     ap = argparse.ArgumentParser()
     ap.add_argument('--build', default='build')
     ap.add_argument('--update')
@@ -60,43 +63,44 @@ def main():
         rows.append(f'| {name} | {shown if value is not None else "n/a"} | {target} | {v} | `{cmd}` |')
 
     v = num(size.get('lib_flash_B'))
-    row('library flash (text+rodata+data, all objects)', v, f'{v:,.0f} B' if v else '', '<= 12 KiB (12 288 B)',
-        verdict(v, 12288, unit=' B'), 'make cross: lib_flash_B')
+    row('library flash (text+rodata+data, all objects)', v, f'{v:,.0f} B' if v else '', f"<= {B['lib_flash_B'] // 1024} KiB ({B['lib_flash_B']:,} B)",
+        verdict(v, B['lib_flash_B'], unit=' B'), 'make cross: lib_flash_B')
     v = num(size.get('fw_min_flash_B'))
-    row('minimal lumped-only image incl. libm/libc and start-up', v, f'{v:,.0f} B' if v else '', '<= 16 KiB (16 384 B)',
-        verdict(v, 16384, unit=' B'), 'make cross: fw_min_flash_B')
+    row('minimal lumped-only image incl. libm/libc and start-up', v, f'{v:,.0f} B' if v else '', f"<= {B['fw_min_flash_B'] // 1024} KiB ({B['fw_min_flash_B']:,} B)",
+        verdict(v, B['fw_min_flash_B'], unit=' B'), 'make cross: fw_min_flash_B')
     v = num(size.get('sizeof_wc_clutch_t_rings1_B'))
-    row('state, lumped (`wc_clutch_t`, WC_MAX_RINGS=1)', v, f'{v:.0f} B' if v else '', '<= 128 B',
-        verdict(v, 128, unit=' B'), 'make cross: sizeof_wc_clutch_t_rings1_B')
+    row('state, lumped (`wc_clutch_t`, WC_MAX_RINGS=1)', v, f'{v:.0f} B' if v else '', f"<= {B['state_lumped_B']} B",
+        verdict(v, B['state_lumped_B'], unit=' B'), 'make cross: sizeof_wc_clutch_t_rings1_B')
     v = num(size.get('sizeof_wc_clutch_t_rings16_B'))
-    row('state, 16 rings (`wc_clutch_t`, WC_MAX_RINGS=16)', v, f'{v:.0f} B' if v else '', '<= 512 B',
-        verdict(v, 512, unit=' B'), 'make cross: sizeof_wc_clutch_t_rings16_B')
+    row('state, 16 rings (`wc_clutch_t`, WC_MAX_RINGS=16)', v, f'{v:.0f} B' if v else '', f"<= {B['state_rings16_B']} B",
+        verdict(v, B['state_rings16_B'], unit=' B'), 'make cross: sizeof_wc_clutch_t_rings16_B')
     v = num(size.get('stack_worst_public_B'))
-    row('worst-case stack of any public function (static, call graph)', v, f'{v:.0f} B' if v else '', '<= 256 B',
-        verdict(v, 256, unit=' B'), 'make cross: stack_worst_public_B')
+    row('worst-case stack of any public function (static, call graph)', v, f'{v:.0f} B' if v else '', f"<= {B['stack_public_B']} B",
+        verdict(v, B['stack_public_B'], unit=' B'), 'make cross: stack_worst_public_B')
     h = size.get('heap_stdio_symbols')
     row('heap / stdio symbols linked', h, h, 'none', 'met' if h == 'none' else '**FOUND**',
         'make cross: heap_stdio_symbols')
     v = num(bench.get('step_instructions_lumped'))
-    row('instructions per lumped step (x86-64, -O2, callgrind)', v, f'{v:,.0f}' if v else '', '<= 400',
-        verdict(v, 400), 'make bench: step_instructions_lumped')
+    row('instructions per lumped step (x86-64, -O2, callgrind)', v, f'{v:,.0f}' if v else '', f"<= {B['step_instructions_lumped']:,}",
+        verdict(v, B['step_instructions_lumped']), 'make bench: step_instructions_lumped')
     v = num(bench.get('step_instructions_rings16'))
-    row('instructions per 16-ring step (x86-64, -O2, callgrind)', v, f'{v:,.0f}' if v else '', '<= 4 000',
-        verdict(v, 4000), 'make bench: step_instructions_rings16')
+    row('instructions per 16-ring step (x86-64, -O2, callgrind)', v, f'{v:,.0f}' if v else '', f"<= {B['step_instructions_rings16']:,}",
+        verdict(v, B['step_instructions_rings16']), 'make bench: step_instructions_rings16')
     v = num(bench.get('offline_steps_per_s'))
     row('offline replay throughput (default config, 8 rings)', v, f'{v / 1e6:.2f} M steps/s' if v else '',
-        '>= 2 M steps/s', verdict(v, 2e6, lower_is_better=False), 'make bench: offline_steps_per_s')
+        f">= {B['offline_steps_per_s'] / 1e6:g} M steps/s", verdict(v, B['offline_steps_per_s'], lower_is_better=False), 'make bench: offline_steps_per_s')
     v = num(bench.get('rt_lateness_p99_us'))
     b = num(bench.get('rt_baseline_p99_us'))
     load = bench.get('rt_loadavg_before', '?')
-    rv = verdict(v, 200, unit=' us')
-    if v is not None and v > 200 and b is not None and b > 200:
+    lat = B['rt_lateness_p99_us']
+    rv = verdict(v, lat, unit=' us')
+    if v is not None and v > lat and b is not None and b > lat:
         rv = (f'**not decidable here**: the machine was not idle (load {load}); a loop that only sleeps '
               f'had p99 {b:,.0f} us by itself')
     row('real-time p99 lateness, 1 ms loop, socketcand, 30 s', v, f'{v:,.0f} us' if v is not None else '',
-        '<= 200 us on an idle machine', rv, 'make bench: rt_lateness_p99_us')
+        f'<= {lat} us on an idle machine', rv, 'make bench: rt_lateness_p99_us')
     row('host vs Cortex-M4F, every step of the golden scenarios', golden_max,
-        f'max {golden_max:.1e} of full scale' if golden_max is not None else '', '<= 1e-4 of full scale',
+        f'max {golden_max:.1e} of full scale' if golden_max is not None else '', f"<= {B['golden_max_rel_err']:g} of full scale",
         'met' if golden_ok else '**FAILED**', 'make test-arm')
     table = '\n'.join(['| figure | measured | target | verdict | from |', '|---|---:|---|---|---|'] + rows)
     if not a.update:

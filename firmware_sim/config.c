@@ -9,130 +9,118 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include <ini.h>
 
-typedef enum { K_INT, K_REAL, K_ENUM, K_LIST } kind_t;
+#include "wcf_meta.h"
 
-typedef struct {
-    const char *name;
-    int value;
-} enum_name_t;
+typedef enum { K_REAL, K_INT, K_ENUM, K_TABLE, K_LIST } kind_t;
 
-static const enum_name_t law_names[] = {{"uniform_wear", WC_LAW_UNIFORM_WEAR},
-                                        {"uniform_pressure", WC_LAW_UNIFORM_PRESSURE},
-                                        {NULL, 0}};
-static const enum_name_t model_names[] = {{"constant", WC_MU_CONSTANT},
-                                          {"linear_temp", WC_MU_LINEAR_TEMP},
-                                          {"stribeck", WC_MU_STRIBECK},
-                                          {"table", WC_MU_TABLE},
-                                          {NULL, 0}};
-static const enum_name_t rig_names[] = {{"inertia_stop", WC_RIG_INERTIA_STOP},
-                                        {"two_inertia", WC_RIG_TWO_INERTIA},
-                                        {"speed_controlled", WC_RIG_SPEED_CONTROLLED},
-                                        {NULL, 0}};
-
-typedef enum { E_NONE, E_LAW, E_MODEL, E_RIG } enum_id_t;
-typedef enum { L_NONE, L_V, L_TEMP, L_MU } list_id_t;
-
+/* One INI key: a row of the library's table (field != WC_FIELD_NONE), of the ECU's table, or a list. */
 typedef struct {
     const char *section;
     const char *key;
-    kind_t kind;
-    size_t offset;        /* into ecu_config_t (K_INT: int, K_REAL: wc_real_t) */
-    double min, max;      /* closed range unless the matching *_open is set */
-    int min_open, max_open;
-    int required;         /* a key of issue 3: must be present */
-    enum_id_t enum_id;
-    list_id_t list_id;
     const char *unit;
+    kind_t kind;
+    wc_field_t field;
+    size_t ecu_off;        /* ECU scalars: offset in ecu_params_t */
+    double min, max;       /* closed range (lists: of each item) */
+    int required;
+    unsigned list_cap;
 } cfg_key_t;
 
-#define OFF(m) offsetof(ecu_config_t, m)
-#define REAL(sec, k, m, lo, lo_open, hi, req, unit) {sec, k, K_REAL, OFF(m), lo, hi, lo_open, 0, req, E_NONE, L_NONE, unit}
-#define INT(sec, k, m, lo, hi, req) {sec, k, K_INT, OFF(m), lo, hi, 0, 0, req, E_NONE, L_NONE, ""}
-#define ENUM(sec, k, e, req) {sec, k, K_ENUM, 0, 0, 0, 0, 0, req, e, L_NONE, ""}
-#define LIST(sec, k, l, lo, hi, unit) {sec, k, K_LIST, 0, lo, hi, 0, 0, 0, E_NONE, l, unit}
-
-/* The schema. Ranges here catch plainly wrong numbers with the key's own line; the library's
- * validator (wc_params_validate) then checks the cross-field rules. */
-static const cfg_key_t keys[] = {
-    INT("clutch", "faces", p.clutch.faces, 1, 64, 1),
-    REAL("clutch", "r_inner_m", p.clutch.r_inner_m, 0.0, 1, 1.0, 1, "m"),
-    REAL("clutch", "r_outer_m", p.clutch.r_outer_m, 0.0, 1, 1.0, 1, "m"),
-    ENUM("clutch", "pressure_law", E_LAW, 1),
-    REAL("clutch", "piston_area_m2", p.clutch.piston_area_m2, 0.0, 1, 1.0, 1, "m^2"),
-    REAL("clutch", "spring_force_N", p.clutch.spring_force_N, 0.0, 0, 1e6, 1, "N"),
-    REAL("clutch", "pressure_lag_s", p.clutch.pressure_lag_s, 0.0, 0, 10.0, 1, "s"),
-    REAL("clutch", "lock_slip_rpm", p.clutch.lock_slip_rpm, 0.0, 0, 1000.0, 0, "rpm"),
-    REAL("clutch", "max_pressure_kPa", p.clutch.max_pressure_kPa, 0.0, 1, 1e5, 0, "kPa"),
-    REAL("clutch", "max_speed_rpm", p.clutch.max_speed_rpm, 0.0, 1, 1e5, 0, "rpm"),
-
-    ENUM("friction", "model", E_MODEL, 1),
-    REAL("friction", "mu0", p.friction.mu0, 0.0, 1, 1.0, 1, ""),
-    REAL("friction", "k_per_C", p.friction.k_per_C, -0.05, 0, 0.05, 1, "1/degC"),
-    REAL("friction", "t_ref_C", p.friction.t_ref_C, -100.0, 0, 500.0, 1, "degC"),
-    REAL("friction", "mu_min", p.friction.mu_min, 0.0, 0, 1.0, 1, ""),
-    REAL("friction", "mu_static", p.friction.mu_static, 0.0, 1, 1.0, 1, ""),
-    REAL("friction", "mu_kinetic", p.friction.mu_kinetic, 0.0, 1, 1.0, 1, ""),
-    REAL("friction", "v_stribeck_m_s", p.friction.v_stribeck_m_s, 0.0, 1, 100.0, 1, "m/s"),
-    REAL("friction", "delta", p.friction.delta, 0.0, 1, 10.0, 1, ""),
-    REAL("friction", "viscous_s_per_m", p.friction.viscous_s_per_m, -0.1, 0, 0.1, 1, "s/m"),
-    REAL("friction", "hersey_mixed", p.friction.hersey_mixed, 0.0, 1, 1e6, 0, ""),
-    REAL("friction", "hersey_hydro", p.friction.hersey_hydro, 0.0, 1, 1e6, 0, ""),
-    LIST("friction", "table_v_m_s", L_V, 0.0, 1000.0, "m/s"),
-    LIST("friction", "table_temp_C", L_TEMP, -100.0, 1000.0, "degC"),
-    LIST("friction", "table_mu", L_MU, 0.0, 1.0, ""),
-
-    REAL("thermal", "mass_kg", p.thermal.mass_kg, 0.0, 1, 1e4, 1, "kg"),
-    REAL("thermal", "cp_J_kgK", p.thermal.cp_J_kgK, 0.0, 1, 1e5, 1, "J/(kg K)"),
-    REAL("thermal", "h_W_m2K", p.thermal.h_W_m2K, 0.0, 0, 1e6, 1, "W/(m^2 K)"),
-    REAL("thermal", "cool_area_m2", p.thermal.cool_area_m2, 0.0, 0, 100.0, 1, "m^2"),
-    INT("thermal", "rings", p.thermal.rings, 0, WC_MAX_RINGS, 1),
-    REAL("thermal", "conductivity_W_mK", p.thermal.conductivity_W_mK, 0.0, 0, 1e4, 1, "W/(m K)"),
-    REAL("thermal", "thickness_m", p.thermal.thickness_m, 0.0, 0, 1.0, 0, "m"),
-    REAL("thermal", "warn_C", p.thermal.warn_C, -50.0, 0, 1000.0, 1, "degC"),
-    REAL("thermal", "crit_C", p.thermal.crit_C, -50.0, 0, 1000.0, 1, "degC"),
-
-    REAL("oil", "temp_C", p.oil.temp_C, -40.0, 0, 200.0, 1, "degC"),
-    REAL("oil", "drag_gap_m", p.oil.drag_gap_m, 0.0, 0, 0.01, 1, "m"),
-    REAL("oil", "walther_a", p.oil.walther_a, 0.0, 1, 100.0, 0, ""),
-    REAL("oil", "walther_b", p.oil.walther_b, 0.0, 1, 100.0, 0, ""),
-    REAL("oil", "density_kg_m3", p.oil.density_kg_m3, 0.0, 1, 5000.0, 0, "kg/m^3"),
-
-    REAL("wear", "coeff_m3_J", p.wear.coeff_m3_J, 0.0, 0, 1e-6, 0, "m^3/J"),
-    REAL("wear", "allowance_m", p.wear.allowance_m, 0.0, 1, 0.1, 0, "m"),
-
-    ENUM("rig", "type", E_RIG, 1),
-    REAL("rig", "j_in_kgm2", rig.j_in_kgm2, 0.0, 1, 1e4, 1, "kg m^2"),
-    REAL("rig", "j_out_kgm2", rig.j_out_kgm2, 0.0, 1, 1e4, 1, "kg m^2"),
-    REAL("rig", "speed_in_rpm", rig.speed_in_rpm, -10000.0, 0, 10000.0, 1, "rpm"),
-    REAL("rig", "speed_out_rpm", rig.speed_out_rpm, -10000.0, 0, 10000.0, 0, "rpm"),
-    REAL("rig", "spinup_rpm_s", spinup_rpm_s, 0.0, 1, 1e6, 0, "rpm/s"),
-
-    REAL("sim", "dt_s", dt_s, 1e-5, 0, 0.01, 1, "s"),
-};
+#define ECU_REQ 1
+#define ECU_OPT 0
+#define LIB_KEY_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) \
+    {#sec, #key, unit, K_##kind, WC_FIELD_##sec##_##key, 0, (double)(lo), (double)(hi), ECU_##ini, 0},
+#define ECU_KEY_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) \
+    {#sec, #key, unit, K_##kind, WC_FIELD_NONE, offsetof(ecu_params_t, key), (double)(lo), (double)(hi), ECU_##ini, 0},
+#define LIST_KEY_(sec, key, unit, lo, hi, cap, doc) \
+    {#sec, #key, unit, K_LIST, WC_FIELD_NONE, 0, (double)(lo), (double)(hi), 0, (unsigned)(cap)},
+static const cfg_key_t keys[] = {WC_PARAMS_ALL(LIB_KEY_) ECU_PARAMS(ECU_KEY_) ECU_LISTS(LIST_KEY_)};
 #define N_KEYS (sizeof keys / sizeof keys[0])
+typedef char keys_match_[(N_KEYS == (size_t)ECU_CONFIG_N_KEYS) ? 1 : -1];
+/* Enum fields are written as int. */
+typedef char enums_are_int_[(sizeof(wc_pressure_law_t) == sizeof(int) && sizeof(wc_friction_model_t) == sizeof(int) &&
+                             sizeof(wc_rig_type_t) == sizeof(int)) ? 1 : -1];
 
-typedef char keys_fit_[(N_KEYS <= ECU_CONFIG_MAX_KEYS) ? 1 : -1];
-
-static const char *const sections[] = {"clutch", "friction", "thermal", "oil", "wear", "rig", "sim"};
-#define N_SECTIONS (sizeof sections / sizeof sections[0])
 #define MAX_ERRORS 32
+#define MAX_SECTIONS 16
+#define SHOW_MAX 48   /* characters of a value quoted in a message */
 
 typedef struct {
     ecu_config_t *c;
     FILE *in;
     FILE *err;
-    int line;                       /* line just handed to inih */
-    int last_line;
-    int section_line[N_SECTIONS];   /* line of each section header, 0 = absent */
+    int line;                       /* lines completed so far (the current line while in the handler) */
+    size_t cur_len;                 /* characters of the line being read */
+    bool stop;                      /* a fatal reader error: stop parsing */
+    int section_line[MAX_SECTIONS]; /* line of each section header, 0 = absent */
     int errors;
 } parse_t;
 
+/* The distinct sections of keys[], in table order. */
+static const char *sections[MAX_SECTIONS];
+static size_t n_sections;
+
+static void init_sections(void)
+{
+    if (n_sections != 0u) {
+        return;
+    }
+    for (size_t i = 0; i < N_KEYS; ++i) {
+        size_t j = 0;
+        while (j < n_sections && strcmp(sections[j], keys[i].section) != 0) {
+            ++j;
+        }
+        if (j == n_sections && n_sections < MAX_SECTIONS) {
+            sections[n_sections++] = keys[i].section;
+        }
+    }
+}
+
+static int section_index(const char *s)
+{
+    for (size_t i = 0; i < n_sections; ++i) {
+        if (strcmp(sections[i], s) == 0) {
+            return (int)i;
+        }
+    }
+    return -1;
+}
+
+/* Copies a text for a message: control and non-ASCII bytes as \xNN, at most max characters. */
+static const char *show_n(const char *s, char *buf, size_t len, size_t max)
+{
+    size_t o = 0;
+    size_t shown = 0;
+    for (; *s != '\0' && o + 5u < len; ++s) {
+        const unsigned char ch = (unsigned char)*s;
+        if (shown == max) {
+            memcpy(buf + o, "...", 3);
+            o += 3;
+            break;
+        }
+        if (ch < 0x20u || ch >= 0x7fu) {
+            o += (size_t)snprintf(buf + o, len - o, "\\x%02x", ch);
+        } else {
+            buf[o++] = (char)ch;
+        }
+        ++shown;
+    }
+    buf[o] = '\0';
+    return buf;
+}
+
+/* A value or key as quoted in a message. */
+static const char *show(const char *s, char *buf, size_t len) { return show_n(s, buf, len, SHOW_MAX); }
+
+/* A path as named in a message: escaped, never shortened (up to the buffer). */
+static const char *show_path(const char *s, char *buf, size_t len) { return show_n(s, buf, len, len); }
+
 static void report(parse_t *ps, int line, const char *section, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 5, 6)));
-
 
 static void report(parse_t *ps, int line, const char *section, const char *key, const char *fmt, ...)
 {
@@ -140,15 +128,17 @@ static void report(parse_t *ps, int line, const char *section, const char *key, 
     if (ps->err == NULL || ps->errors > MAX_ERRORS) {
         return;
     }
+    char a[128], b[128], cpath[4 * ECU_CONFIG_PATH_MAX];
+    show_path(ps->c->path, cpath, sizeof cpath);
     if (line > 0) {
-        fprintf(ps->err, "%s:%d: ", ps->c->path, line);
+        fprintf(ps->err, "%s:%d: ", cpath, line);
     } else {
-        fprintf(ps->err, "%s: ", ps->c->path);
+        fprintf(ps->err, "%s: ", cpath);
     }
     if (section != NULL && key != NULL) {
-        fprintf(ps->err, "[%s] %s: ", section, key);
+        fprintf(ps->err, "[%s] %s: ", show(section, a, sizeof a), show(key, b, sizeof b));
     } else if (section != NULL) {
-        fprintf(ps->err, "[%s]: ", section);
+        fprintf(ps->err, "[%s]: ", show(section, a, sizeof a));
     }
     va_list ap;
     va_start(ap, fmt);
@@ -157,56 +147,97 @@ static void report(parse_t *ps, int line, const char *section, const char *key, 
     fputc('\n', ps->err);
 }
 
-static int section_index(const char *s)
+static void note_section_header(parse_t *ps, const char *line)
 {
-    for (size_t i = 0; i < N_SECTIONS; ++i) {
-        if (strcmp(sections[i], s) == 0) {
-            return (int)i;
-        }
+    const char *s = line;
+    if ((unsigned char)s[0] == 0xEFu && (unsigned char)s[1] == 0xBBu && (unsigned char)s[2] == 0xBFu) {
+        s += 3;   /* inih skips a UTF-8 BOM at the start of the file */
     }
-    return -1;
-}
-
-/* inih line reader: counts lines and notes section headers so errors can name them. */
-static char *reader(char *buf, int size, void *stream)
-{
-    parse_t *ps = stream;
-    char *r = fgets(buf, size, ps->in);
-    if (r == NULL) {
-        return NULL;
-    }
-    ++ps->line;
-    ps->last_line = ps->line;
-    const char *s = buf;
     while (*s == ' ' || *s == '\t') {
         ++s;
     }
-    if (*s == '[') {
-        const char *end = strchr(s, ']');
-        if (end != NULL) {
-            char name[64];
-            const size_t n = (size_t)(end - s - 1);
-            if (n < sizeof name) {
-                memcpy(name, s + 1, n);
-                name[n] = '\0';
-                const int idx = section_index(name);
-                if (idx < 0) {
-                    report(ps, ps->line, name, NULL, "unknown section (known: clutch, friction, thermal, oil, "
-                                                     "wear, rig, sim)");
-                } else if (ps->section_line[idx] != 0) {
-                    report(ps, ps->line, name, NULL, "duplicate section (first at line %d)",
-                           ps->section_line[idx]);
-                } else {
-                    ps->section_line[idx] = ps->line;
-                }
-            }
-        }
+    if (*s != '[') {
+        return;
     }
-    return r;
+    const char *end = strchr(s, ']');
+    if (end == NULL) {
+        return;
+    }
+    char name[64], shown[128];
+    const size_t n = (size_t)(end - s - 1);
+    if (n >= sizeof name) {
+        report(ps, ps->line, NULL, NULL, "section name too long");
+        return;
+    }
+    memcpy(name, s + 1, n);
+    name[n] = '\0';
+    const int idx = section_index(name);
+    if (idx < 0) {
+        char known[160] = "";
+        for (size_t i = 0; i < n_sections; ++i) {
+            strncat(known, i ? ", " : "", sizeof known - strlen(known) - 1u);
+            strncat(known, sections[i], sizeof known - strlen(known) - 1u);
+        }
+        report(ps, ps->line, show(name, shown, sizeof shown), NULL, "unknown section (known: %s)", known);
+    } else if (ps->section_line[idx] != 0) {
+        report(ps, ps->line, name, NULL, "duplicate section (first at line %d)", ps->section_line[idx]);
+    } else {
+        ps->section_line[idx] = ps->line;
+    }
 }
 
+/* inih line reader. inih reads a long line in several chunks (ini_allow_realloc), so a line is counted
+ * when its newline arrives. A NUL byte or a line longer than ECU_CONFIG_MAX_LINE stops the parse with
+ * its line number: neither can be read as the ECU means it, and guessing would misread the rest. */
+static char *reader(char *buf, int size, void *stream)
+{
+    parse_t *ps = stream;
+    if (ps->stop) {
+        return NULL;
+    }
+    const bool line_start = ps->cur_len == 0u;
+    int n = 0;
+    while (n < size - 1) {
+        const int ch = getc(ps->in);
+        if (ch == EOF) {
+            break;
+        }
+        if (ch == '\0') {
+            report(ps, ps->line + 1, NULL, NULL, "NUL byte in the line (not a text file?)");
+            ps->stop = true;
+            return NULL;
+        }
+        buf[n++] = (char)ch;
+        if (ch == '\n') {
+            break;
+        }
+    }
+    if (n == 0) {
+        return NULL;
+    }
+    buf[n] = '\0';
+    ps->cur_len += (size_t)n;
+    if (ps->cur_len > ECU_CONFIG_MAX_LINE) {
+        report(ps, ps->line + 1, NULL, NULL, "line longer than %d characters", ECU_CONFIG_MAX_LINE);
+        ps->stop = true;
+        return NULL;
+    }
+    if (buf[n - 1] == '\n' || feof(ps->in)) {
+        ++ps->line;
+        ps->cur_len = 0u;
+    }
+    if (line_start) {
+        note_section_header(ps, buf);
+    }
+    return buf;
+}
+
+/* A plain decimal number (digits, sign, point, exponent): no hex, inf or nan, whatever strtod takes. */
 static int parse_real(const char *v, double *out)
 {
+    if (v[0] == '\0' || strspn(v, "0123456789+-.eE") != strlen(v)) {
+        return -1;
+    }
     char *end = NULL;
     errno = 0;
     const double d = strtod(v, &end);
@@ -217,59 +248,66 @@ static int parse_real(const char *v, double *out)
     return 0;
 }
 
+static int parse_int(const char *v, long *out)
+{
+    if (v[0] == '\0' || strspn(v, "0123456789+-") != strlen(v)) {
+        return -1;
+    }
+    char *end = NULL;
+    errno = 0;
+    const long l = strtol(v, &end, 10);
+    if (end == v || *end != '\0' || errno == ERANGE) {
+        return -1;
+    }
+    *out = l;
+    return 0;
+}
+
 static int in_range(const cfg_key_t *k, double d)
 {
-    const int lo_ok = k->min_open ? d > k->min : d >= k->min;
-    const int hi_ok = k->max_open ? d < k->max : d <= k->max;
-    return lo_ok && hi_ok;
-}
-
-static void range_text(const cfg_key_t *k, char *buf, size_t len)
-{
-    snprintf(buf, len, "%s%g, %g%s", k->min_open ? "(" : "[", k->min, k->max, k->max_open ? ")" : "]");
-}
-
-static void set_enum(ecu_config_t *c, enum_id_t e, int v)
-{
-    switch (e) {
-    case E_LAW:   c->p.clutch.pressure_law = (wc_pressure_law_t)v; break;
-    case E_MODEL: c->p.friction.model = (wc_friction_model_t)v; break;
-    case E_RIG:   c->rig.type = (wc_rig_type_t)v; break;
-    case E_NONE:  break;
+    const wc_real_t v = (wc_real_t)d;
+    if (k->field != WC_FIELD_NONE) {
+        return wc_param_check(k->field, v) == WC_OK;   /* the library's own check, in its precision */
     }
+    return v >= (wc_real_t)k->min && v <= (wc_real_t)k->max;
 }
 
-static const enum_name_t *enum_table(enum_id_t e)
+/* Address of a scalar key's value in the configuration. */
+static void *slot(ecu_config_t *c, const cfg_key_t *k)
 {
-    switch (e) {
-    case E_LAW:   return law_names;
-    case E_MODEL: return model_names;
-    case E_RIG:   return rig_names;
-    case E_NONE:  break;
+    if (k->field == WC_FIELD_NONE) {
+        return (char *)&c->ecu + k->ecu_off;
     }
-    return NULL;
+    wc_param_info_t info;
+    (void)wc_param_info(k->field, &info);
+    char *base = info.group == WC_GROUP_RIG ? (char *)&c->rig
+               : info.group == WC_GROUP_SIM ? (char *)&c->sim
+                                            : (char *)&c->p;
+    return base + info.offset;
 }
 
-static int parse_list(parse_t *ps, const cfg_key_t *k, const char *value, const char *section, const char *name)
+static void set_real(void *dst, double d)
+{
+    const wc_real_t v = (wc_real_t)d;
+    memcpy(dst, &v, sizeof v);
+}
+
+static void set_int(void *dst, int v) { memcpy(dst, &v, sizeof v); }
+
+static int parse_list(parse_t *ps, const cfg_key_t *k, const char *value)
 {
     ecu_config_t *c = ps->c;
-    wc_real_t *dst;
-    unsigned cap;
-    switch (k->list_id) {
-    case L_V:    dst = c->table_v_m_s; cap = WC_TABLE_MAX_DIM; break;
-    case L_TEMP: dst = c->table_temp_C; cap = WC_TABLE_MAX_DIM; break;
-    case L_MU:   dst = c->table_mu; cap = WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM; break;
-    case L_NONE:
-    default:     return -1;
-    }
+    wc_real_t *dst = strcmp(k->key, "table_v_m_s") == 0    ? c->table_v_m_s
+                   : strcmp(k->key, "table_temp_C") == 0 ? c->table_temp_C
+                                                           : c->table_mu;
     unsigned n = 0;
     const char *s = value;
-    char item[64];
+    char item[64], shown[128];
     for (;;) {
         const char *comma = strchr(s, ',');
         const size_t len = comma ? (size_t)(comma - s) : strlen(s);
         if (len >= sizeof item) {
-            report(ps, ps->line, section, name, "list item %u is too long", n + 1u);
+            report(ps, ps->line, k->section, k->key, "list item %u is too long", n + 1u);
             return -1;
         }
         memcpy(item, s, len);
@@ -284,16 +322,17 @@ static int parse_list(parse_t *ps, const cfg_key_t *k, const char *value, const 
         }
         double d;
         if (parse_real(a, &d) != 0) {
-            report(ps, ps->line, section, name, "bad number '%s' (item %u of a comma-separated list)", a, n + 1u);
+            report(ps, ps->line, k->section, k->key, "bad number '%s' (item %u of a comma-separated list)",
+                   show(a, shown, sizeof shown), n + 1u);
             return -1;
         }
-        if (d < k->min || d > k->max) {
-            report(ps, ps->line, section, name, "item %u out of range: %g (allowed [%g, %g] %s)", n + 1u, d, k->min,
-                   k->max, k->unit);
+        if (!in_range(k, d)) {
+            report(ps, ps->line, k->section, k->key, "item %u out of range: %g (allowed [%g, %g] %s)", n + 1u, d,
+                   k->min, k->max, k->unit);
             return -1;
         }
-        if (n >= cap) {
-            report(ps, ps->line, section, name, "too many values (at most %u)", cap);
+        if (n >= k->list_cap) {
+            report(ps, ps->line, k->section, k->key, "too many values (at most %u)", k->list_cap);
             return -1;
         }
         dst[n++] = (wc_real_t)d;
@@ -302,36 +341,47 @@ static int parse_list(parse_t *ps, const cfg_key_t *k, const char *value, const 
         }
         s = comma + 1;
     }
-    switch (k->list_id) {
-    case L_V:    c->table.n_v = (uint16_t)n; break;
-    case L_TEMP: c->table.n_temp = (uint16_t)n; break;
-    case L_MU:   c->table_mu_n = n; break;
-    case L_NONE: break;
+    if (dst == c->table_v_m_s) {
+        c->table.n_v = (uint16_t)n;
+    } else if (dst == c->table_temp_C) {
+        c->table.n_temp = (uint16_t)n;
+    } else {
+        c->table_mu_n = n;
     }
     return 0;
+}
+
+static size_t key_index(const char *section, const char *key, bool any_case)
+{
+    for (size_t i = 0; i < N_KEYS; ++i) {
+        if (strcmp(keys[i].section, section) == 0 &&
+            (any_case ? strcasecmp(keys[i].key, key) : strcmp(keys[i].key, key)) == 0) {
+            return i;
+        }
+    }
+    return N_KEYS;
 }
 
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_t *ps = user;
     ecu_config_t *c = ps->c;
+    char shown[128];
     if (section_index(section) < 0) {
         if (section[0] == '\0') {
-            report(ps, ps->line, NULL, NULL, "key '%s' before any [section]", name);
+            report(ps, ps->line, NULL, NULL, "key '%s' before any [section]", show(name, shown, sizeof shown));
         }
         return 1;   /* unknown section: reported once at its header */
     }
-    const cfg_key_t *k = NULL;
-    size_t ki = 0;
-    for (ki = 0; ki < N_KEYS; ++ki) {
-        /* Keys case-insensitive like configparser's; sections case-sensitive like its. */
-        if (strcmp(keys[ki].section, section) == 0 && strcasecmp(keys[ki].key, name) == 0) {
-            k = &keys[ki];
-            break;
-        }
-    }
-    if (k == NULL) {
+    /* Keys case-insensitive like configparser's; sections case-sensitive like its. */
+    const size_t ki = key_index(section, name, true);
+    if (ki == N_KEYS) {
         report(ps, ps->line, section, name, "unknown key");
+        return 1;
+    }
+    const cfg_key_t *k = &keys[ki];
+    if (k->kind == K_TABLE) {
+        report(ps, ps->line, section, name, "unknown key (the table is given by table_v_m_s, table_temp_C, table_mu)");
         return 1;
     }
     if (c->key_line[ki] != 0) {
@@ -339,80 +389,72 @@ static int handler(void *user, const char *section, const char *name, const char
         return 1;
     }
     c->key_line[ki] = ps->line;
-    char rtext[64];
     switch (k->kind) {
     case K_REAL: {
         double d;
         if (parse_real(value, &d) != 0) {
-            report(ps, ps->line, section, k->key, "bad number '%s'", value);
+            report(ps, ps->line, section, k->key, "bad number '%s'", show(value, shown, sizeof shown));
             return 1;
         }
         if (!in_range(k, d)) {
-            range_text(k, rtext, sizeof rtext);
-            report(ps, ps->line, section, k->key, "out of range: %s (allowed %s %s)", value, rtext, k->unit);
+            report(ps, ps->line, section, k->key, "out of range: %s (allowed [%g, %g] %s)",
+                   show(value, shown, sizeof shown), k->min, k->max, k->unit);
             return 1;
         }
-        wc_real_t *dst = (wc_real_t *)(void *)((char *)c + k->offset);
-        *dst = (wc_real_t)d;
+        set_real(slot(c, k), d);
         return 1;
     }
     case K_INT: {
-        char *end = NULL;
-        errno = 0;
-        const long v = strtol(value, &end, 10);
-        if (end == value || *end != '\0' || errno == ERANGE) {
-            report(ps, ps->line, section, k->key, "bad number '%s' (an integer is expected)", value);
+        long v;
+        if (parse_int(value, &v) != 0) {
+            report(ps, ps->line, section, k->key, "bad number '%s' (an integer is expected)",
+                   show(value, shown, sizeof shown));
             return 1;
         }
         if ((double)v < k->min || (double)v > k->max) {
             report(ps, ps->line, section, k->key, "out of range: %ld (allowed %g..%g)", v, k->min, k->max);
             return 1;
         }
-        int *dst = (int *)(void *)((char *)c + k->offset);
-        *dst = (int)v;
+        set_int(slot(c, k), (int)v);
         return 1;
     }
     case K_ENUM: {
-        const enum_name_t *t = enum_table(k->enum_id);
-        char known[128] = "";
-        for (; t != NULL && t->name != NULL; ++t) {
-            if (strcmp(t->name, value) == 0) {
-                set_enum(c, k->enum_id, t->value);
-                return 1;
-            }
-            if (known[0] != '\0') {
-                strncat(known, "|", sizeof known - strlen(known) - 1u);
-            }
-            strncat(known, t->name, sizeof known - strlen(known) - 1u);
+        int v;
+        if (wc_param_enum_value(k->field, value, &v) == WC_OK) {
+            set_int(slot(c, k), v);
+            return 1;
         }
-        report(ps, ps->line, section, k->key, "invalid value '%s' (one of %s)", value, known);
+        char known[160] = "";
+        for (int i = 0; wc_param_enum_name(k->field, i) != NULL; ++i) {
+            strncat(known, i ? "|" : "", sizeof known - strlen(known) - 1u);
+            strncat(known, wc_param_enum_name(k->field, i), sizeof known - strlen(known) - 1u);
+        }
+        report(ps, ps->line, section, k->key, "invalid value '%s' (one of %s)", show(value, shown, sizeof shown),
+               known);
         return 1;
     }
     case K_LIST:
-        (void)parse_list(ps, k, value, section, k->key);
+        (void)parse_list(ps, k, value);
         return 1;
+    case K_TABLE:
+        break;
     }
     return 1;
 }
+
+#define ECU_DEF_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) .key = (ctype)(def),
+static const ecu_params_t ecu_defaults = {ECU_PARAMS(ECU_DEF_)};
+#define SIM_DEF_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) .key = (ctype)(def),
+static const wc_sim_params_t sim_defaults = {WC_PARAMS_SIM(SIM_DEF_)};
 
 void ecu_config_defaults(ecu_config_t *c)
 {
     memset(c, 0, sizeof *c);
     wc_params_default(&c->p);
     wc_rig_params_default(&c->rig);
-    c->dt_s = WC_R(0.001);
-    c->spinup_rpm_s = WC_R(3000.0);
+    c->sim = sim_defaults;
+    c->ecu = ecu_defaults;
     snprintf(c->path, sizeof c->path, "(built-in defaults)");
-}
-
-static size_t key_index(const char *section, const char *key)
-{
-    for (size_t i = 0; i < N_KEYS; ++i) {
-        if (strcmp(keys[i].section, section) == 0 && strcmp(keys[i].key, key) == 0) {
-            return i;
-        }
-    }
-    return N_KEYS;
 }
 
 /* Cross checks the ECU needs beyond the library's, then the library's validator. */
@@ -425,10 +467,10 @@ static void validate(parse_t *ps)
     c->p.friction.table = NULL;
     if (c->p.friction.model == WC_MU_TABLE) {
         c->p.friction.table = &c->table;
-        const size_t iv = key_index("friction", "table_v_m_s");
-        const size_t it = key_index("friction", "table_temp_C");
-        const size_t im = key_index("friction", "table_mu");
-        const int model_line = c->key_line[key_index("friction", "model")];
+        const size_t iv = key_index("friction", "table_v_m_s", false);
+        const size_t it = key_index("friction", "table_temp_C", false);
+        const size_t im = key_index("friction", "table_mu", false);
+        const int model_line = c->key_line[WC_FIELD_friction_model - 1];
         const size_t need[3] = {iv, it, im};
         for (size_t i = 0; i < 3; ++i) {
             if (c->key_line[need[i]] == 0) {
@@ -448,61 +490,75 @@ static void validate(parse_t *ps)
     if (st == WC_OK) {
         st = wc_rig_params_validate(&c->rig, &c->p, &bad);
     }
-    if (st == WC_OK) {
-        wc_clutch_t probe;   /* dt_s is checked by init */
-        st = wc_clutch_init(&probe, &c->p, c->dt_s, &bad);
+    if (st == WC_OK && wc_param_check(WC_FIELD_sim_dt_s, c->sim.dt_s) != WC_OK) {
+        st = WC_ERR_PARAM;
+        bad = WC_FIELD_sim_dt_s;
     }
     if (st != WC_OK) {
         const char *fname = wc_field_name(bad);   /* "section.key" */
-        char sec[32] = "", key[48] = "";
-        const char *dot = strchr(fname, '.');
-        if (dot != NULL && (size_t)(dot - fname) < sizeof sec) {
-            memcpy(sec, fname, (size_t)(dot - fname));
-            snprintf(key, sizeof key, "%s", dot + 1);
-        }
-        if (strcmp(fname, "friction.table") == 0) {
-            snprintf(key, sizeof key, "table_mu");   /* the table as a whole: name its value list */
-        }
-        const size_t ki = key_index(sec, key);
-        const int line = ki < N_KEYS ? c->key_line[ki] : 0;
-        report(ps, line, sec[0] ? sec : NULL, key[0] ? key : NULL, "%s: rejected by the model's parameter check (%s)%s",
-               wc_status_str(st), fname, line == 0 ? " (value not set in the file: the built-in default)" : "");
+        /* The table as a whole: name its value list. */
+        const size_t ki = bad == WC_FIELD_friction_table ? key_index("friction", "table_mu", false)
+                                                         : (size_t)bad - 1u;
+        const bool known = bad != WC_FIELD_NONE && ki < N_KEYS;
+        const int line = known ? c->key_line[ki] : 0;
+        report(ps, line, known ? keys[ki].section : NULL, known ? keys[ki].key : NULL,
+               "%s: rejected by the model's parameter check (%s)%s", wc_status_str(st), fname,
+               line == 0 ? " (value not set in the file: the built-in default)" : "");
     }
 }
 
 int ecu_config_load(ecu_config_t *c, const char *path, FILE *err)
 {
+    init_sections();
     ecu_config_defaults(c);
     snprintf(c->path, sizeof c->path, "%s", path);
     parse_t ps;
     memset(&ps, 0, sizeof ps);
     ps.c = c;
     ps.err = err;
+    if (path[0] == '\0') {
+        report(&ps, 0, NULL, NULL, "empty config path");
+        return ps.errors;
+    }
     ps.in = fopen(path, "r");
     if (ps.in == NULL) {
         report(&ps, 0, NULL, NULL, "cannot open: %s", strerror(errno));
         return ps.errors;
     }
-    /* Match configparser: no inline comments, no continuation lines. */
+    struct stat sb;
+    if (fstat(fileno(ps.in), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        report(&ps, 0, NULL, NULL, "is a directory, not a config file");
+        fclose(ps.in);
+        return ps.errors;
+    }
+    /* Match configparser: no inline comments, no continuation lines. Long lines are read whole (a heap
+     * buffer that grows up to the limit), so the tail of a long line is never read as a line of its own. */
     ini_allow_inline_comments = false;
     ini_allow_multiline = false;
     ini_stop_on_first_error = false;
+    ini_use_stack = false;
+    ini_allow_realloc = true;
+    ini_max_line = ECU_CONFIG_MAX_LINE + 3;
     const int rc = ini_parse_stream(reader, &ps, handler, &ps);
+    const bool read_error = ferror(ps.in) != 0;
     fclose(ps.in);
+    if (ps.stop) {
+        return ps.errors;   /* the rest of the file was not read: its checks would only mislead */
+    }
     if (rc > 0 && ps.errors == 0) {
         /* inih reports the first line it could not parse; the handler never returns 0. */
         report(&ps, rc, NULL, NULL, "syntax error (expected [section], key = value or a full-line ; or # comment)");
-    } else if (rc < 0) {
-        report(&ps, 0, NULL, NULL, "read error");
+    } else if (rc < 0 || read_error) {
+        report(&ps, 0, NULL, NULL, "read error%s", rc == -2 ? " (out of memory)" : "");
     }
     for (size_t i = 0; i < N_KEYS; ++i) {
         if (keys[i].required && c->key_line[i] == 0) {
             const int si = section_index(keys[i].section);
-            const int sl = ps.section_line[si];
+            const int sl = si >= 0 ? ps.section_line[si] : 0;
             if (sl > 0) {
                 report(&ps, sl, keys[i].section, keys[i].key, "missing required key");
             } else {
-                report(&ps, ps.last_line, keys[i].section, keys[i].key, "missing required key (no [%s] section)",
+                report(&ps, ps.line, keys[i].section, keys[i].key, "missing required key (no [%s] section)",
                        keys[i].section);
             }
         }
@@ -511,17 +567,41 @@ int ecu_config_load(ecu_config_t *c, const char *path, FILE *err)
         validate(&ps);
     }
     if (ps.errors > MAX_ERRORS && err != NULL) {
-        fprintf(err, "%s: %d more problems not shown\n", path, ps.errors - MAX_ERRORS);
+        char cpath[4 * ECU_CONFIG_PATH_MAX];
+        fprintf(err, "%s: %d more problems not shown\n", show_path(path, cpath, sizeof cpath), ps.errors - MAX_ERRORS);
     }
     return ps.errors;
 }
 
 int ecu_config_validate(ecu_config_t *c, FILE *err)
 {
+    init_sections();
     parse_t ps;
     memset(&ps, 0, sizeof ps);
     ps.c = c;
     ps.err = err;
     validate(&ps);
     return ps.errors;
+}
+
+int ecu_config_check_loop(const ecu_config_t *c, FILE *err)
+{
+    const double max_s = (double)WCF_META_STATUS_CYCLE_MS * 1e-3;
+    if ((double)c->sim.dt_s <= max_s * (1.0 + 1e-6)) {
+        return 0;
+    }
+    if (err != NULL) {
+        char cpath[4 * ECU_CONFIG_PATH_MAX];
+        const int ki = (int)WC_FIELD_sim_dt_s - 1;
+        const int line = c->key_line[ki];
+        if (line > 0) {
+            fprintf(err, "%s:%d: ", show_path(c->path, cpath, sizeof cpath), line);
+        } else {
+            fprintf(err, "%s: ", show_path(c->path, cpath, sizeof cpath));
+        }
+        fprintf(err, "[sim] dt_s: %g s is longer than the %g s Status cycle: on a bus the step must be <= %g s "
+                     "(offline runs take up to %g s)\n",
+                (double)c->sim.dt_s, max_s, max_s, (double)keys[ki].max);
+    }
+    return 1;
 }

@@ -113,7 +113,7 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
             "  model: state %d, pressure %.1f kPa, speeds %.1f/%.1f rpm, torque %.2f N m, hot spot %.2f C,\n"
             "         energy %.1f J, engagements %u\n",
             sig ? (sig == SIGINT ? "SIGINT" : "SIGTERM") : "done", wall_s, spec,
-            (unsigned long long)e->steps, (double)e->cfg->dt_s * 1e6, (unsigned long long)lc->skipped_steps,
+            (unsigned long long)e->steps, (double)e->cfg->sim.dt_s * 1e6, (unsigned long long)lc->skipped_steps,
             e->overruns, (double)e->worst_lateness_ns / 1000.0, (unsigned long long)lc->frames_in,
             rx->accepted, rx->ignored_own, (unsigned long long)lc->frames_out, rx->crc_errors, rx->seq_errors,
             rx->malformed, rx->lost_frames, e->sup.timeouts, e->sup.safe ? "yes" : "no", e->model_faults,
@@ -153,7 +153,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
     (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
 #endif
 
-    const uint64_t step_ns = (uint64_t)((double)cfg->dt_s * 1e9 + 0.5);
+    const uint64_t step_ns = (uint64_t)((double)cfg->sim.dt_s * 1e9 + 0.5);
     const uint64_t end_ns = duration_s > 0.0 ? (uint64_t)(duration_s * 1e9) : UINT64_MAX;
     loop_counts_t lc;
     memset(&lc, 0, sizeof lc);
@@ -305,12 +305,15 @@ int main(int argc, char **argv)
         }
     }
     if (step_us != 0u) {
-        cfg.dt_s = (wc_real_t)step_us * WC_R(1e-6);
+        cfg.sim.dt_s = (wc_real_t)step_us * WC_R(1e-6);
         if (ecu_config_validate(&cfg, stderr) != 0) {
             return EXIT_CONFIG;
         }
     }
     if (bus != NULL) {
+        if (ecu_config_check_loop(&cfg, stderr) != 0) {
+            return EXIT_CONFIG;
+        }
         return run_bus(&cfg, bus, duration_s);
     }
     const ecu_offline_opts_t oo = {offline, out, duration_s, every};

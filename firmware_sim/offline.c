@@ -332,7 +332,7 @@ int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu
     if (load_profile(opts->profile_path, &pr, err) != 0) {
         return ECU_OFFLINE_INPUT;
     }
-    const double dt = (double)cfg->dt_s;
+    const double dt = (double)cfg->sim.dt_s;
     const double end_s = opts->duration_s > 0.0 ? opts->duration_s : pr.rows[pr.n - 1u].v[C_T];
     const uint64_t n_steps = (uint64_t)llround(end_s / dt);
     const uint32_t every = opts->every > 0u ? opts->every : 1u;

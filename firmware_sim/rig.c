@@ -13,7 +13,7 @@ wc_status_t ecu_rig_init(ecu_rig_t *r, const ecu_config_t *cfg, wc_field_t *bad)
     r->target_out_rpm = cfg->rig.speed_out_rpm;
     r->setpoint_in_rpm = cfg->rig.speed_in_rpm;
     r->oil_temp_C = cfg->p.oil.temp_C;
-    return wc_engage_init(&r->eng, &cfg->p, &cfg->rig, cfg->dt_s, bad);
+    return wc_engage_init(&r->eng, &cfg->p, &cfg->rig, cfg->sim.dt_s, bad);
 }
 
 wc_real_t ecu_rig_speed_in_rpm(const ecu_rig_t *r) { return wc_rad_s_to_rpm(r->eng.omega_in_rad_s); }
@@ -61,7 +61,7 @@ wc_status_t ecu_rig_step(ecu_rig_t *r, wc_real_t pressure_kPa, wc_out_t *out)
     in.speed_out_rpm = n_out;
     switch (r->mode) {
     case ECU_RIG_SPIN_UP: {
-        const wc_real_t max_step = r->cfg->spinup_rpm_s * r->cfg->dt_s;
+        const wc_real_t max_step = r->cfg->ecu.spinup_rpm_s * r->cfg->sim.dt_s;
         const wc_real_t err = r->target_in_rpm - r->setpoint_in_rpm;
         r->setpoint_in_rpm = err > max_step ? r->setpoint_in_rpm + max_step
                            : err < -max_step ? r->setpoint_in_rpm - max_step

@@ -32,8 +32,7 @@ extern "C" {
 #endif
 
 /// Engagement-dynamics state: the clutch state plus the rig. Caller-owned, transparent, read-only,
-/// plain data (a copy continues bit-identically). sizeof = sizeof(wc_clutch_t) + 16 B on a
-/// 32-bit target (float: 104 B at WC_MAX_RINGS=1, 224 B at 16), + 24 B on x86-64 (120 B / 240 B).
+/// plain data (a copy continues bit-identically).
 typedef struct {
     wc_clutch_t clutch;                ///< the clutch model (its fault counters count this module's inputs)
     const wc_rig_params_t *rig;        ///< validated rig parameters (must outlive the state)
@@ -62,13 +61,18 @@ typedef struct {
 wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_params_t *r,
                            wc_real_t dt_s, wc_field_t *bad_field);
 
+/// Switches to the parameter sets *p and *r between two steps, as wc_clutch_set_params() does for the
+/// clutch (both are validated first; a refused pair leaves both old sets in force and names the field).
+/// The speeds are kept. Returns WC_OK, WC_ERR_NULL, WC_ERR_NOT_INIT or WC_ERR_PARAM.
+wc_status_t wc_engage_set_params(wc_engage_t *s, const wc_params_t *p, const wc_rig_params_t *r,
+                                 wc_field_t *bad_field);
+
 /// One fixed step of the rig + clutch (see the module comment); *out must not overlap *s or *in.
 /// Input checking as in wc_clutch_step:
 /// NaN/Inf -> last valid value (speeds: the current speed), out of range -> clamped; the error status
 /// is returned, the fault counted in s->clutch, and *out fully written and finite. The resulting speeds
 /// are clamped to +-clutch.max_speed_rpm. Returns WC_OK, WC_ERR_NONFINITE, WC_ERR_RANGE, WC_ERR_NULL or
-/// WC_ERR_NOT_INIT. Cost: one clutch evaluation plus O(1) (lumped) or O(rings) (radial); x86-64 -O2:
-/// ~550 instructions lumped, ~3500 at 16 rings. Worst-case stack on Cortex-M4F -Os: 244 B.
+/// WC_ERR_NOT_INIT. Cost: one clutch evaluation plus O(1) (lumped) or O(rings) (radial).
 wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out);
 
 #ifdef __cplusplus

@@ -4,9 +4,11 @@
 /// constant. float by default (-DWC_REAL_DOUBLE for double). Link: -lwetclutch -lm.
 ///
 ///   wc_config.h   configuration macros, wc_real_t, wc_status_t, state/regime enums
-///   wc_params.h   parameter structs (INI sections/keys), defaults, validation, field names
+///   wc_params_def.h  the parameter table: every parameter's section, key, type, unit, range, default
+///   wc_outputs_def.h the output table: every field of wc_out_t with its unit
+///   wc_params.h   parameter structs (INI sections/keys), defaults, validation, field names and info
 ///   wc_formulas.h pure helpers: one function per formula of the paper (area, Rm, torque, mu laws, ...)
-///   wc_clutch.h   the clutch model: state, clutch-only step, steady-state solver
+///   wc_clutch.h   the clutch model: state, clutch-only step, live re-parameterisation, steady state
 ///   wc_engage.h   engagement dynamics (inertia_stop / two_inertia / speed_controlled rigs)
 ///
 /// Linking into firmware (e.g. a 10 ms task on a Cortex-M4F):
@@ -16,7 +18,7 @@
 ///
 ///     #include "wetclutch.h"
 ///     static wc_params_t P;              // or a const initialiser in flash
-///     static wc_clutch_t clutch;         // all model state: 88 B at WC_MAX_RINGS=1
+///     static wc_clutch_t clutch;         // all model state (size: make cross, docs/performance.md)
 ///     void init(void) {
 ///         wc_params_default(&P);
 ///         P.thermal.rings = 0;

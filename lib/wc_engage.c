@@ -4,10 +4,10 @@
 // time and the dissipated energy is torque x mean slip x duration, exactly the kinetic-energy loss plus
 // the work of the drive/load torques. Slip dynamics: d(slip)/dt = a0 - inv_j * Tc, with a0 the slip
 // acceleration without clutch torque and inv_j = sum of 1/J of the free sides.
-#include "wc_core.h"
+#include "wc_step.h"
 
-// The engage module feeds wc_clutch_t.last_in[1..2] with the last valid drive/load torques (the clutch-
-// only step, which uses them for speeds, is never called on an engagement state).
+// The engage module keeps the last valid drive/load torques in wc_clutch_t.last_in[1..2] (the
+// clutch-only step, which keeps speeds there, is never called on an engagement state).
 #define WC_LAST_DRIVE 1
 #define WC_LAST_LOAD 2
 
@@ -39,6 +39,36 @@ wc_status_t wc_engage_init(wc_engage_t *s, const wc_params_t *p, const wc_rig_pa
     return WC_OK;
 }
 
+static bool wc__engage_ready(const wc_engage_t *s) {
+    return s->initialised == WC_INIT_MAGIC && s->clutch.initialised == WC_INIT_MAGIC && s->rig != NULL &&
+           s->clutch.params != NULL;
+}
+
+wc_status_t wc_engage_set_params(wc_engage_t *s, const wc_params_t *p, const wc_rig_params_t *r,
+                                 wc_field_t *bad_field) {
+    wc_field_t dummy = WC_FIELD_NONE;
+    wc_field_t *bad = (bad_field != NULL) ? bad_field : &dummy;
+    *bad = WC_FIELD_NONE;
+    if (s == NULL || p == NULL || r == NULL) {
+        return WC_ERR_NULL;
+    }
+    if (!wc__engage_ready(s)) {
+        return WC_ERR_NOT_INIT;
+    }
+    // Both sets are checked before either is switched, so a refusal changes nothing.
+    wc_status_t st = wc_params_validate(p, bad);
+    if (st == WC_OK) {
+        st = wc_rig_params_validate(r, p, bad);
+    }
+    if (st != WC_OK) {
+        return st;
+    }
+    st = wc_clutch_set_params(&s->clutch, p, bad);
+    if (st == WC_OK) {
+        s->rig = r;
+    }
+    return st;
+}
 
 // The rig within one step: which sides are free, their accelerations without clutch torque, 1/J.
 typedef struct {
@@ -50,11 +80,10 @@ typedef struct {
 
 // Result of the dynamics of one step.
 typedef struct {
-    wc_real_t w_in, w_out;       // speeds (in: start of step, out: end of step), rad/s
+    wc_real_t w_in, w_out;       // speeds at the end of the step, rad/s
     wc_real_t fric_J, drag_J;    // dissipated energies of the step, J
     wc_real_t tc_mean, td;       // step-mean friction torque, drag torque, N m
     wc_clutch_state_t st;
-    wc_real_t slip0;             // slip at the start of the step, rad/s
 } wc__dyn_t;
 
 // Advances both sides by tau seconds with constant clutch torque tc.
@@ -63,12 +92,12 @@ static void wc__advance(const wc__rig_t *k, wc_real_t tc, wc_real_t tau, wc_real
     *w_out += tau * (k->acc_out0 + tc * k->inv_j_out);
 }
 
-// The stick/slip dynamics of one step (kept out of wc_engage_step so that its floating-point
-// temporaries are not live during the friction evaluation: bounds the stack of the deepest call chain).
-static WC_NOINLINE void wc__dynamics(const wc__rig_t *k, const wc__eval_t *e, wc_real_t dt, bool engaged,
-                                     wc_real_t lock, wc__dyn_t *d) {
+// The stick/slip dynamics of one step: speeds at the end of the step, state, torques and dissipated
+// energies, from the speeds w_in0, w_out0 at its start. cd = drag torque per slip rad/s of the open pack.
+static void wc__dynamics(const wc__rig_t *k, const wc__torque_t *e, wc_real_t cd, wc_real_t dt, bool engaged,
+                         wc_real_t lock, wc_real_t w_in0, wc_real_t w_out0, wc__dyn_t *d) {
     const bool imp_in = !k->free_in, imp_out = !k->free_out;
-    wc_real_t w_in = d->w_in, w_out = d->w_out;
+    wc_real_t w_in = w_in0, w_out = w_out0;
     const wc_real_t t_in = k->t_in, t_out = k->t_out;
     const wc_real_t slip0 = w_in - w_out;
     const wc_real_t inv_j = k->inv_j_in + k->inv_j_out;
@@ -85,7 +114,7 @@ static WC_NOINLINE void wc__dynamics(const wc__rig_t *k, const wc__eval_t *e, wc
         if (!engaged) {
             st = WC_STATE_OPEN;
             const wc_real_t sm = WC_R(0.5) * (slip0 + slip1);
-            td = e->drag_c_Nms * sm;
+            td = cd * sm;
             drag_J = td * sm * dt;
         } else {
             st = (WC_FABS(slip1) <= lock) ? WC_STATE_LOCKED : WC_STATE_SLIPPING;
@@ -97,7 +126,6 @@ static WC_NOINLINE void wc__dynamics(const wc__rig_t *k, const wc__eval_t *e, wc
     } else if (!engaged) {
         // Open: implicit viscous drag, Tc = c * slip1 (stable for any dt).
         st = WC_STATE_OPEN;
-        const wc_real_t cd = e->drag_c_Nms;
         wc_real_t slip1 = (slip0 + dt * a0) / (WC_R(1.0) + dt * inv_j * cd);
         td = cd * slip1;
         drag_J = td * WC_R(0.5) * (slip0 + slip1) * dt;
@@ -166,20 +194,16 @@ static WC_NOINLINE void wc__dynamics(const wc__rig_t *k, const wc__eval_t *e, wc
     d->td = td;
 }
 
-// Step phase 1: input checks, rig set-up (k.acc_*0 temporarily hold the drive/load torques),
-// actuation. Returns the axial force; *oil_C receives the oil temperature used.
-static WC_NOINLINE wc_real_t wc__engage_inputs(wc_engage_t *s, const wc_engage_in_t *in, wc__rig_t *k,
-                                               wc_real_t *oil_C, unsigned *flags) {
+// The rig of this step from the inputs: free or imposed sides, imposed end-of-step speeds (a non-finite
+// one keeps the current speed; a side imposed without a value, inertia_stop's output, is held), and the
+// accelerations without clutch torque.
+static void wc__rig_step(wc_engage_t *s, const wc_engage_in_t *in, wc__rig_t *k, unsigned *flags) {
     wc_clutch_t *c = &s->clutch;
-    const wc_params_t *p = c->params;
     const wc_rig_params_t *r = s->rig;
-    const wc_real_t wmax = wc__rpm_to_rad_s(p->clutch.max_speed_rpm);
-    const wc_real_t cmd = wc__sanitize(in->pressure_kPa, WC_R(0.0), p->clutch.max_pressure_kPa, &c->last_in[0], flags);
-    const wc_real_t oil = wc__sanitize(in->oil_temp_C, WC_OIL_MIN_C, WC_OIL_MAX_C, &c->last_in[3], flags);
+    const wc_real_t dt = c->dt_s;
+    const wc_real_t wmax = wc__rpm_to_rad_s(c->params->clutch.max_speed_rpm);
     k->free_in = (r->type != WC_RIG_SPEED_CONTROLLED) && !in->impose_in;
     k->free_out = (r->type == WC_RIG_TWO_INERTIA) && !in->impose_out;
-    // Imposed end-of-step speeds; a non-finite imposed speed keeps the current one. Sides imposed without
-    // a given value (inertia_stop's output) are held.
     k->t_in = s->omega_in_rad_s;
     k->t_out = s->omega_out_rad_s;
     if (!k->free_in && (in->impose_in || r->type == WC_RIG_SPEED_CONTROLLED)) {
@@ -190,57 +214,70 @@ static WC_NOINLINE wc_real_t wc__engage_inputs(wc_engage_t *s, const wc_engage_i
         wc_real_t last = k->t_out;
         k->t_out = wc__sanitize(wc__rpm_to_rad_s(in->speed_out_rpm), -wmax, wmax, &last, flags);
     }
-    k->acc_in0 = WC_R(0.0);
-    k->acc_out0 = WC_R(0.0);
-    if (k->free_in) {
-        k->acc_in0 = wc__sanitize(in->drive_torque_Nm, -WC_TORQUE_MAX_NM, WC_TORQUE_MAX_NM,
-                                  &c->last_in[WC_LAST_DRIVE], flags);
-    }
-    if (k->free_out) {
-        k->acc_out0 = wc__sanitize(in->load_torque_Nm, -WC_TORQUE_MAX_NM, WC_TORQUE_MAX_NM,
-                                   &c->last_in[WC_LAST_LOAD], flags);
-    }
-    wc__count_faults(c, *flags);
-    *oil_C = oil;
-    return wc__actuate(c, cmd, oil);
-}
-
-// Step phase 3: dynamics, thermal update, outputs.
-static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc__eval_t *e, wc_real_t w,
-                                          wc_real_t oil, unsigned flags, wc_out_t *out) {
-    wc_clutch_t *c = &s->clutch;
-    const wc_params_t *p = c->params;
-    const wc_rig_params_t *r = s->rig;
-    const wc_real_t dt = c->dt_s;
-    const wc_real_t wmax = wc__rpm_to_rad_s(p->clutch.max_speed_rpm);
     k->inv_j_in = k->free_in ? WC_R(1.0) / r->j_in_kgm2 : WC_R(0.0);
     k->inv_j_out = k->free_out ? WC_R(1.0) / r->j_out_kgm2 : WC_R(0.0);
-    k->acc_in0 = k->free_in ? k->acc_in0 * k->inv_j_in : (k->t_in - s->omega_in_rad_s) / dt;
-    k->acc_out0 = k->free_out ? -k->acc_out0 * k->inv_j_out : (k->t_out - s->omega_out_rad_s) / dt;
+    if (k->free_in) {
+        const wc_real_t drive = wc__sanitize(in->drive_torque_Nm, -WC_TORQUE_MAX_NM, WC_TORQUE_MAX_NM,
+                                             &c->last_in[WC_LAST_DRIVE], flags);
+        k->acc_in0 = drive * k->inv_j_in;
+    } else {
+        k->acc_in0 = (k->t_in - s->omega_in_rad_s) / dt;
+    }
+    if (k->free_out) {
+        const wc_real_t load = wc__sanitize(in->load_torque_Nm, -WC_TORQUE_MAX_NM, WC_TORQUE_MAX_NM,
+                                            &c->last_in[WC_LAST_LOAD], flags);
+        k->acc_out0 = -load * k->inv_j_out;
+    } else {
+        k->acc_out0 = (k->t_out - s->omega_out_rad_s) / dt;
+    }
+}
 
+wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out) {
+    if (s == NULL || in == NULL || out == NULL) {
+        return WC_ERR_NULL;
+    }
+    if (!wc__engage_ready(s)) {
+        return WC_ERR_NOT_INIT;
+    }
+    wc_clutch_t *c = &s->clutch;
+    const wc_params_t *p = c->params;
+    const wc_real_t dt = c->dt_s;
+
+    // 1. Inputs and the rig of this step.
+    unsigned flags = 0u;
+    const wc_real_t cmd = wc__sanitize(in->pressure_kPa, WC_R(0.0), p->clutch.max_pressure_kPa, &c->last_in[0], &flags);
+    const wc_real_t oil = wc__sanitize(in->oil_temp_C, (wc_real_t)WC_OIL_TEMP_MIN_C, (wc_real_t)WC_OIL_TEMP_MAX_C,
+                                       &c->last_in[3], &flags);
+    wc__rig_t k;
+    wc__rig_step(s, in, &k, &flags);
+    wc__count_faults(c, flags);
+
+    // 2. Actuation.
+    const wc_real_t w = wc__actuate_step(c, cmd, oil);
+
+    // 3. Friction torque and capacity at the slip at the start of the step.
+    const wc_real_t slip0 = s->omega_in_rad_s - s->omega_out_rad_s;
+    wc_real_t ring_Nm[WC_MAX_RINGS];
+    wc__torque_t e;
+    wc__torque(c, w, slip0, ring_Nm, &e);
+
+    // 4. Dynamics: stick/slip with the exact lock-up.
     wc__dyn_t d;
-    d.w_in = s->omega_in_rad_s;
-    d.w_out = s->omega_out_rad_s;
-    d.fric_J = WC_R(0.0);
-    d.drag_J = WC_R(0.0);
-    d.tc_mean = WC_R(0.0);
-    d.td = WC_R(0.0);
-    d.st = WC_STATE_OPEN;
-    d.slip0 = WC_R(0.0);
-    const wc_real_t slip0 = d.w_in - d.w_out;
-    wc__dynamics(k, e, dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm), &d);
+    const wc_real_t wmax = wc__rpm_to_rad_s(p->clutch.max_speed_rpm);
+    wc__dynamics(&k, &e, wc__drag_c_Nms(c, w), dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm),
+                 s->omega_in_rad_s, s->omega_out_rad_s, &d);
     s->omega_in_rad_s = wc__clamp(d.w_in, -wmax, wmax);
     s->omega_out_rad_s = wc__clamp(d.w_out, -wmax, wmax);
     s->state = (uint8_t)d.st;
     c->state = (uint8_t)d.st;
 
-    // Outputs go to *out before the out-of-line calls and are read back after them: no floating-point
-    // value stays live across the radial model's calls (small frame, short deepest call chain).
-    d.slip0 = slip0;
-    out->force_N = w;
-    out->oil_temp_C = oil;
+    // 5. Heat, temperatures, energies, wear: the friction heat is spread like the ring torques.
     const wc_real_t qf = d.fric_J / dt, qd = d.drag_J / dt;
-    const wc_real_t scale = (e->tf_Nm > WC_R(0.0)) ? qf / e->tf_Nm : WC_R(0.0);
+    const wc_real_t scale = (e.tf_Nm > WC_R(0.0)) ? qf / e.tf_Nm : WC_R(0.0);
+    wc__account(c, d.fric_J, d.drag_J);
+    wc__heat(c, ring_Nm, scale, qd, oil);
+
+    // 6. Outputs.
     const wc_real_t slip_end = s->omega_in_rad_s - s->omega_out_rad_s;
     out->state = d.st;
     out->speed_in_rpm = wc__rad_s_to_rpm(s->omega_in_rad_s);
@@ -253,30 +290,6 @@ static WC_NOINLINE void wc__engage_finish(wc_engage_t *s, wc__rig_t *k, const wc
     out->torque_Nm = d.tc_mean + d.td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__account(c, d.fric_J, d.drag_J);
-    wc__thermal(c, c->scratch_, scale, qd, out->oil_temp_C);
-    wc__fill_out(c, out->force_N, d.slip0, e, out->oil_temp_C, out);
-}
-
-wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out) {
-    if (s == NULL || in == NULL || out == NULL) {
-        return WC_ERR_NULL;
-    }
-    wc_clutch_t *c = &s->clutch;
-    if (s->initialised != WC_INIT_MAGIC || c->initialised != WC_INIT_MAGIC || s->rig == NULL || c->params == NULL) {
-        return WC_ERR_NOT_INIT;
-    }
-    // Three phases so that no phase's temporaries are on the stack during the friction evaluation.
-    unsigned flags = 0u;
-    wc__rig_t k;
-    wc_real_t oil;
-    const wc_real_t w = wc__engage_inputs(s, in, &k, &oil, &flags);
-    wc__eval_t e;
-    if (WC_RADIAL && c->params->thermal.rings != 0) {
-        wc__eval(c, w, s->omega_in_rad_s - s->omega_out_rad_s, c->scratch_, &e);
-    } else {
-        wc__eval_lumped_ool(c, w, s->omega_in_rad_s - s->omega_out_rad_s, c->scratch_, &e);
-    }
-    wc__engage_finish(s, &k, &e, w, oil, flags, out);
+    wc__outputs(c, w, slip0, &e, oil, out);
     return wc__flags_status(flags);
 }

@@ -1,74 +1,220 @@
-// wetclutch -- parameter defaults, validation and names.
+// wetclutch -- the parameter table expanded: names, units, ranges, defaults, enum names, validation.
 #include <string.h>
 
-#include "wc_internal.h"
+#include "wc_math.h"
 
-// All names in field order, NUL-separated, in one string: no pointer table (which would need
-// relocations / .data.rel.ro in PIC builds) and no fixed-width padding (flash).
-static const char wc__field_names[] =
-    "none\0"  // WC_FIELD_NONE
-    "clutch.faces\0"  // WC_FIELD_CLUTCH_FACES
-    "clutch.r_inner_m\0"  // WC_FIELD_CLUTCH_R_INNER_M
-    "clutch.r_outer_m\0"  // WC_FIELD_CLUTCH_R_OUTER_M
-    "clutch.pressure_law\0"  // WC_FIELD_CLUTCH_PRESSURE_LAW
-    "clutch.piston_area_m2\0"  // WC_FIELD_CLUTCH_PISTON_AREA_M2
-    "clutch.spring_force_N\0"  // WC_FIELD_CLUTCH_SPRING_FORCE_N
-    "clutch.pressure_lag_s\0"  // WC_FIELD_CLUTCH_PRESSURE_LAG_S
-    "clutch.lock_slip_rpm\0"  // WC_FIELD_CLUTCH_LOCK_SLIP_RPM
-    "clutch.max_pressure_kPa\0"  // WC_FIELD_CLUTCH_MAX_PRESSURE_KPA
-    "clutch.max_speed_rpm\0"  // WC_FIELD_CLUTCH_MAX_SPEED_RPM
-    "friction.model\0"  // WC_FIELD_FRICTION_MODEL
-    "friction.mu0\0"  // WC_FIELD_FRICTION_MU0
-    "friction.k_per_C\0"  // WC_FIELD_FRICTION_K_PER_C
-    "friction.t_ref_C\0"  // WC_FIELD_FRICTION_T_REF_C
-    "friction.mu_min\0"  // WC_FIELD_FRICTION_MU_MIN
-    "friction.mu_static\0"  // WC_FIELD_FRICTION_MU_STATIC
-    "friction.mu_kinetic\0"  // WC_FIELD_FRICTION_MU_KINETIC
-    "friction.v_stribeck_m_s\0"  // WC_FIELD_FRICTION_V_STRIBECK_M_S
-    "friction.delta\0"  // WC_FIELD_FRICTION_DELTA
-    "friction.viscous_s_per_m\0"  // WC_FIELD_FRICTION_VISCOUS_S_PER_M
-    "friction.hersey_mixed\0"  // WC_FIELD_FRICTION_HERSEY_MIXED
-    "friction.hersey_hydro\0"  // WC_FIELD_FRICTION_HERSEY_HYDRO
-    "friction.table\0"  // WC_FIELD_FRICTION_TABLE
-    "thermal.mass_kg\0"  // WC_FIELD_THERMAL_MASS_KG
-    "thermal.cp_J_kgK\0"  // WC_FIELD_THERMAL_CP_J_KGK
-    "thermal.h_W_m2K\0"  // WC_FIELD_THERMAL_H_W_M2K
-    "thermal.cool_area_m2\0"  // WC_FIELD_THERMAL_COOL_AREA_M2
-    "thermal.rings\0"  // WC_FIELD_THERMAL_RINGS
-    "thermal.conductivity_W_mK\0"  // WC_FIELD_THERMAL_CONDUCTIVITY_W_MK
-    "thermal.thickness_m\0"  // WC_FIELD_THERMAL_THICKNESS_M
-    "thermal.warn_C\0"  // WC_FIELD_THERMAL_WARN_C
-    "thermal.crit_C\0"  // WC_FIELD_THERMAL_CRIT_C
-    "oil.temp_C\0"  // WC_FIELD_OIL_TEMP_C
-    "oil.drag_gap_m\0"  // WC_FIELD_OIL_DRAG_GAP_M
-    "oil.walther_a\0"  // WC_FIELD_OIL_WALTHER_A
-    "oil.walther_b\0"  // WC_FIELD_OIL_WALTHER_B
-    "oil.density_kg_m3\0"  // WC_FIELD_OIL_DENSITY_KG_M3
-    "wear.coeff_m3_J\0"  // WC_FIELD_WEAR_COEFF_M3_J
-    "wear.allowance_m\0"  // WC_FIELD_WEAR_ALLOWANCE_M
-    "sim.dt_s\0"  // WC_FIELD_SIM_DT_S
-    "rig.type\0"  // WC_FIELD_RIG_TYPE
-    "rig.j_in_kgm2\0"  // WC_FIELD_RIG_J_IN_KGM2
-    "rig.j_out_kgm2\0"  // WC_FIELD_RIG_J_OUT_KGM2
-    "rig.speed_in_rpm\0"  // WC_FIELD_RIG_SPEED_IN_RPM
-    "rig.speed_out_rpm\0"  // WC_FIELD_RIG_SPEED_OUT_RPM
-;
+// Applicability conditions (the `applies` column).
+#define WC_X_COND_(name, text) WC_C_##name,
+enum { WC_PARAM_CONDS(WC_X_COND_) WC_C_COUNT_ };
+#undef WC_X_COND_
+
+// Names and units in field order, NUL-separated, each in one string: no pointer table (which would need
+// relocations and writable .data.rel.ro in PIC builds).
+#define WC_X_NAME_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) #sec "." #key "\0"
+static const char wc__names[] = "none\0" WC_PARAMS_ALL(WC_X_NAME_);
+#undef WC_X_NAME_
+#define WC_X_UNIT_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) unit "\0"
+static const char wc__units[] = "-\0" WC_PARAMS_ALL(WC_X_UNIT_);
+#undef WC_X_UNIT_
+
+// The i-th NUL-separated string of s (bounded by the field count; names are < 64 characters).
+static const char *wc__nth(const char *s, int i) {
+    for (int k = 0; k < (int)WC_FIELD_COUNT_; k++) {
+        if (k == i) {
+            break;
+        }
+        for (int j = 0; j < 64 && *s != '\0'; j++) {
+            s++;
+        }
+        s++;
+    }
+    return s;
+}
+
+// Where each field lives: its struct, its offset there.
+#define WC_GROUP_clutch WC_GROUP_PARAMS
+#define WC_GROUP_friction WC_GROUP_PARAMS
+#define WC_GROUP_thermal WC_GROUP_PARAMS
+#define WC_GROUP_oil WC_GROUP_PARAMS
+#define WC_GROUP_wear WC_GROUP_PARAMS
+#define WC_GROUP_rig WC_GROUP_RIG
+#define WC_GROUP_sim WC_GROUP_SIM
+#define WC_OFF_clutch(k) offsetof(wc_params_t, clutch.k)
+#define WC_OFF_friction(k) offsetof(wc_params_t, friction.k)
+#define WC_OFF_thermal(k) offsetof(wc_params_t, thermal.k)
+#define WC_OFF_oil(k) offsetof(wc_params_t, oil.k)
+#define WC_OFF_wear(k) offsetof(wc_params_t, wear.k)
+#define WC_OFF_rig(k) offsetof(wc_rig_params_t, k)
+#define WC_OFF_sim(k) offsetof(wc_sim_params_t, k)
+// Width of an INT or ENUM field (an enum's is the target ABI's); REAL and TABLE fields need none.
+#define WC_SIZE_REAL(ctype) 0u
+#define WC_SIZE_INT(ctype) sizeof(ctype)
+#define WC_SIZE_ENUM(ctype) sizeof(ctype)
+#define WC_SIZE_TABLE(ctype) 0u
+#define WC_REQ 1u
+#define WC_OPT 0u
+
+typedef struct {
+    uint16_t off;
+    uint8_t group, kind, cond, size, required;
+    wc_real_t lo, hi, def;
+} wc__meta_t;
+
+#define WC_KIND_REAL WC_PARAM_REAL
+#define WC_KIND_INT WC_PARAM_INT
+#define WC_KIND_ENUM WC_PARAM_ENUM
+#define WC_KIND_TABLE WC_PARAM_TABLE
+// A TABLE row's "default" is a null pointer constant; as a number it is 0.
+#define WC_X_META_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc)                                   \
+    {(uint16_t)WC_OFF_##sec(key), (uint8_t)WC_GROUP_##sec, (uint8_t)WC_KIND_##kind, (uint8_t)WC_C_##cond,     \
+     (uint8_t)WC_SIZE_##kind(ctype), (uint8_t)WC_##ini, (wc_real_t)(lo), (wc_real_t)(hi), (wc_real_t)(def)},
+static const wc__meta_t wc__meta[WC_FIELD_COUNT_ - 1] = {WC_PARAMS_ALL(WC_X_META_)};
+#undef WC_X_META_
+
+static const wc__meta_t *wc__row(wc_field_t f) {
+    return ((int)f >= 1 && (int)f < (int)WC_FIELD_COUNT_) ? &wc__meta[(int)f - 1] : NULL;
+}
+
+// The value of a field as a real (INT/ENUM converted; TABLE: 0).
+static wc_real_t wc__read(const void *base, const wc__meta_t *m) {
+    const unsigned char *q = (const unsigned char *)base + m->off;
+    if (m->kind == (uint8_t)WC_PARAM_REAL) {
+        wc_real_t x;
+        memcpy(&x, q, sizeof x);
+        return x;
+    }
+    if (m->kind == (uint8_t)WC_PARAM_TABLE) {
+        return WC_R(0.0);
+    }
+    // INT and ENUM fields: int, or an enum whatever width the target's ABI gives it.
+    if (m->size == 1u) {
+        int8_t v;
+        memcpy(&v, q, 1);
+        return (wc_real_t)v;
+    }
+    if (m->size == 2u) {
+        int16_t v;
+        memcpy(&v, q, 2);
+        return (wc_real_t)v;
+    }
+    int32_t v;
+    memcpy(&v, q, 4);
+    return (wc_real_t)v;
+}
+
+static wc_status_t wc__check(const wc__meta_t *m, wc_real_t v) {
+    if (!wc__fin(v)) {
+        return WC_ERR_NONFINITE;
+    }
+    if (m->kind == (uint8_t)WC_PARAM_TABLE || !(v >= m->lo && v <= m->hi)) {
+        return WC_ERR_RANGE;
+    }
+    if (m->kind != (uint8_t)WC_PARAM_REAL && !wc__eq(v, (wc_real_t)(int32_t)v)) {
+        return WC_ERR_RANGE;
+    }
+    return WC_OK;
+}
 
 const char *wc_field_name(wc_field_t field) {
     if ((unsigned)field >= (unsigned)WC_FIELD_COUNT_) {
         return "unknown";
     }
-    const char *q = wc__field_names;
-    for (int k = 0; k < (int)WC_FIELD_COUNT_; k++) {
-        if (k == (int)field) {
-            break;
-        }
-        for (int j = 0; j < 64 && *q != '\0'; j++) { // names are < 64 characters
-            q++;
-        }
-        q++;
+    return wc__nth(wc__names, (int)field);
+}
+
+wc_status_t wc_param_info(wc_field_t field, wc_param_info_t *info) {
+    if (info == NULL) {
+        return WC_ERR_NULL;
     }
-    return q;
+    const wc__meta_t *m = wc__row(field);
+    if (m == NULL) {
+        return WC_ERR_RANGE;
+    }
+    info->name = wc__nth(wc__names, (int)field);
+    info->unit = wc__nth(wc__units, (int)field);
+    info->kind = (wc_param_kind_t)m->kind;
+    info->group = (wc_param_group_t)m->group;
+    info->offset = m->off;
+    info->min = m->lo;
+    info->max = m->hi;
+    info->def = m->def;
+    info->required = m->required != 0u;
+    return WC_OK;
+}
+
+wc_status_t wc_param_check(wc_field_t field, wc_real_t value) {
+    const wc__meta_t *m = wc__row(field);
+    return (m == NULL) ? WC_ERR_RANGE : wc__check(m, value);
+}
+
+// ASCII letters equal ignoring case (no narrowing back to char).
+static int wc__fold(char c) { return (c >= 'A' && c <= 'Z') ? (c - 'A' + 'a') : (int)c; }
+
+wc_field_t wc_param_find(const char *section, const char *key) {
+    if (section == NULL || key == NULL) {
+        return WC_FIELD_NONE;
+    }
+    for (int f = 1; f < (int)WC_FIELD_COUNT_; f++) {
+        const char *n = wc__nth(wc__names, f);
+        const char *s = section;
+        while (*s != '\0' && *n == *s) { // the section: exact
+            n++;
+            s++;
+        }
+        if (*s != '\0' || *n != '.') {
+            continue;
+        }
+        n++;
+        const char *k = key;
+        while (*k != '\0' && *n != '\0' && wc__fold(*n) == wc__fold(*k)) { // the key: any case
+            n++;
+            k++;
+        }
+        if (*k == '\0' && *n == '\0') {
+            return (wc_field_t)f;
+        }
+    }
+    return WC_FIELD_NONE;
+}
+
+// Enum names of a field, NUL-separated ("" for a field that is not ENUM).
+#define WC_X_ENAME_(name, cname, value, doc) #name "\0"
+#define WC_ENUM_CASE_ENUM(sec, key)                                                                            \
+    case WC_FIELD_##sec##_##key: return WC_ENUM_##sec##_##key(WC_X_ENAME_);
+#define WC_ENUM_CASE_REAL(sec, key)
+#define WC_ENUM_CASE_INT(sec, key)
+#define WC_ENUM_CASE_TABLE(sec, key)
+#define WC_X_ECASE_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) WC_ENUM_CASE_##kind(sec, key)
+static const char *wc__enum_names(wc_field_t field) {
+    switch (field) {
+    WC_PARAMS_ALL(WC_X_ECASE_)
+    default: return "";
+    }
+}
+
+const char *wc_param_enum_name(wc_field_t field, int value) {
+    const wc__meta_t *m = wc__row(field);
+    if (m == NULL || m->kind != (uint8_t)WC_PARAM_ENUM || value < 0 || (wc_real_t)value > m->hi) {
+        return NULL;
+    }
+    return wc__nth(wc__enum_names(field), value);
+}
+
+wc_status_t wc_param_enum_value(wc_field_t field, const char *name, int *value) {
+    const wc__meta_t *m = wc__row(field);
+    if (name == NULL || value == NULL) {
+        return WC_ERR_NULL;
+    }
+    if (m == NULL || m->kind != (uint8_t)WC_PARAM_ENUM) {
+        return WC_ERR_RANGE;
+    }
+    for (int v = 0; (wc_real_t)v <= m->hi; v++) {
+        if (strcmp(wc__nth(wc__enum_names(field), v), name) == 0) {
+            *value = v;
+            return WC_OK;
+        }
+    }
+    return WC_ERR_RANGE;
 }
 
 const char *wc_status_str(wc_status_t status) {
@@ -85,50 +231,26 @@ const char *wc_status_str(wc_status_t status) {
 }
 
 // The defaults as data (flash: a copy is smaller than the code that would store each field).
+#define WC_X_DEF_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) .key = (ctype)(def),
 static const wc_params_t wc__defaults = {
-    .clutch = {.faces = 8,
-               .r_inner_m = WC_R(0.064),
-               .r_outer_m = WC_R(0.085),
-               .pressure_law = WC_LAW_UNIFORM_WEAR,
-               .piston_area_m2 = WC_R(0.006),
-               .spring_force_N = WC_R(600.0),
-               .pressure_lag_s = WC_R(0.02),
-               .lock_slip_rpm = WC_R(1.0),
-               .max_pressure_kPa = WC_R(3000.0),
-               .max_speed_rpm = WC_R(10000.0)},
-    .friction = {.model = WC_MU_STRIBECK,
-                 .mu0 = WC_R(0.12),
-                 .k_per_C = WC_R(0.0005),
-                 .t_ref_C = WC_R(80.0),
-                 .mu_min = WC_R(0.05),
-                 .mu_static = WC_R(0.11),
-                 .mu_kinetic = WC_R(0.13),
-                 .v_stribeck_m_s = WC_R(0.5),
-                 .delta = WC_R(1.0),
-                 .viscous_s_per_m = WC_R(0.0005),
-                 .hersey_mixed = WC_R(1.0e-7),
-                 .hersey_hydro = WC_R(1.0e-5),
-                 .table = NULL},
-    .thermal = {.mass_kg = WC_R(0.6),
-                .cp_J_kgK = WC_R(480.0),
-                .h_W_m2K = WC_R(400.0),
-                .cool_area_m2 = WC_R(0.0787),
-                .rings = (WC_MAX_RINGS >= 8) ? 8 : 0,
-                .conductivity_W_mK = WC_R(45.0),
-                .thickness_m = WC_R(0.008),
-                .warn_C = WC_R(150.0),
-                .crit_C = WC_R(200.0)},
-    .oil = {.temp_C = WC_R(80.0),
-            .drag_gap_m = WC_R(0.0001),
-            .walther_a = WC_R(8.472),
-            .walther_b = WC_R(3.326),
-            .density_kg_m3 = WC_R(850.0)},
-    .wear = {.coeff_m3_J = WC_R(5.0e-15), .allowance_m = WC_R(0.0002)},
+    .clutch = {WC_PARAMS_CLUTCH(WC_X_DEF_)},
+    .friction = {WC_PARAMS_FRICTION(WC_X_DEF_)},
+    .thermal = {WC_PARAMS_THERMAL(WC_X_DEF_)},
+    .oil = {WC_PARAMS_OIL(WC_X_DEF_)},
+    .wear = {WC_PARAMS_WEAR(WC_X_DEF_)},
 };
+static const wc_rig_params_t wc__rig_defaults = {WC_PARAMS_RIG(WC_X_DEF_)};
+#undef WC_X_DEF_
 
 void wc_params_default(wc_params_t *p) {
     if (p != NULL) {
         *p = wc__defaults;
+    }
+}
+
+void wc_rig_params_default(wc_rig_params_t *r) {
+    if (r != NULL) {
+        *r = wc__rig_defaults;
     }
 }
 
@@ -158,139 +280,93 @@ void wc_params_paper_example(wc_params_t *p) {
     p->oil.drag_gap_m = WC_R(0.0);
 }
 
-void wc_rig_params_default(wc_rig_params_t *r) {
-    if (r == NULL) {
-        return;
-    }
-    r->type = WC_RIG_INERTIA_STOP;
-    r->j_in_kgm2 = WC_R(0.2);
-    r->j_out_kgm2 = WC_R(0.1);
-    r->speed_in_rpm = WC_R(3000.0);
-    r->speed_out_rpm = WC_R(0.0);
-}
-
-// x finite and lo <= x <= hi.
-static bool wc__in(wc_real_t x, wc_real_t lo, wc_real_t hi) { return wc__fin(x) && x >= lo && x <= hi; }
-
-#define WC_CHECK(cond, field)                                                                      \
-    do {                                                                                           \
-        if (!(cond)) {                                                                             \
-            *bad = (field);                                                                        \
-            return WC_ERR_PARAM;                                                                   \
-        }                                                                                          \
+#define WC_CHECK(cond, field)                                                                                  \
+    do {                                                                                                       \
+        if (!(cond)) {                                                                                         \
+            *bad = (field);                                                                                    \
+            return WC_ERR_PARAM;                                                                               \
+        }                                                                                                      \
     } while (0)
+
+// Every row of `group` whose condition holds, in table order.
+static wc_status_t wc__check_rows(const void *base, wc_param_group_t group, const bool *on, wc_field_t *bad) {
+    for (int f = 1; f < (int)WC_FIELD_COUNT_; f++) {
+        const wc__meta_t *m = &wc__meta[f - 1];
+        if (m->group != (uint8_t)group || m->kind == (uint8_t)WC_PARAM_TABLE || !on[m->cond]) {
+            continue;
+        }
+        WC_CHECK(wc__check(m, wc__read(base, m)) == WC_OK, (wc_field_t)f);
+    }
+    return WC_OK;
+}
 
 static wc_status_t wc__validate_table(const wc_friction_params_t *f, wc_field_t *bad) {
     const wc_mu_table_t *t = f->table;
-    WC_CHECK(t != NULL && t->v_m_s != NULL && t->temp_C != NULL && t->mu != NULL, WC_FIELD_FRICTION_TABLE);
-    WC_CHECK(t->n_v >= 2u && t->n_v <= (uint16_t)WC_TABLE_MAX_DIM, WC_FIELD_FRICTION_TABLE);
-    WC_CHECK(t->n_temp >= 2u && t->n_temp <= (uint16_t)WC_TABLE_MAX_DIM, WC_FIELD_FRICTION_TABLE);
+    WC_CHECK(t != NULL && t->v_m_s != NULL && t->temp_C != NULL && t->mu != NULL, WC_FIELD_friction_table);
+    WC_CHECK(t->n_v >= 2u && t->n_v <= (uint16_t)WC_TABLE_MAX_DIM, WC_FIELD_friction_table);
+    WC_CHECK(t->n_temp >= 2u && t->n_temp <= (uint16_t)WC_TABLE_MAX_DIM, WC_FIELD_friction_table);
     for (int i = 0; i < WC_TABLE_MAX_DIM; i++) {
         if (i >= (int)t->n_v) {
             break;
         }
-        WC_CHECK(wc__in(t->v_m_s[i], WC_R(0.0), WC_R(1.0e3)), WC_FIELD_FRICTION_TABLE);
-        WC_CHECK(i == 0 || t->v_m_s[i] > t->v_m_s[i - 1], WC_FIELD_FRICTION_TABLE);
+        WC_CHECK(wc__in(t->v_m_s[i], WC_R(0.0), (wc_real_t)WC_MU_TABLE_V_MAX_M_S), WC_FIELD_friction_table);
+        WC_CHECK(i == 0 || t->v_m_s[i] > t->v_m_s[i - 1], WC_FIELD_friction_table);
     }
     for (int i = 0; i < WC_TABLE_MAX_DIM; i++) {
         if (i >= (int)t->n_temp) {
             break;
         }
-        WC_CHECK(wc__in(t->temp_C[i], WC_R(-100.0), WC_R(1000.0)), WC_FIELD_FRICTION_TABLE);
-        WC_CHECK(i == 0 || t->temp_C[i] > t->temp_C[i - 1], WC_FIELD_FRICTION_TABLE);
+        WC_CHECK(wc__in(t->temp_C[i], (wc_real_t)WC_MU_TABLE_T_MIN_C, (wc_real_t)WC_MU_TABLE_T_MAX_C),
+                 WC_FIELD_friction_table);
+        WC_CHECK(i == 0 || t->temp_C[i] > t->temp_C[i - 1], WC_FIELD_friction_table);
     }
     for (int i = 0; i < WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM; i++) {
         if (i >= (int)t->n_v * (int)t->n_temp) {
             break;
         }
-        WC_CHECK(wc__in(t->mu[i], WC_R(0.0), WC_R(1.0)), WC_FIELD_FRICTION_TABLE);
-        WC_CHECK(t->mu[i] >= f->mu_min, WC_FIELD_FRICTION_MU_MIN);
+        WC_CHECK(wc__in(t->mu[i], WC_R(0.0), WC_R(1.0)), WC_FIELD_friction_table);
+        WC_CHECK(t->mu[i] >= f->mu_min, WC_FIELD_friction_mu_min);
     }
     return WC_OK;
 }
-
-// Range checks as data: one row per real field, [lo, hi] inclusive, finite. cond selects the rows
-// that apply to the chosen friction model / ring count. (A table, not code: it keeps the flash small.)
-enum { WC_C_ALL, WC_C_NOT_CONST, WC_C_MU0, WC_C_STRIBECK, WC_C_RINGS2 };
-typedef struct {
-    uint16_t off;
-    uint8_t field;
-    uint8_t cond;
-    wc_real_t lo, hi;
-} wc__range_t;
-#define WC_RANGE(member, fld, cond, lo, hi) {(uint16_t)offsetof(wc_params_t, member), (uint8_t)(fld), (cond), WC_R(lo), WC_R(hi)}
-static const wc__range_t wc__ranges[] = {
-    WC_RANGE(clutch.r_inner_m, WC_FIELD_CLUTCH_R_INNER_M, WC_C_ALL, 1.0e-4, 1.0),
-    WC_RANGE(clutch.r_outer_m, WC_FIELD_CLUTCH_R_OUTER_M, WC_C_ALL, 1.0e-4, 1.0),
-    WC_RANGE(clutch.piston_area_m2, WC_FIELD_CLUTCH_PISTON_AREA_M2, WC_C_ALL, 1.0e-6, 1.0),
-    WC_RANGE(clutch.spring_force_N, WC_FIELD_CLUTCH_SPRING_FORCE_N, WC_C_ALL, 0.0, 1.0e6),
-    WC_RANGE(clutch.pressure_lag_s, WC_FIELD_CLUTCH_PRESSURE_LAG_S, WC_C_ALL, 0.0, 10.0),
-    WC_RANGE(clutch.lock_slip_rpm, WC_FIELD_CLUTCH_LOCK_SLIP_RPM, WC_C_ALL, 0.0, 1000.0),
-    WC_RANGE(clutch.max_pressure_kPa, WC_FIELD_CLUTCH_MAX_PRESSURE_KPA, WC_C_ALL, 1.0, 1.0e5),
-    WC_RANGE(clutch.max_speed_rpm, WC_FIELD_CLUTCH_MAX_SPEED_RPM, WC_C_ALL, 1.0, 1.0e5),
-    WC_RANGE(friction.mu0, WC_FIELD_FRICTION_MU0, WC_C_MU0, 1.0e-6, 1.0),
-    WC_RANGE(friction.k_per_C, WC_FIELD_FRICTION_K_PER_C, WC_C_NOT_CONST, -0.05, 0.05),
-    WC_RANGE(friction.t_ref_C, WC_FIELD_FRICTION_T_REF_C, WC_C_NOT_CONST, -100.0, 500.0),
-    WC_RANGE(friction.mu_min, WC_FIELD_FRICTION_MU_MIN, WC_C_ALL, 0.0, 1.0),
-    WC_RANGE(friction.mu_static, WC_FIELD_FRICTION_MU_STATIC, WC_C_STRIBECK, 1.0e-6, 1.0),
-    WC_RANGE(friction.mu_kinetic, WC_FIELD_FRICTION_MU_KINETIC, WC_C_STRIBECK, 1.0e-6, 1.0),
-    WC_RANGE(friction.v_stribeck_m_s, WC_FIELD_FRICTION_V_STRIBECK_M_S, WC_C_STRIBECK, 1.0e-6, 1.0e3),
-    WC_RANGE(friction.delta, WC_FIELD_FRICTION_DELTA, WC_C_STRIBECK, 0.01, 10.0),
-    WC_RANGE(friction.viscous_s_per_m, WC_FIELD_FRICTION_VISCOUS_S_PER_M, WC_C_STRIBECK, -0.1, 0.1),
-    WC_RANGE(friction.hersey_mixed, WC_FIELD_FRICTION_HERSEY_MIXED, WC_C_ALL, 1.0e-15, 1.0),
-    WC_RANGE(friction.hersey_hydro, WC_FIELD_FRICTION_HERSEY_HYDRO, WC_C_ALL, 1.0e-15, 1.0),
-    WC_RANGE(thermal.mass_kg, WC_FIELD_THERMAL_MASS_KG, WC_C_ALL, 1.0e-4, 1.0e4),
-    WC_RANGE(thermal.cp_J_kgK, WC_FIELD_THERMAL_CP_J_KGK, WC_C_ALL, 1.0, 1.0e5),
-    WC_RANGE(thermal.h_W_m2K, WC_FIELD_THERMAL_H_W_M2K, WC_C_ALL, 0.0, 1.0e6),
-    WC_RANGE(thermal.cool_area_m2, WC_FIELD_THERMAL_COOL_AREA_M2, WC_C_ALL, 0.0, 100.0),
-    WC_RANGE(thermal.conductivity_W_mK, WC_FIELD_THERMAL_CONDUCTIVITY_W_MK, WC_C_RINGS2, 1.0e-3, 1.0e4),
-    WC_RANGE(thermal.thickness_m, WC_FIELD_THERMAL_THICKNESS_M, WC_C_RINGS2, 1.0e-6, 1.0),
-    WC_RANGE(thermal.warn_C, WC_FIELD_THERMAL_WARN_C, WC_C_ALL, -100.0, 2000.0),
-    WC_RANGE(thermal.crit_C, WC_FIELD_THERMAL_CRIT_C, WC_C_ALL, -100.0, 2000.0),
-    WC_RANGE(oil.temp_C, WC_FIELD_OIL_TEMP_C, WC_C_ALL, -40.0, 200.0),
-    WC_RANGE(oil.drag_gap_m, WC_FIELD_OIL_DRAG_GAP_M, WC_C_ALL, 0.0, 0.01),
-    WC_RANGE(oil.walther_a, WC_FIELD_OIL_WALTHER_A, WC_C_ALL, 0.1, 20.0),
-    WC_RANGE(oil.walther_b, WC_FIELD_OIL_WALTHER_B, WC_C_ALL, 0.1, 10.0),
-    WC_RANGE(oil.density_kg_m3, WC_FIELD_OIL_DENSITY_KG_M3, WC_C_ALL, 100.0, 5000.0),
-    WC_RANGE(wear.coeff_m3_J, WC_FIELD_WEAR_COEFF_M3_J, WC_C_ALL, 0.0, 1.0e-6),
-    WC_RANGE(wear.allowance_m, WC_FIELD_WEAR_ALLOWANCE_M, WC_C_ALL, 1.0e-6, 0.1),
-};
-#define WC_N_RANGES ((int)(sizeof wc__ranges / sizeof wc__ranges[0]))
 
 static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
     const wc_clutch_params_t *c = &p->clutch;
     const wc_friction_params_t *f = &p->friction;
     const wc_thermal_params_t *t = &p->thermal;
-    // Integer and enum fields first: the conditions of the range table depend on them.
-    WC_CHECK(c->faces >= 1 && c->faces <= 64, WC_FIELD_CLUTCH_FACES);
-    WC_CHECK(c->pressure_law == WC_LAW_UNIFORM_WEAR || c->pressure_law == WC_LAW_UNIFORM_PRESSURE,
-             WC_FIELD_CLUTCH_PRESSURE_LAW);
-    WC_CHECK(f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP || f->model == WC_MU_STRIBECK ||
-                 f->model == WC_MU_TABLE,
-             WC_FIELD_FRICTION_MODEL);
-    WC_CHECK(t->rings >= 0 && t->rings <= WC_MAX_RINGS, WC_FIELD_THERMAL_RINGS);
-    const bool on[5] = {true, f->model != WC_MU_CONSTANT, f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP,
-                        f->model == WC_MU_STRIBECK, t->rings >= 2};
-    for (int i = 0; i < WC_N_RANGES; i++) {
-        const wc__range_t *r = &wc__ranges[i];
-        wc_real_t x;
-        memcpy(&x, (const unsigned char *)p + r->off, sizeof x);
-        WC_CHECK(!on[r->cond] || wc__in(x, r->lo, r->hi), (wc_field_t)r->field);
+    // The fields the conditions depend on first.
+    WC_CHECK(wc_param_check(WC_FIELD_friction_model, (wc_real_t)f->model) == WC_OK, WC_FIELD_friction_model);
+    WC_CHECK(wc_param_check(WC_FIELD_thermal_rings, (wc_real_t)t->rings) == WC_OK, WC_FIELD_thermal_rings);
+    bool on[WC_C_COUNT_] = {false};
+    on[WC_C_ALL] = true;
+    on[WC_C_NOT_CONST] = f->model != WC_MU_CONSTANT;
+    on[WC_C_MU0] = f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP;
+    on[WC_C_STRIBECK] = f->model == WC_MU_STRIBECK;
+    on[WC_C_TABLE] = f->model == WC_MU_TABLE;
+    on[WC_C_RINGS2] = t->rings >= 2;
+    const wc_status_t st = wc__check_rows(p, WC_GROUP_PARAMS, on, bad);
+    if (st != WC_OK) {
+        return st;
     }
     // Relations between fields.
-    WC_CHECK(c->r_outer_m > c->r_inner_m * WC_R(1.0001), WC_FIELD_CLUTCH_R_OUTER_M);
+    WC_CHECK(c->r_outer_m > c->r_inner_m * WC_R(1.0001), WC_FIELD_clutch_r_outer_m);
     if (on[WC_C_MU0]) {
-        WC_CHECK(f->mu_min <= f->mu0, WC_FIELD_FRICTION_MU_MIN);
-    } else if (f->model == WC_MU_STRIBECK) {
-        WC_CHECK(f->mu_min <= f->mu_static && f->mu_min <= f->mu_kinetic, WC_FIELD_FRICTION_MU_MIN);
+        WC_CHECK(f->mu_min <= f->mu0, WC_FIELD_friction_mu_min);
+    } else if (on[WC_C_STRIBECK]) {
+        WC_CHECK(f->mu_min <= f->mu_static && f->mu_min <= f->mu_kinetic, WC_FIELD_friction_mu_min);
     } else {
-        const wc_status_t st = wc__validate_table(f, bad);
-        if (st != WC_OK) {
-            return st;
+        const wc_status_t ts = wc__validate_table(f, bad);
+        if (ts != WC_OK) {
+            return ts;
         }
     }
-    WC_CHECK(f->hersey_hydro > f->hersey_mixed, WC_FIELD_FRICTION_HERSEY_HYDRO);
-    WC_CHECK(t->crit_C > t->warn_C, WC_FIELD_THERMAL_CRIT_C);
+    WC_CHECK(f->hersey_hydro > f->hersey_mixed, WC_FIELD_friction_hersey_hydro);
+    WC_CHECK(t->crit_C > t->warn_C, WC_FIELD_thermal_crit_C);
+    // The viscosity falls with temperature: its two ends bound it everywhere the model evaluates it.
+    const wc_real_t eta_cold = wc_oil_viscosity_Pa_s(&p->oil, (wc_real_t)WC_OIL_TEMP_MIN_C);
+    const wc_real_t eta_hot = wc_oil_viscosity_Pa_s(&p->oil, (wc_real_t)WC_VISC_TEMP_MAX_C);
+    WC_CHECK(eta_cold <= (wc_real_t)WC_OIL_ETA_MAX_PA_S && eta_hot >= (wc_real_t)WC_OIL_ETA_MIN_PA_S,
+             WC_FIELD_oil_walther_b);
     return WC_OK;
 }
 
@@ -312,16 +388,17 @@ wc_status_t wc_rig_params_validate(const wc_rig_params_t *r, const wc_params_t *
         return WC_ERR_NULL;
     }
     const wc_real_t vmax = p->clutch.max_speed_rpm;
-    WC_CHECK(wc__fin(vmax) && vmax > WC_R(0.0), WC_FIELD_CLUTCH_MAX_SPEED_RPM);
-    WC_CHECK(r->type == WC_RIG_INERTIA_STOP || r->type == WC_RIG_TWO_INERTIA || r->type == WC_RIG_SPEED_CONTROLLED,
-             WC_FIELD_RIG_TYPE);
-    if (r->type != WC_RIG_SPEED_CONTROLLED) {
-        WC_CHECK(wc__in(r->j_in_kgm2, WC_R(1.0e-6), WC_R(1.0e4)), WC_FIELD_RIG_J_IN_KGM2);
+    WC_CHECK(wc_param_check(WC_FIELD_clutch_max_speed_rpm, vmax) == WC_OK, WC_FIELD_clutch_max_speed_rpm);
+    WC_CHECK(wc_param_check(WC_FIELD_rig_type, (wc_real_t)r->type) == WC_OK, WC_FIELD_rig_type);
+    bool on[WC_C_COUNT_] = {false};
+    on[WC_C_ALL] = true;
+    on[WC_C_RIG_J_IN] = r->type != WC_RIG_SPEED_CONTROLLED;
+    on[WC_C_RIG_J_OUT] = r->type == WC_RIG_TWO_INERTIA;
+    const wc_status_t st = wc__check_rows(r, WC_GROUP_RIG, on, bad);
+    if (st != WC_OK) {
+        return st;
     }
-    if (r->type == WC_RIG_TWO_INERTIA) {
-        WC_CHECK(wc__in(r->j_out_kgm2, WC_R(1.0e-6), WC_R(1.0e4)), WC_FIELD_RIG_J_OUT_KGM2);
-    }
-    WC_CHECK(wc__in(r->speed_in_rpm, -vmax, vmax), WC_FIELD_RIG_SPEED_IN_RPM);
-    WC_CHECK(wc__in(r->speed_out_rpm, -vmax, vmax), WC_FIELD_RIG_SPEED_OUT_RPM);
+    WC_CHECK(WC_FABS(r->speed_in_rpm) <= vmax, WC_FIELD_rig_speed_in_rpm);
+    WC_CHECK(WC_FABS(r->speed_out_rpm) <= vmax, WC_FIELD_rig_speed_out_rpm);
     return WC_OK;
 }

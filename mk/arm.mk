@@ -91,10 +91,10 @@ cross: $(ARM_LIB) $(ARM_LIB1) $(ARM_FW_MIN) $(ARM_STACK_ELF) $(ARM_OUT)/sizes16.
 	    --sizes $(ARM_OUT)/sizes16.o --sizes $(ARM_OUT)/sizes1.o --objcopy $(ARM_OBJCOPY) \
 	    --lib1 $(ARM_LIB1) && \
 	  echo "# worst-case stack, full library (WC_MAX_RINGS=16), -fstack-usage through the call graph" && \
-	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_STACK_ELF) --objdump $(ARM_OBJDUMP) --limit 256 \
+	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_STACK_ELF) --objdump $(ARM_OBJDUMP) \
 	    --public-from $(ROOT)/include $(ARM_OUT)/lib/*.ci && \
 	  echo "# worst-case stack, lumped-only firmware (WC_MAX_RINGS=1)" && \
-	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_FW_MIN) --objdump $(ARM_OBJDUMP) --limit 256 \
+	  $(PYTHON3) $(ROOT)/arm/stack_report.py --elf $(ARM_FW_MIN) --objdump $(ARM_OBJDUMP) \
 	    --reachable-only --public-from $(ROOT)/include $(ARM_OUT)/lib1/*.ci --prefix fw_min_ && \
 	  $(PYTHON3) $(ROOT)/arm/fpu_check.py --objdump $(ARM_OBJDUMP) $(ARM_FW_MIN) && \
 	  echo "# fw_min on $(ARM_QEMU)" && \

@@ -1,51 +1,47 @@
 /* Layout probe linked into build/lib/libwetclutch_py.so (mk/validate.mk) next to the lib sources.
  *
- * The Python binding (host/src/wetclutch/studies/clib.py) mirrors the library's parameter structs
- * with ctypes. These functions report the C compiler's sizes and offsets so the binding can refuse
- * to run when the header and its mirror disagree, instead of silently passing garbage. */
+ * The Python binding (host/src/wetclutch/studies/clib.py) builds its ctypes structs from the parameter
+ * and output tables (build/gen/wc_params.json). These functions report the C compiler's sizes and
+ * offsets, expanded from the same tables, so the binding refuses to run when they disagree instead of
+ * passing garbage. Parameter offsets come from the library's own wc_param_info(). */
 #include <stddef.h>
 
 #include "wetclutch.h"
 
 size_t wc_py_sizeof_real(void);
 size_t wc_py_sizeof(int which);
-size_t wc_py_offsetof(int which);
+size_t wc_py_clutch_temp_offset(void);
+size_t wc_py_out_offsetof(int index);
 
 size_t wc_py_sizeof_real(void) { return sizeof(wc_real_t); }
 
+/* Sizes by index: the order of clib.SIZES. */
 size_t wc_py_sizeof(int which)
 {
     switch (which) {
     case 0: return sizeof(wc_params_t);
-    case 1: return sizeof(wc_clutch_params_t);
-    case 2: return sizeof(wc_friction_params_t);
-    case 3: return sizeof(wc_thermal_params_t);
-    case 4: return sizeof(wc_oil_params_t);
-    case 5: return sizeof(wc_wear_params_t);
-    case 6: return sizeof(wc_mu_table_t);
-    case 7: return sizeof(wc_clutch_t);
-    case 8: return sizeof(wc_clutch_in_t);
-    case 9: return sizeof(wc_out_t);
-    case 10: return sizeof(wc_steady_in_t);
-    case 11: return sizeof(wc_steady_out_t);
+    case 1: return sizeof(wc_rig_params_t);
+    case 2: return sizeof(wc_mu_table_t);
+    case 3: return sizeof(wc_clutch_t);
+    case 4: return sizeof(wc_clutch_in_t);
+    case 5: return sizeof(wc_out_t);
+    case 6: return sizeof(wc_steady_in_t);
+    case 7: return sizeof(wc_steady_out_t);
+    case 8: return sizeof(wc_param_info_t);
     default: return 0;
     }
 }
 
-size_t wc_py_offsetof(int which)
+size_t wc_py_clutch_temp_offset(void) { return offsetof(wc_clutch_t, temp_C); }
+
+#define X_OUT_OFF_(name, kind, ctype, unit, doc) offsetof(wc_out_t, name),
+static const size_t out_offsets[] = {WC_OUTPUTS(X_OUT_OFF_)};
+
+/* Offset of the index-th field of wc_out_t in table order; (size_t)-1 past the end. */
+size_t wc_py_out_offsetof(int index)
 {
-    switch (which) {
-    case 0: return offsetof(wc_params_t, friction);
-    case 1: return offsetof(wc_params_t, thermal);
-    case 2: return offsetof(wc_params_t, oil);
-    case 3: return offsetof(wc_params_t, wear);
-    case 4: return offsetof(wc_friction_params_t, hersey_hydro);
-    case 5: return offsetof(wc_thermal_params_t, crit_C);
-    case 6: return offsetof(wc_clutch_params_t, max_speed_rpm);
-    case 7: return offsetof(wc_clutch_t, temp_C);
-    case 8: return offsetof(wc_out_t, hot_radius_m);
-    case 9: return offsetof(wc_out_t, temp_warn);
-    case 10: return offsetof(wc_out_t, engagements);
-    default: return 0;
+    if (index < 0 || (size_t)index >= sizeof out_offsets / sizeof out_offsets[0]) {
+        return (size_t)-1;
     }
+    return out_offsets[index];
 }

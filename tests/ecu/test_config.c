@@ -121,8 +121,8 @@ static void shipped_files_load(void **state)
     assert_float_equal(cfg.p.friction.mu_static, d.friction.mu_static, 0);
     assert_float_equal(cfg.p.friction.hersey_hydro, d.friction.hersey_hydro, 0);
     assert_int_equal(cfg.rig.type, WC_RIG_INERTIA_STOP);
-    assert_float_equal(cfg.dt_s, 0.001, 1e-9);
-    assert_float_equal(cfg.spinup_rpm_s, 3000.0, 0);
+    assert_float_equal(cfg.sim.dt_s, 0.001, 1e-9);
+    assert_float_equal(cfg.ecu.spinup_rpm_s, 3000.0, 0);
 
     assert_int_equal(ecu_config_load(&cfg, PAPER_INI, stderr), 0);
     wc_params_t pe;
@@ -171,7 +171,7 @@ static void out_of_range(void **state)
     ln = line_of(base, "faces = 8");
     expect_one("faces = 8", "faces = 65", ln, "[clutch] faces: out of range: 65 (allowed 1..64)");
     ln = line_of(base, "dt_s = 0.001");
-    expect_one("dt_s = 0.001", "dt_s = 0.5", ln, "[sim] dt_s: out of range: 0.5");
+    expect_one("dt_s = 0.001", "dt_s = 2", ln, "[sim] dt_s: out of range: 2 (allowed [1e-05, 1] s)");
     ln = line_of(base, "temp_C = 80");
     expect_one("temp_C = 80", "temp_C = 250", ln, "[oil] temp_C: out of range: 250");
 }

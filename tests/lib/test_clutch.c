@@ -497,6 +497,64 @@ static void steady_solver_invalid_requests(void **st) {
     assert_int_equal(wc_steady_solve(&p, &in, &o), WC_ERR_PARAM);
 }
 
+// Live re-parameterisation: a new set takes effect at the next step (paper example: torque n mu W Rm
+// scales with mu and with the faces), the state carries over (temperature, energies, engagement), a
+// refused set changes nothing and names its field, a new ring count keeps the heat content.
+static void set_params_between_steps(void **st) {
+    (void)st;
+    wc_params_t a, b;
+    wc_params_paper_example(&a);
+    a.friction.model = WC_MU_LINEAR_TEMP;
+    a.friction.k_per_C = WC_R(0.0);
+    wc_clutch_t c;
+    assert_int_equal(wc_clutch_init(&c, &a, WC_R(0.001), NULL), WC_OK);
+    wc_out_t o = run_const(&c, 500, WC_R(400.0), WC_R(1000.0), WC_R(0.0), WC_R(80.0));
+    assert_close(o.torque_Nm, 144.0, TOL_EXACT, 0.0);
+    const double t_before = o.temp_C, e_before = o.energy_engagement_J;
+    b = a;
+    b.friction.mu0 = WC_R(0.1);
+    b.clutch.faces = 12;
+    wc_field_t bad = WC_FIELD_COUNT_;
+    assert_int_equal(wc_clutch_set_params(&c, &b, &bad), WC_OK);
+    assert_int_equal(bad, WC_FIELD_NONE);
+    assert_ptr_equal(c.params, &b);
+    assert_close(wc_clutch_temp_bulk_C(&c), t_before, 0.0, 0.0);
+    o = run_const(&c, 1, WC_R(400.0), WC_R(1000.0), WC_R(0.0), WC_R(80.0));
+    assert_close(o.torque_Nm, 144.0 * (0.1 / 0.08) * 2.0, TOL_EXACT, 0.0);
+    assert_int_equal(o.engagements, 1); // the same engagement goes on
+    assert_close(o.energy_engagement_J, e_before + o.heat_W * 0.001, TOL_ACC, 0.0);
+    // A refused set: the old one stays in force, untouched.
+    wc_params_t bad_set = b;
+    bad_set.thermal.crit_C = WC_R(100.0); // below warn_C
+    assert_int_equal(wc_clutch_set_params(&c, &bad_set, &bad), WC_ERR_PARAM);
+    assert_int_equal(bad, WC_FIELD_thermal_crit_C);
+    assert_ptr_equal(c.params, &b);
+    o = run_const(&c, 1, WC_R(400.0), WC_R(1000.0), WC_R(0.0), WC_R(80.0));
+    assert_close(o.torque_Nm, 180.0 * 2.0, TOL_EXACT, 0.0);
+    // Lag and drag are re-derived: the lag of the new set applies from the next step.
+    wc_params_t lag = b;
+    lag.clutch.pressure_lag_s = WC_R(0.01);
+    assert_int_equal(wc_clutch_set_params(&c, &lag, NULL), WC_OK);
+    assert_close(c.lag_alpha, 0.001 / (0.01 + 0.001), TOL_EXACT, 0.0);
+    // A new ring count: every ring at the old bulk temperature, so the heat content is the same.
+    if (WC_MAX_RINGS >= 4) {
+        wc_params_t rings = lag;
+        rings.thermal.rings = 4;
+        const double bulk = wc_clutch_temp_bulk_C(&c);
+        assert_int_equal(wc_clutch_set_params(&c, &rings, NULL), WC_OK);
+        assert_close(wc_clutch_temp_bulk_C(&c), bulk, TOL_EXACT, 0.0);
+        for (int i = 0; i < 4; i++) {
+            assert_close(c.temp_C[i], bulk, TOL_EXACT, 0.0);
+        }
+    }
+    // NULLs and an uninitialised state.
+    wc_clutch_t z;
+    memset(&z, 0, sizeof z);
+    assert_int_equal(wc_clutch_set_params(&z, &a, NULL), WC_ERR_NOT_INIT);
+    assert_int_equal(wc_clutch_set_params(NULL, &a, NULL), WC_ERR_NULL);
+    assert_int_equal(wc_clutch_set_params(&c, NULL, NULL), WC_ERR_NULL);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(adiabatic_rise_lumped_and_rings),
@@ -514,6 +572,7 @@ int main(void) {
         cmocka_unit_test(nonfinite_and_out_of_range_inputs),
         cmocka_unit_test(range_clamp_values),
         cmocka_unit_test(reset_restores_init),
+        cmocka_unit_test(set_params_between_steps),
         cmocka_unit_test(steady_solver_linear_temp_closed_form),
         cmocka_unit_test(steady_solver_invalid_requests),
     };

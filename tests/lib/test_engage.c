@@ -371,6 +371,42 @@ static void engage_input_faults(void **st) {
     assert_int_equal(wc_engage_step(&e, &in, &o), WC_OK);
 }
 
+// Live re-parameterisation of the rig and clutch: the speeds carry over, the new inertia and torque act
+// from the next step (the deceleration is T/J exactly), a refused pair changes nothing.
+static void set_params_keeps_speeds(void **st) {
+    (void)st;
+    wc_params_t p;
+    wc_params_paper_example(&p);
+    wc_rig_params_t r;
+    wc_rig_params_default(&r);
+    r.j_in_kgm2 = WC_R(0.5);
+    wc_engage_t e;
+    assert_int_equal(wc_engage_init(&e, &p, &r, WC_R(0.001), NULL), WC_OK);
+    const wc_engage_in_t in = in_p(WC_R(400.0));
+    wc_out_t o;
+    for (int k = 0; k < 100; k++) {
+        assert_int_equal(wc_engage_step(&e, &in, &o), WC_OK);
+    }
+    const double w_before = e.omega_in_rad_s;
+    wc_params_t p2 = p;
+    p2.friction.mu0 = WC_R(0.16); // 288 N m
+    wc_rig_params_t r2 = r;
+    r2.j_in_kgm2 = WC_R(1.0);
+    wc_rig_params_t r_bad = r2;
+    r_bad.j_in_kgm2 = WC_R(-1.0);
+    wc_field_t bad;
+    assert_int_equal(wc_engage_set_params(&e, &p2, &r_bad, &bad), WC_ERR_PARAM);
+    assert_int_equal(bad, WC_FIELD_rig_j_in_kgm2);
+    assert_ptr_equal(e.clutch.params, &p); // neither set was switched
+    assert_ptr_equal(e.rig, &r);
+    assert_int_equal(wc_engage_set_params(&e, &p2, &r2, &bad), WC_OK);
+    assert_close(e.omega_in_rad_s, w_before, 0.0, 0.0);
+    assert_int_equal(wc_engage_step(&e, &in, &o), WC_OK);
+    assert_close(o.torque_Nm, 288.0, TOL_EXACT, 0.0);
+    assert_close(o.speed_in_rpm * RPM2RAD, w_before - 288.0 / 1.0 * 0.001, TOL_EXACT, 0.0);
+    assert_int_equal(wc_engage_set_params(NULL, &p2, &r2, NULL), WC_ERR_NULL);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(inertia_stop_constant_torque),
@@ -383,6 +419,7 @@ int main(void) {
         cmocka_unit_test(split_run_is_bit_identical),
         cmocka_unit_test(falling_curve_locks_without_chatter),
         cmocka_unit_test(engage_input_faults),
+        cmocka_unit_test(set_params_keeps_speeds),
     };
     return cmocka_run_group_tests_name("engage (" WCT_PRECISION ")", tests, NULL, NULL);
 }

@@ -305,8 +305,8 @@ static void names_and_status_strings(void **st) {
             assert_string_not_equal(n, wc_field_name((wc_field_t)g));
         }
     }
-    assert_string_equal(wc_field_name(WC_FIELD_CLUTCH_R_INNER_M), "clutch.r_inner_m");
-    assert_string_equal(wc_field_name(WC_FIELD_THERMAL_RINGS), "thermal.rings");
+    assert_string_equal(wc_field_name(WC_FIELD_clutch_r_inner_m), "clutch.r_inner_m");
+    assert_string_equal(wc_field_name(WC_FIELD_thermal_rings), "thermal.rings");
     assert_string_equal(wc_field_name(WC_FIELD_COUNT_), "unknown");
     assert_string_equal(wc_field_name((wc_field_t)-3), "unknown");
     assert_string_equal(wc_status_str(WC_OK), "ok");

@@ -1,0 +1,29 @@
+/* The ECU's own INI keys, described once, in the form of the library's parameter table
+ * (include/wc_params_def.h): X(section, key, kind, ctype, unit, min, max, default, applies, ini, doc).
+ * The INI loader, build/gen/wc_params.json and the key table of firmware_sim/README.md come from the
+ * two tables together. */
+#ifndef WETCLUTCH_ECU_PARAMS_DEF_H
+#define WETCLUTCH_ECU_PARAMS_DEF_H
+
+#include "wc_params.h"
+
+#define ECU_PARAMS(X)                                                                                      \
+    X(rig, spinup_rpm_s, REAL, wc_real_t, "rpm/s", 1.0, 1.0e6, 3000.0, ALL, OPT,                           \
+      "ramp rate of the rig motor in SPIN_UP")
+
+/* Lists of numbers (comma-separated): L(section, key, unit, item min, item max, max items, doc). They
+ * are the INI form of [friction] table. */
+#define ECU_LISTS(L)                                                                                       \
+    L(friction, table_v_m_s, "m/s", 0.0, WC_MU_TABLE_V_MAX_M_S, WC_TABLE_MAX_DIM,                          \
+      "mu table: sliding-speed breakpoints, ascending (required by model = table)")                      \
+    L(friction, table_temp_C, "degC", WC_MU_TABLE_T_MIN_C, WC_MU_TABLE_T_MAX_C, WC_TABLE_MAX_DIM,          \
+      "mu table: temperature breakpoints, ascending (required by model = table)")                        \
+    L(friction, table_mu, "-", 0.0, 1.0, WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM,                              \
+      "mu table: len(v) x len(T) values, row-major by speed (required by model = table)")
+
+#define ECU_X_FIELD_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc) ctype key;
+/* The values of ECU_PARAMS. */
+typedef struct { ECU_PARAMS(ECU_X_FIELD_) } ecu_params_t;
+#undef ECU_X_FIELD_
+
+#endif

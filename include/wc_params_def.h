@@ -1,0 +1,167 @@
+/// wetclutch -- the parameter table: every parameter of the model, described once.
+///
+/// Each row is X(section, key, kind, ctype, unit, min, max, default, applies, ini, doc):
+///   section, key  the INI section and key; the C field is params.<section>.<key> (rig: rig.<key>,
+///                 sim: sim.<key>), and the field enumerator WC_FIELD_<section>_<key>
+///   kind          REAL, INT, ENUM (values listed by WC_ENUM_<section>_<key>) or TABLE (friction.table)
+///   ctype         the C type of the field
+///   unit          SI-style unit text ("-" for dimensionless)
+///   min, max      the one closed range of the value (ENUM: 0 .. count-1); every layer checks this range
+///   default       the value of wc_params_default() / wc_rig_params_default() and of an INI key left out
+///   applies       when the field is used (and so checked): ALL or a condition of WC_PARAM_CONDS
+///   ini           REQ = an INI file must set the key, OPT = it may be left out
+///   doc           one line of meaning
+/// From this table come the struct fields, the field enum and names, the defaults, the range checks
+/// (wc_params_validate, wc_param_check), the ECU's INI loader, build/gen/wc_params.json (Python, A2L)
+/// and the key table of firmware_sim/README.md. Nothing else spells a parameter out.
+#ifndef WC_PARAMS_DEF_H
+#define WC_PARAMS_DEF_H
+
+/// Value lists of the ENUM parameters: V(name, C enumerator, value, doc). Values are 0..count-1.
+#define WC_ENUM_clutch_pressure_law(V)                                                                     \
+    V(uniform_wear, WC_LAW_UNIFORM_WEAR, 0, "p(r)*r = const (worn clutch, the paper's choice): Rm = (Ro+Ri)/2") \
+    V(uniform_pressure, WC_LAW_UNIFORM_PRESSURE, 1, "p(r) = const (new clutch): Rm = 2/3 (Ro^3-Ri^3)/(Ro^2-Ri^2)")
+
+#define WC_ENUM_friction_model(V)                                                                          \
+    V(constant, WC_MU_CONSTANT, 0, "mu = mu0")                                                            \
+    V(linear_temp, WC_MU_LINEAR_TEMP, 1, "mu = mu0 (1 - k_per_C (T - t_ref_C)), the paper's law")           \
+    V(stribeck, WC_MU_STRIBECK, 2,                                                                        \
+      "mu = (mu_kinetic + (mu_static - mu_kinetic) exp(-(|v|/v_stribeck_m_s)^delta) + viscous_s_per_m |v|)" \
+      " (1 - k_per_C (T - t_ref_C))")                                                                     \
+    V(table, WC_MU_TABLE, 3, "mu = table(|v|, T) (1 - k_per_C (T - t_ref_C)), bilinear, clamped at the ends")
+
+#define WC_ENUM_rig_type(V)                                                                                \
+    V(inertia_stop, WC_RIG_INERTIA_STOP, 0, "SAE No. 2 style: free input inertia, output held")            \
+    V(two_inertia, WC_RIG_TWO_INERTIA, 1, "input inertia + drive torque, output inertia + load torque")     \
+    V(speed_controlled, WC_RIG_SPEED_CONTROLLED, 2, "both speeds are inputs every step (TCU estimator)")
+
+/// Conditions of the `applies` column: C(name, text). A field whose condition is false is not used by
+/// the model and not checked (its value may be anything, including its default).
+#define WC_PARAM_CONDS(C)                                                                                  \
+    C(ALL, "always")                                                                                      \
+    C(NOT_CONST, "friction.model != constant")                                                            \
+    C(MU0, "friction.model in (constant, linear_temp)")                                                   \
+    C(STRIBECK, "friction.model == stribeck")                                                             \
+    C(TABLE, "friction.model == table")                                                                   \
+    C(RINGS2, "thermal.rings >= 2")                                                                       \
+    C(RIG_J_IN, "rig.type != speed_controlled")                                                           \
+    C(RIG_J_OUT, "rig.type == two_inertia")
+
+/// Ranges of the friction table's breakpoints and values (checked item by item).
+#define WC_MU_TABLE_V_MAX_M_S 1000.0
+#define WC_MU_TABLE_T_MIN_C (-100.0)
+#define WC_MU_TABLE_T_MAX_C 1000.0
+
+/// Temperatures the model reads: the oil input range, and the range the viscosity law is evaluated
+/// over (the film between plate and oil may be hotter than the oil). A parameter set whose viscosity
+/// leaves [WC_OIL_ETA_MIN_PA_S, WC_OIL_ETA_MAX_PA_S] over that range is refused: an ATF is ~10-20 Pa s
+/// at -40 C (its Brookfield limit) and ~1e-3 Pa s at 300 C.
+#define WC_OIL_TEMP_MIN_C (-40.0)
+#define WC_OIL_TEMP_MAX_C 200.0
+#define WC_VISC_TEMP_MAX_C 300.0
+#define WC_OIL_ETA_MIN_PA_S 1.0e-5
+#define WC_OIL_ETA_MAX_PA_S 100.0
+
+/// Number of values of an ENUM parameter, and its largest value.
+// An X-macro item: one term of the sum that counts the list.
+#define WC_ENUM_COUNT_X_(name, cname, value, doc) +1 // NOLINT(bugprone-macro-parentheses)
+#define WC_ENUM_MAX(sec, key) ((0 WC_ENUM_##sec##_##key(WC_ENUM_COUNT_X_)) - 1)
+
+#define WC_PARAMS_CLUTCH(X)                                                                                \
+    X(clutch, faces, INT, int, "-", 1, 64, 8, ALL, REQ, "number of friction faces (surfaces) n")            \
+    X(clutch, r_inner_m, REAL, wc_real_t, "m", 1.0e-4, 0.99, 0.064, ALL, REQ, "inner friction radius Ri")   \
+    X(clutch, r_outer_m, REAL, wc_real_t, "m", 1.0e-4, 1.0, 0.085, ALL, REQ,                               \
+      "outer friction radius Ro (> Ri)")                                                                  \
+    X(clutch, pressure_law, ENUM, wc_pressure_law_t, "-", 0, WC_ENUM_MAX(clutch, pressure_law),            \
+      WC_LAW_UNIFORM_WEAR, ALL, REQ, "pressure distribution over the face (mean radius, radial integral)") \
+    X(clutch, piston_area_m2, REAL, wc_real_t, "m^2", 1.0e-6, 1.0, 0.006, ALL, REQ,                        \
+      "piston area; apply force W = max(0, p A_piston - F_spring)")                                      \
+    X(clutch, spring_force_N, REAL, wc_real_t, "N", 0.0, 1.0e6, 600.0, ALL, REQ,                           \
+      "return-spring force (kiss point = spring_force_N / piston_area_m2)")                              \
+    X(clutch, pressure_lag_s, REAL, wc_real_t, "s", 0.0, 10.0, 0.02, ALL, REQ,                             \
+      "first-order actuator time constant (0 = no lag)")                                                 \
+    X(clutch, lock_slip_rpm, REAL, wc_real_t, "rpm", 0.0, 1000.0, 1.0, ALL, OPT,                           \
+      "|slip| at or below this counts as zero where speeds are measured or imposed")                     \
+    X(clutch, max_pressure_kPa, REAL, wc_real_t, "kPa", 1.0, 1.0e5, 3000.0, ALL, OPT,                      \
+      "pressure input range [0, max]; larger inputs are clamped and counted")                            \
+    X(clutch, max_speed_rpm, REAL, wc_real_t, "rpm", 1.0, 1.0e5, 10000.0, ALL, OPT,                        \
+      "|speed| input range; larger inputs are clamped and counted")
+
+#define WC_PARAMS_FRICTION(X)                                                                              \
+    X(friction, model, ENUM, wc_friction_model_t, "-", 0, WC_ENUM_MAX(friction, model), WC_MU_STRIBECK,    \
+      ALL, REQ, "friction-coefficient law")                                                              \
+    X(friction, mu0, REAL, wc_real_t, "-", 1.0e-6, 1.0, 0.12, MU0, REQ, "constant / linear_temp coefficient") \
+    X(friction, k_per_C, REAL, wc_real_t, "1/degC", -0.05, 0.05, 0.0005, NOT_CONST, REQ,                   \
+      "temperature coefficient: mu * (1 - k_per_C (T - t_ref_C))")                                       \
+    X(friction, t_ref_C, REAL, wc_real_t, "degC", -100.0, 500.0, 80.0, NOT_CONST, REQ,                     \
+      "reference temperature of the temperature factor")                                                 \
+    X(friction, mu_min, REAL, wc_real_t, "-", 0.0, 1.0, 0.05, ALL, REQ,                                    \
+      "lower clamp of mu (<= every mu value of the chosen law)")                                         \
+    X(friction, mu_static, REAL, wc_real_t, "-", 1.0e-6, 1.0, 0.11, STRIBECK, REQ,                         \
+      "Stribeck mu at v = 0; < mu_kinetic is the rising (anti-shudder) curve")                           \
+    X(friction, mu_kinetic, REAL, wc_real_t, "-", 1.0e-6, 1.0, 0.13, STRIBECK, REQ,                        \
+      "Stribeck mu at large v (before the viscous term)")                                                \
+    X(friction, v_stribeck_m_s, REAL, wc_real_t, "m/s", 1.0e-6, 100.0, 0.5, STRIBECK, REQ, "Stribeck speed") \
+    X(friction, delta, REAL, wc_real_t, "-", 0.01, 10.0, 1.0, STRIBECK, REQ,                               \
+      "Stribeck exponent (1 and 2 avoid a pow() per evaluation)")                                        \
+    X(friction, viscous_s_per_m, REAL, wc_real_t, "s/m", -0.1, 0.1, 0.0005, STRIBECK, REQ,                 \
+      "viscous slope b of mu over sliding speed")                                                        \
+    X(friction, hersey_mixed, REAL, wc_real_t, "-", 1.0e-15, 0.1, 1.0e-7, ALL, OPT,                        \
+      "Hersey number eta |omega| / p where boundary becomes mixed lubrication (an estimate)")           \
+    X(friction, hersey_hydro, REAL, wc_real_t, "-", 1.0e-14, 1.0, 1.0e-5, ALL, OPT,                        \
+      "Hersey number where mixed becomes hydrodynamic (> hersey_mixed; an estimate)")                    \
+    X(friction, table, TABLE, const wc_mu_table_t *, "-", 0, 0, 0, TABLE, OPT,                             \
+      "mu table mu[v][T] (INI: table_v_m_s, table_temp_C, table_mu)")
+
+#define WC_PARAMS_THERMAL(X)                                                                               \
+    X(thermal, mass_kg, REAL, wc_real_t, "kg", 1.0e-4, 1.0e4, 0.6, ALL, REQ,                               \
+      "thermal mass of the plates heated by friction")                                                   \
+    X(thermal, cp_J_kgK, REAL, wc_real_t, "J/(kg K)", 1.0, 1.0e5, 480.0, ALL, REQ, "specific heat")        \
+    X(thermal, h_W_m2K, REAL, wc_real_t, "W/(m^2 K)", 0.0, 1.0e6, 400.0, ALL, REQ,                         \
+      "convective coefficient to the oil (0 = adiabatic)")                                               \
+    X(thermal, cool_area_m2, REAL, wc_real_t, "m^2", 0.0, 100.0, 0.0787, ALL, REQ, "wetted cooling area")   \
+    X(thermal, rings, INT, int, "-", 0, WC_MAX_RINGS, ((WC_MAX_RINGS >= 8) ? 8 : 0), ALL, REQ,             \
+      "0 = lumped model (torque n mu W Rm); 1..WC_MAX_RINGS = radial model (torque by the radial integral)") \
+    X(thermal, conductivity_W_mK, REAL, wc_real_t, "W/(m K)", 1.0e-3, 1.0e4, 45.0, RINGS2, REQ,            \
+      "radial conductivity of the plates")                                                               \
+    X(thermal, thickness_m, REAL, wc_real_t, "m", 1.0e-6, 1.0, 0.008, RINGS2, OPT,                         \
+      "summed thickness of the radially conducting plates")                                              \
+    X(thermal, warn_C, REAL, wc_real_t, "degC", -50.0, 990.0, 150.0, ALL, REQ,                            \
+      "warning threshold on the hottest temperature")                                                    \
+    X(thermal, crit_C, REAL, wc_real_t, "degC", -40.0, 1000.0, 200.0, ALL, REQ,                            \
+      "critical threshold on the hottest temperature (> warn_C)")
+
+#define WC_PARAMS_OIL(X)                                                                                   \
+    X(oil, temp_C, REAL, wc_real_t, "degC", WC_OIL_TEMP_MIN_C, WC_OIL_TEMP_MAX_C, 80.0, ALL, REQ,                                  \
+      "initial oil and pack temperature")                                                                \
+    X(oil, drag_gap_m, REAL, wc_real_t, "m", 0.0, 0.01, 0.0001, ALL, REQ,                                  \
+      "film gap h per face for the open-clutch drag (0 = drag off)")                                     \
+    X(oil, walther_a, REAL, wc_real_t, "-", 0.1, 20.0, 8.472, ALL, OPT,                                    \
+      "Walther A: log10(log10(nu_cSt + 0.7)) = A - B log10(T_K)")                                        \
+    X(oil, walther_b, REAL, wc_real_t, "-", 0.1, 10.0, 3.326, ALL, OPT, "Walther B")                       \
+    X(oil, density_kg_m3, REAL, wc_real_t, "kg/m^3", 100.0, 5000.0, 850.0, ALL, OPT,                       \
+      "oil density (eta = nu * density)")
+
+#define WC_PARAMS_WEAR(X)                                                                                  \
+    X(wear, coeff_m3_J, REAL, wc_real_t, "m^3/J", 0.0, 1.0e-6, 5.0e-15, ALL, OPT,                          \
+      "Archard-type wear volume per unit friction energy on one face")                                  \
+    X(wear, allowance_m, REAL, wc_real_t, "m", 1.0e-6, 0.1, 0.0002, ALL, OPT, "lining wear allowance (depth)")
+
+#define WC_PARAMS_RIG(X)                                                                                   \
+    X(rig, type, ENUM, wc_rig_type_t, "-", 0, WC_ENUM_MAX(rig, type), WC_RIG_INERTIA_STOP, ALL, REQ,       \
+      "test-rig type of the engagement dynamics")                                                        \
+    X(rig, j_in_kgm2, REAL, wc_real_t, "kg m^2", 1.0e-6, 1.0e4, 0.2, RIG_J_IN, REQ, "input inertia")       \
+    X(rig, j_out_kgm2, REAL, wc_real_t, "kg m^2", 1.0e-6, 1.0e4, 0.1, RIG_J_OUT, REQ, "output inertia")    \
+    X(rig, speed_in_rpm, REAL, wc_real_t, "rpm", -1.0e5, 1.0e5, 3000.0, ALL, REQ,                          \
+      "initial input speed (|.| <= clutch.max_speed_rpm)")                                               \
+    X(rig, speed_out_rpm, REAL, wc_real_t, "rpm", -1.0e5, 1.0e5, 0.0, ALL, OPT,                            \
+      "initial output speed (inertia_stop holds the output at it; |.| <= clutch.max_speed_rpm)")
+
+#define WC_PARAMS_SIM(X)                                                                                   \
+    X(sim, dt_s, REAL, wc_real_t, "s", 1.0e-5, 1.0, 0.001, ALL, REQ, "fixed model step")
+
+/// The parameters of wc_params_t, section by section, then the rig's and the step's.
+#define WC_PARAMS_MODEL(X) WC_PARAMS_CLUTCH(X) WC_PARAMS_FRICTION(X) WC_PARAMS_THERMAL(X) WC_PARAMS_OIL(X) WC_PARAMS_WEAR(X)
+#define WC_PARAMS_ALL(X) WC_PARAMS_MODEL(X) WC_PARAMS_RIG(X) WC_PARAMS_SIM(X)
+
+#endif // WC_PARAMS_DEF_H

@@ -1,0 +1,52 @@
+// wetclutch -- the real type's libm calls and small numeric helpers shared by every lib/ file.
+// Internal (not installed). Includes nothing of the model.
+#ifndef WC_MATH_H
+#define WC_MATH_H
+
+#include <math.h>
+#include <stddef.h>
+
+#include "wetclutch.h"
+
+#ifdef WC_REAL_DOUBLE
+#define WC_EXP exp
+#define WC_LOG log
+#define WC_LOG10 log10
+#define WC_FABS fabs
+#define WC_SQRT sqrt
+#define WC_EXPM1 expm1
+#else
+#define WC_EXP expf
+#define WC_LOG logf
+#define WC_LOG10 log10f
+#define WC_FABS fabsf
+#define WC_SQRT sqrtf
+#define WC_EXPM1 expm1f
+#endif
+
+// Beyond this argument exp(-x) is below the rounding of any quantity it is added to (< 4e-11 in float,
+// < 2e-22 in double): callers skip the exp and get the same number.
+#ifdef WC_REAL_DOUBLE
+#define WC_EXP_CUT 50.0
+#else
+#define WC_EXP_CUT 24.0f
+#endif
+
+// Exact equality without tripping -Wfloat-equal; false if either is NaN.
+static inline bool wc__eq(wc_real_t a, wc_real_t b) { return !(a < b) && !(a > b) && !isnan(a) && !isnan(b); }
+static inline bool wc__fin(wc_real_t x) { return isfinite(x) != 0; }
+// x finite and lo <= x <= hi.
+static inline bool wc__in(wc_real_t x, wc_real_t lo, wc_real_t hi) { return wc__fin(x) && x >= lo && x <= hi; }
+static inline wc_real_t wc__clamp(wc_real_t x, wc_real_t lo, wc_real_t hi) {
+    return (x < lo) ? lo : ((x > hi) ? hi : x);
+}
+static inline wc_real_t wc__max(wc_real_t a, wc_real_t b) { return (a > b) ? a : b; }
+static inline wc_real_t wc__min(wc_real_t a, wc_real_t b) { return (a < b) ? a : b; }
+static inline wc_real_t wc__sgn(wc_real_t x) {
+    return (x > WC_R(0.0)) ? WC_R(1.0) : ((x < WC_R(0.0)) ? WC_R(-1.0) : WC_R(0.0));
+}
+
+static inline wc_real_t wc__rpm_to_rad_s(wc_real_t rpm) { return rpm * (WC_R(2.0) * WC_PI / WC_R(60.0)); }
+static inline wc_real_t wc__rad_s_to_rpm(wc_real_t rad_s) { return rad_s * (WC_R(60.0) / (WC_R(2.0) * WC_PI)); }
+
+#endif // WC_MATH_H

@@ -1,0 +1,63 @@
+// wetclutch -- the paper's iterative steady state of continuous slip (lumped model).
+#include "wc_friction.h"
+#include "wc_geometry.h"
+
+wc_status_t wc_steady_solve(const wc_params_t *p, const wc_steady_in_t *in, wc_steady_out_t *out) {
+    if (p == NULL || in == NULL || out == NULL) {
+        return WC_ERR_NULL;
+    }
+    out->mu = WC_R(0.0);
+    out->torque_Nm = WC_R(0.0);
+    out->heat_W = WC_R(0.0);
+    out->temp_C = WC_R(0.0);
+    out->iterations = 0;
+    out->converged = false;
+    if (wc_params_validate(p, NULL) != WC_OK) {
+        return WC_ERR_PARAM;
+    }
+    if (!wc__fin(in->force_N) || !wc__fin(in->slip_rpm) || !wc__fin(in->oil_temp_C) || !wc__fin(in->tol_C) ||
+        !wc__fin(in->relax)) {
+        return WC_ERR_NONFINITE;
+    }
+    const wc_real_t ha = p->thermal.h_W_m2K * p->thermal.cool_area_m2;
+    if (!(ha > WC_R(0.0)) || !wc__in(in->force_N, WC_R(0.0), (wc_real_t)WC_STEADY_MAX_FORCE_N) ||
+        !(in->tol_C > WC_R(0.0)) || in->max_iter < 1 || in->max_iter > WC_STEADY_MAX_ITER ||
+        !(in->relax > WC_R(0.0)) || in->relax > WC_R(1.0) ||
+        !wc__in(in->oil_temp_C, (wc_real_t)WC_OIL_TEMP_MIN_C, (wc_real_t)WC_OIL_TEMP_MAX_C) ||
+        WC_FABS(in->slip_rpm) > p->clutch.max_speed_rpm * WC_R(2.0)) {
+        return WC_ERR_PARAM;
+    }
+    const wc_clutch_params_t *c = &p->clutch;
+    const wc_real_t rm = wc__rm_m(c->pressure_law, c->r_inner_m, c->r_outer_m);
+    const wc_real_t omega = WC_FABS(wc__rpm_to_rad_s(in->slip_rpm));
+    const wc_real_t v = rm * omega;
+    const wc_real_t k = (wc_real_t)c->faces * in->force_N * rm; // torque per unit mu
+    // Steps 1-6 of the paper: assume mu, torque, heat, temperature, update mu(T), repeat until stable.
+    wc_real_t t = in->oil_temp_C;
+    wc_real_t mu = wc__mu(&p->friction, v, t);
+    bool conv = false;
+    int used = 0;
+    for (int it = 0; it < WC_STEADY_MAX_ITER; it++) {
+        if (it >= in->max_iter) {
+            break;
+        }
+        const wc_real_t q = k * mu * omega;
+        const wc_real_t g = wc__clamp(in->oil_temp_C + q / ha, WC_R(-273.0), WC_R(1.0e6));
+        const wc_real_t tn = t + in->relax * (g - t);
+        used = it + 1;
+        mu = wc__mu(&p->friction, v, tn);
+        const wc_real_t dt = WC_FABS(tn - t);
+        t = tn;
+        if (dt <= in->tol_C) {
+            conv = true;
+            break;
+        }
+    }
+    out->mu = mu;
+    out->torque_Nm = k * mu;
+    out->heat_W = k * mu * omega;
+    out->temp_C = t;
+    out->iterations = used;
+    out->converged = conv;
+    return conv ? WC_OK : WC_ERR_NOT_CONVERGED;
+}
