@@ -69,7 +69,7 @@ $(ECU_PACK): $(ECU_BUILD)/gen/pack_stdin.c $(ECU_OBJ)/wcf.o $(GEN_WCF)
 test-ecu-unit: $(ECU_TEST_BINS)
 	@set -e; for t in $(ECU_TEST_BINS); do echo "--- $$t"; (cd $(ECU_BUILD) && $$t); done
 
-test-ecu-py: $(ECU_BIN) $(ECU_PACK) | venv
+test-ecu-py: $(ECU_BIN) $(ECU_PACK) $(BUILD)/gen/wc_params.json | venv
 	cd $(ROOT) && WETCLUTCH_ECU=$(ECU_BIN) WETCLUTCH_PACK=$(ECU_PACK) \
 	  $(PY) -m pytest -q -p no:cacheprovider $(ECU_TEST_DIR)
 

@@ -1,12 +1,13 @@
 """ctypes binding to the real C model library (lib/*.c built as build/lib/libwetclutch_py.so).
 
-Only what the studies need: the parameter structs (mirrored field by field from
-include/wc_params.h and checked against the compiler's layout through the probe functions of
-validation/clib_shim.c), the friction/torque/heat helpers of include/wc_formulas.h and the
-steady-state solver. The real type (float or double) is read from the library itself.
+The parameter and output structs are built from the library's tables (``wetclutch.paramtable``,
+the JSON that ``make`` writes from ``include/wc_params_def.h`` and ``include/wc_outputs_def.h``),
+in their C order, and checked field by field against the compiler's layout: parameter offsets
+from the library's own ``wc_param_info()``, sizes and output offsets from the probe functions of
+validation/clib_shim.c. The real type (float or double) is read from the library itself.
 
-Parameters are filled the way the ECU fills them: wc_params_default() first, then every key of the
-INI file whose name matches a field (the C struct fields are named exactly like the INI keys).
+Parameters are filled the way the ECU fills them: the table's defaults, then every key of the INI
+file (read and checked by ``wetclutch.ecuconfig.values``), then ``wc_params_validate()``.
 """
 from __future__ import annotations
 
@@ -15,117 +16,130 @@ import ctypes as C
 import os
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
+from .. import ecuconfig, paramtable
 from .common import StudyError, find_pylib, load_config
 
-PRESSURE_LAWS = {"uniform_wear": 0, "uniform_pressure": 1}
-FRICTION_MODELS = {"constant": 0, "linear_temp": 1, "stribeck": 2, "table": 3}
+#: Names of the library's enums, from the table (name -> value).
+_T = paramtable.table()
+PRESSURE_LAWS = dict(_T.get("clutch.pressure_law").enum)
+FRICTION_MODELS = dict(_T.get("friction.model").enum)
 REGIMES = {0: "boundary", 1: "mixed", 2: "hydrodynamic"}
+
+#: Structs whose sizes the probe reports, in the order of wc_py_sizeof().
+SIZES = ("params", "rig", "mu_table", "clutch_state", "clutch_in", "out", "steady_in", "steady_out",
+         "param_info")
+
+#: The library's sections of wc_params_t, in their C order.
+PARAM_SECTIONS = [s for s in _T.sections() if _T.struct_fields("params", s)]
 
 
 class Lib:
     """The loaded library and its ctypes struct types."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, table: paramtable.Table | None = None):
         try:
             self.dll = C.CDLL(str(path))
         except OSError as exc:
             raise StudyError(f"cannot load {path}: {exc}") from None
         self.path = path
-        for probe in ("wc_py_sizeof_real", "wc_py_sizeof", "wc_py_offsetof"):
+        self.table = table or paramtable.table()
+        for probe in ("wc_py_sizeof_real", "wc_py_sizeof", "wc_py_clutch_temp_offset", "wc_py_out_offsetof"):
             if not hasattr(self.dll, probe):
-                raise StudyError(f"{path} lacks {probe}: rebuild it with `make pylib`")
-        self.dll.wc_py_sizeof_real.restype = C.c_size_t
-        self.dll.wc_py_sizeof.restype = C.c_size_t
-        self.dll.wc_py_sizeof.argtypes = [C.c_int]
-        self.dll.wc_py_offsetof.restype = C.c_size_t
-        self.dll.wc_py_offsetof.argtypes = [C.c_int]
-        size = self.dll.wc_py_sizeof_real()
-        if size == 4:
-            self.real = C.c_float
-        elif size == 8:
-            self.real = C.c_double
-        else:
+                raise StudyError(f"{path} lacks {probe}: it is not the library built by `make pylib`")
+        d = self.dll
+        d.wc_py_sizeof_real.restype = C.c_size_t
+        d.wc_py_sizeof.restype = C.c_size_t
+        d.wc_py_sizeof.argtypes = [C.c_int]
+        d.wc_py_clutch_temp_offset.restype = C.c_size_t
+        d.wc_py_out_offsetof.restype = C.c_size_t
+        d.wc_py_out_offsetof.argtypes = [C.c_int]
+        size = d.wc_py_sizeof_real()
+        if size not in (4, 8):
             raise StudyError(f"{path}: unexpected wc_real_t size {size}")
+        self.real = C.c_float if size == 4 else C.c_double
         self.is_double = size == 8
+        self._build_types()
+        self._check_layout()
+        self._declare()
+
+    # ------------------------------------------------------------------ types from the table
+
+    def _ctype(self, ctype: str) -> Any:
+        if ctype == "wc_real_t":
+            return self.real
+        if ctype == "int" or ctype.endswith("_t") and ctype.startswith("wc_") and ctype != "wc_real_t":
+            return C.c_int   # int and the library's enums (int-sized on the hosts Python runs on)
+        raise StudyError(f"no ctypes mapping for C type {ctype!r} (table changed? extend studies/clib.py)")
+
+    def _struct(self, name: str, rows: list[paramtable.Param]) -> type:
+        fields = []
+        for p in rows:
+            if p.type == "table":
+                fields.append((p.key, C.POINTER(self.MuTable)))
+            else:
+                fields.append((p.key, self._ctype(p.ctype)))
+        return type(name, (C.Structure,), {"_fields_": fields})
+
+    def _build_types(self) -> None:
         R = self.real
+        t = self.table
 
         class MuTable(C.Structure):
             _fields_ = [("v_m_s", C.POINTER(R)), ("temp_C", C.POINTER(R)), ("mu", C.POINTER(R)),
                         ("n_v", C.c_uint16), ("n_temp", C.c_uint16)]
 
-        class Clutch(C.Structure):
-            _fields_ = [("faces", C.c_int), ("r_inner_m", R), ("r_outer_m", R),
-                        ("pressure_law", C.c_int), ("piston_area_m2", R), ("spring_force_N", R),
-                        ("pressure_lag_s", R), ("lock_slip_rpm", R), ("max_pressure_kPa", R),
-                        ("max_speed_rpm", R)]
-
-        class Friction(C.Structure):
-            _fields_ = [("model", C.c_int), ("mu0", R), ("k_per_C", R), ("t_ref_C", R),
-                        ("mu_min", R), ("mu_static", R), ("mu_kinetic", R),
-                        ("v_stribeck_m_s", R), ("delta", R), ("viscous_s_per_m", R),
-                        ("hersey_mixed", R), ("hersey_hydro", R), ("table", C.POINTER(MuTable))]
-
-        class Thermal(C.Structure):
-            _fields_ = [("mass_kg", R), ("cp_J_kgK", R), ("h_W_m2K", R), ("cool_area_m2", R),
-                        ("rings", C.c_int), ("conductivity_W_mK", R), ("thickness_m", R),
-                        ("warn_C", R), ("crit_C", R)]
-
-        class Oil(C.Structure):
-            _fields_ = [("temp_C", R), ("drag_gap_m", R), ("walther_a", R), ("walther_b", R),
-                        ("density_kg_m3", R)]
-
-        class Wear(C.Structure):
-            _fields_ = [("coeff_m3_J", R), ("allowance_m", R)]
-
-        class Params(C.Structure):
-            _fields_ = [("clutch", Clutch), ("friction", Friction), ("thermal", Thermal),
-                        ("oil", Oil), ("wear", Wear)]
+        self.MuTable = MuTable
+        self.sections = {s: self._struct(s.capitalize(), t.struct_fields("params", s)) for s in PARAM_SECTIONS}
+        self.Params = type("Params", (C.Structure,), {"_fields_": [(s, self.sections[s]) for s in PARAM_SECTIONS]})
+        self.RigParams = self._struct("RigParams", t.struct_fields("rig"))
 
         class ClutchIn(C.Structure):
-            _fields_ = [("pressure_kPa", R), ("speed_in_rpm", R), ("speed_out_rpm", R),
-                        ("oil_temp_C", R)]
+            _fields_ = [("pressure_kPa", R), ("speed_in_rpm", R), ("speed_out_rpm", R), ("oil_temp_C", R)]
 
-        out_reals = ["pressure_kPa", "force_N", "contact_pressure_kPa", "speed_in_rpm",
-                     "speed_out_rpm", "slip_rpm", "slip_rad_s", "sliding_speed_m_s", "mu",
-                     "mu_static", "torque_Nm", "friction_torque_Nm", "drag_torque_Nm",
-                     "capacity_Nm", "heat_W", "energy_engagement_J", "energy_total_J", "temp_C",
-                     "temp_max_C", "hot_radius_m", "oil_temp_C", "eta_Pa_s", "hersey",
-                     "wear_energy_J_m2", "wear_depth_m", "lining_remaining"]
+        out_types = {"REAL": R, "ENUM": C.c_int, "BOOL": C.c_bool, "U32": C.c_uint32}
+        self.ClutchIn = ClutchIn
+        self.Out = type("Out", (C.Structure,), {"_fields_": [(o.name, out_types[o.type]) for o in t.outputs]})
 
-        class Out(C.Structure):
-            _fields_ = ([("state", C.c_int), ("regime", C.c_int)] + [(n, R) for n in out_reals]
-                        + [("temp_warn", C.c_bool), ("temp_crit", C.c_bool),
-                           ("input_fault", C.c_bool), ("engagements", C.c_uint32)])
+        class ParamInfo(C.Structure):
+            _fields_ = [("name", C.c_char_p), ("unit", C.c_char_p), ("kind", C.c_int), ("group", C.c_int),
+                        ("offset", C.c_size_t), ("min", R), ("max", R), ("default", R), ("required", C.c_bool)]
 
-        self.MuTable, self.Params, self.ClutchIn, self.Out = MuTable, Params, ClutchIn, Out
-        self.sections = {"clutch": Clutch, "friction": Friction, "thermal": Thermal, "oil": Oil,
-                         "wear": Wear}
-        expect_sizes = [Params, Clutch, Friction, Thermal, Oil, Wear, MuTable]
-        self.clutch_state_size = int(self.dll.wc_py_sizeof(7))
-        self.clutch_temp_offset = int(self.dll.wc_py_offsetof(7))
-        if self.dll.wc_py_sizeof(8) != C.sizeof(ClutchIn) or self.dll.wc_py_sizeof(9) != C.sizeof(Out):
-            raise StudyError(f"{path}: wc_clutch_in_t/wc_out_t differ from the Python mirror "
-                             "(header changed? update studies/clib.py)")
-        if (self.dll.wc_py_offsetof(8) != Out.hot_radius_m.offset
-                or self.dll.wc_py_offsetof(9) != Out.temp_warn.offset
-                or self.dll.wc_py_offsetof(10) != Out.engagements.offset):
-            raise StudyError(f"{path}: wc_out_t field offsets differ from the Python mirror")
-        for i, st in enumerate(expect_sizes):
-            if self.dll.wc_py_sizeof(i) != C.sizeof(st):
-                raise StudyError(f"{path}: struct {st.__name__} is {self.dll.wc_py_sizeof(i)} bytes "
-                                 f"in C but {C.sizeof(st)} in the Python mirror (header changed? "
-                                 "update studies/clib.py)")
-        offs = [Params.friction.offset, Params.thermal.offset, Params.oil.offset,
-                Params.wear.offset, Friction.hersey_hydro.offset, Thermal.crit_C.offset,
-                Clutch.max_speed_rpm.offset]
-        for i, off in enumerate(offs):
-            if self.dll.wc_py_offsetof(i) != off:
-                raise StudyError(f"{path}: field offset {i} differs between C and the Python mirror")
-        self._declare()
+        self.ParamInfo = ParamInfo
+
+    def _check_layout(self) -> None:
+        d = self.dll
+        ours = {"params": self.Params, "rig": self.RigParams, "mu_table": self.MuTable,
+                "clutch_in": self.ClutchIn, "out": self.Out, "param_info": self.ParamInfo}
+        for i, name in enumerate(SIZES):
+            c_size = int(d.wc_py_sizeof(i))
+            if name in ours and c_size != C.sizeof(ours[name]):
+                raise StudyError(f"{self.path}: struct {name} is {c_size} bytes in C but "
+                                 f"{C.sizeof(ours[name])} as built from {self.table.path}")
+        self.clutch_state_size = int(d.wc_py_sizeof(SIZES.index("clutch_state")))
+        self.clutch_temp_offset = int(d.wc_py_clutch_temp_offset())
+        for i, o in enumerate(self.table.outputs):
+            if int(d.wc_py_out_offsetof(i)) != getattr(self.Out, o.name).offset:
+                raise StudyError(f"{self.path}: wc_out_t.{o.name} offset differs from {self.table.path}")
+        d.wc_param_info.restype = C.c_int
+        d.wc_param_info.argtypes = [C.c_int, C.POINTER(self.ParamInfo)]
+        base = {"params": self.Params, "rig": self.RigParams}
+        for field, p in enumerate((q for q in self.table.params if q.scope == "library"), start=1):
+            info = self.ParamInfo()
+            if d.wc_param_info(field, C.byref(info)) != 0 or info.name.decode() != p.name:
+                raise StudyError(f"{self.path}: field {field} is not {p.name} (library and "
+                                 f"{self.table.path} disagree: rebuild, then `make params-doc`)")
+            if p.struct in base:
+                sub = getattr(base[p.struct], p.section) if p.struct == "params" else None
+                off = (sub.offset + getattr(self.sections[p.section], p.key).offset if sub is not None
+                       else getattr(self.RigParams, p.key).offset)
+                if info.offset != off:
+                    raise StudyError(f"{self.path}: {p.name} at offset {info.offset} in C, {off} here")
 
     def _declare(self) -> None:
         R, P = self.real, C.POINTER(self.Params)
+        F, O = C.POINTER(self.sections["friction"]), C.POINTER(self.sections["oil"])
         d = self.dll
         sig = {
             "wc_params_default": (None, [P]),
@@ -141,17 +155,16 @@ class Lib:
             "wc_torque_Nm": (R, [C.c_int, R, R, R]),
             "wc_friction_force_per_pair_N": (R, [R, C.c_int, R]),
             "wc_friction_force_total_N": (R, [R, C.c_int, R]),
-            "wc_mu": (R, [C.POINTER(self.sections["friction"]), R, R]),
-            "wc_mu_static": (R, [C.POINTER(self.sections["friction"]), R]),
+            "wc_mu": (R, [F, R, R]),
+            "wc_mu_static": (R, [F, R]),
             "wc_heat_W": (R, [R, R]),
-            "wc_oil_viscosity_Pa_s": (R, [C.POINTER(self.sections["oil"]), R]),
+            "wc_oil_viscosity_Pa_s": (R, [O, R]),
             "wc_drag_torque_Nm": (R, [C.c_int, R, R, R, R, R]),
             "wc_hersey": (R, [R, R, R]),
-            "wc_regime": (C.c_int, [C.POINTER(self.sections["friction"]), R]),
+            "wc_regime": (C.c_int, [F, R]),
             "wc_radial_torque_Nm": (R, [P, C.c_int, R, R, C.POINTER(R), R]),
             "wc_clutch_init": (C.c_int, [C.c_void_p, P, R, C.POINTER(C.c_int)]),
-            "wc_clutch_step": (C.c_int, [C.c_void_p, C.POINTER(self.ClutchIn),
-                                         C.POINTER(self.Out)]),
+            "wc_clutch_step": (C.c_int, [C.c_void_p, C.POINTER(self.ClutchIn), C.POINTER(self.Out)]),
         }
         for name, (res, args) in sig.items():
             if not hasattr(d, name):
@@ -162,43 +175,23 @@ class Lib:
 
     # ------------------------------------------------------------------ parameters from an INI
 
-    def params_from_config(self, cfg: configparser.ConfigParser | str | os.PathLike[str]):
+    def params_from_config(self, cfg: configparser.ConfigParser | str | os.PathLike[str]):  # type: ignore[no-untyped-def]
         if not isinstance(cfg, configparser.ConfigParser):
             cfg = load_config(cfg)
-        p = self.Params()
-        self.dll.wc_params_default(C.byref(p))
-        for sec, struct in self.sections.items():
-            if not cfg.has_section(sec):
-                continue
-            sub = getattr(p, sec)
-            names = {f[0]: f[1] for f in struct._fields_}
-            for key, raw in cfg.items(sec):
-                if key not in names or key == "table":
-                    continue
-                raw = raw.strip()
-                if key == "pressure_law":
-                    if raw not in PRESSURE_LAWS:
-                        raise StudyError(f"clutch.pressure_law = '{raw}': expected "
-                                         f"{'|'.join(PRESSURE_LAWS)}")
-                    setattr(sub, key, PRESSURE_LAWS[raw])
-                elif key == "model":
-                    if raw not in FRICTION_MODELS:
-                        raise StudyError(f"friction.model = '{raw}': expected "
-                                         f"{'|'.join(FRICTION_MODELS)}")
-                    setattr(sub, key, FRICTION_MODELS[raw])
-                elif names[key] is C.c_int:
-                    try:
-                        setattr(sub, key, int(raw))
-                    except ValueError:
-                        raise StudyError(f"{sec}.{key} = '{raw}' is not an integer") from None
-                else:
-                    try:
-                        setattr(sub, key, float(raw))
-                    except ValueError:
-                        raise StudyError(f"{sec}.{key} = '{raw}' is not a number") from None
-        if p.friction.model == FRICTION_MODELS["table"]:
+        try:
+            vals = ecuconfig.values(cfg, tbl=self.table)
+        except ecuconfig.ConfigReadError as exc:
+            raise StudyError(str(exc)) from None
+        if vals["friction"]["model"] == "table":
             raise StudyError("friction.model = table is not supported by the Python studies "
                              "(the table lives in C const data)")
+        p = self.Params()
+        self.dll.wc_params_default(C.byref(p))
+        for row in self.table.struct_fields("params"):
+            if row.type == "table":
+                continue
+            v = vals[row.section][row.key]
+            setattr(getattr(p, row.section), row.key, row.enum_value(str(v)) if row.type == "enum" else v)
         bad = C.c_int(0)
         st = self.dll.wc_params_validate(C.byref(p), C.byref(bad))
         if st != 0:

@@ -1,0 +1,175 @@
+/* Writes the parameter and output tables (include/wc_params_def.h, include/wc_outputs_def.h,
+ * firmware_sim/ecu_params_def.h) as JSON, for the Python side, the A2L and the docs:
+ *     gen_params_json > build/gen/wc_params.json
+ * Built and run by `make` (mk/params.mk). Numbers are the tables' own (doubles, shortest round-trip
+ * form), evaluated with the library's configuration macros (WC_MAX_RINGS, WC_TABLE_MAX_DIM). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ecu_params_def.h"
+#include "wc_clutch.h"
+#include "wetclutch.h"
+
+static void str(const char *s)
+{
+    putchar('"');
+    for (; *s != '\0'; ++s) {
+        const unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') {
+            printf("\\%c", c);
+        } else if (c < 0x20u) {
+            printf("\\u%04x", c);
+        } else {
+            putchar(c);
+        }
+    }
+    putchar('"');
+}
+
+static void num(double v)
+{
+    char buf[64];
+    snprintf(buf, sizeof buf, "%.15g", v);
+    const double back = strtod(buf, NULL);
+    if (back < v || back > v) {
+        snprintf(buf, sizeof buf, "%.17g", v);
+    }
+    fputs(buf, stdout);
+}
+
+#define X_COND_TEXT_(name, text) {#name, text},
+static const struct {
+    const char *name, *text;
+} conds[] = {WC_PARAM_CONDS(X_COND_TEXT_)};
+
+static const char *cond_text(const char *name)
+{
+    for (size_t i = 0; i < sizeof conds / sizeof conds[0]; ++i) {
+        if (strcmp(conds[i].name, name) == 0) {
+            return conds[i].text;
+        }
+    }
+    return "?";
+}
+
+static int first = 1;
+
+static void row_begin(void)
+{
+    printf(first ? "\n    {" : ",\n    {");
+    first = 0;
+}
+
+static void kv_str(const char *k, const char *v, int comma)
+{
+    printf("%s\"%s\": ", comma ? ", " : "", k);
+    str(v);
+}
+
+static void kv_num(const char *k, double v)
+{
+    printf(", \"%s\": ", k);
+    num(v);
+}
+
+#define X_ENUM_(name, cname, value, doc)                                                                        \
+    printf("%s{\"name\": \"%s\", \"value\": %d, \"doc\": ", ne++ ? ", " : "", #name, value);                    \
+    str(doc);                                                                                                   \
+    printf("}");
+#define X_ENUM_DEFAULT_(name, cname, value, doc)                                                                \
+    if ((value) == dflt) {                                                                                      \
+        dname = #name;                                                                                          \
+    }
+
+/* kind-specific parts of a library row */
+#define EXTRA_REAL(sec, key, def)                                                                               \
+    kv_num("default", (double)(def));
+#define EXTRA_INT(sec, key, def)                                                                                \
+    kv_num("default", (double)(def));
+#define EXTRA_TABLE(sec, key, def)                                                                              \
+    printf(", \"default\": null");
+#define EXTRA_ENUM(sec, key, def)                                                                               \
+    {                                                                                                           \
+        const int dflt = (int)(def);                                                                            \
+        const char *dname = "?";                                                                                \
+        WC_ENUM_##sec##_##key(X_ENUM_DEFAULT_);                                                                 \
+        kv_str("default", dname, 1);                                                                            \
+        int ne = 0;                                                                                             \
+        printf(", \"enum\": [");                                                                                \
+        WC_ENUM_##sec##_##key(X_ENUM_);                                                                         \
+        printf("]");                                                                                            \
+    }
+
+#define STRUCT_clutch "params"
+#define STRUCT_friction "params"
+#define STRUCT_thermal "params"
+#define STRUCT_oil "params"
+#define STRUCT_wear "params"
+#define STRUCT_rig "rig"
+#define STRUCT_sim "sim"
+
+static void common(const char *sec, const char *key, const char *kind, const char *ctype, const char *unit,
+                   double lo, double hi, const char *cond, int required, const char *doc, const char *scope,
+                   const char *strct)
+{
+    char name[128];
+    snprintf(name, sizeof name, "%s.%s", sec, key);
+    row_begin();
+    kv_str("section", sec, 0);
+    kv_str("key", key, 1);
+    kv_str("name", name, 1);
+    kv_str("scope", scope, 1);
+    kv_str("struct", strct, 1);
+    kv_str("type", kind, 1);
+    kv_str("ctype", ctype, 1);
+    kv_str("unit", unit, 1);
+    kv_num("min", lo);
+    kv_num("max", hi);
+    kv_str("applies", cond_text(cond), 1);
+    printf(", \"required\": %s", required ? "true" : "false");
+    kv_str("doc", doc, 1);
+}
+
+#define REQ 1
+#define OPT 0
+#define KIND_REAL "real"
+#define KIND_INT "int"
+#define KIND_ENUM "enum"
+#define KIND_TABLE "table"
+#define LIB_ROW_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc)                                      \
+    common(#sec, #key, KIND_##kind, #ctype, unit, (double)(lo), (double)(hi), #cond, ini, doc, "library",       \
+           STRUCT_##sec);                                                                                       \
+    EXTRA_##kind(sec, key, def) printf("}");
+#define ECU_ROW_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc)                                      \
+    common(#sec, #key, KIND_##kind, #ctype, unit, (double)(lo), (double)(hi), #cond, ini, doc, "ecu", "ecu");   \
+    EXTRA_##kind(sec, key, def) printf("}");
+#define LIST_ROW_(sec, key, unit, lo, hi, cap, doc)                                                             \
+    common(#sec, #key, "list", "wc_real_t", unit, (double)(lo), (double)(hi), "TABLE", 0, doc, "ecu", "ecu");   \
+    printf(", \"default\": null, \"max_items\": %d}", (int)(cap));
+
+#define OUT_ROW_(name, kind, ctype, unit, doc)                                                                  \
+    row_begin();                                                                                                \
+    kv_str("name", #name, 0);                                                                                   \
+    kv_str("type", #kind, 1);                                                                                   \
+    kv_str("ctype", #ctype, 1);                                                                                 \
+    kv_str("unit", unit, 1);                                                                                    \
+    kv_str("doc", doc, 1);                                                                                      \
+    printf("}");
+
+int main(void)
+{
+    printf("{\n  \"generator\": \"tools/gen_params_json.c\",\n");
+    printf("  \"limits\": {\"WC_MAX_RINGS\": %d, \"WC_TABLE_MAX_DIM\": %d, \"WC_STEADY_MAX_ITER\": %d},\n",
+           WC_MAX_RINGS, WC_TABLE_MAX_DIM, WC_STEADY_MAX_ITER);
+    printf("  \"params\": [");
+    first = 1;
+    WC_PARAMS_ALL(LIB_ROW_)
+    ECU_PARAMS(ECU_ROW_)
+    ECU_LISTS(LIST_ROW_)
+    printf("\n  ],\n  \"outputs\": [");
+    first = 1;
+    WC_OUTPUTS(OUT_ROW_)
+    printf("\n  ]\n}\n");
+    return ferror(stdout) ? 1 : 0;
+}
