@@ -224,7 +224,7 @@ def main():
         worst_all = max(worst_all, d)
         flag = ''
         if d > args.limit:
-            # a missed target is reported, not a build failure (issue 7: targets are checked by the report)
+            # a missed target is reported, not a build failure: targets are checked by the report
             flag = f'  OVER LIMIT {args.limit} B by {d - args.limit} B'
         if not args.summary_only:
             print(f'{fn:<{width}}  {d:7d}  {" -> ".join(path)}{flag}')

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""`make bench`: the performance figures of issue 7 as `key: value` lines (also written to --out).
+"""`make bench`: the performance figures (bench/budgets.py) as `key: value` lines (also written to --out).
 
   arm_step_instructions_*  the same step on the Cortex-M4F test image (qemu -icount, from make test-arm)
   step_instructions_*   valgrind --tool=callgrind --toggle-collect=wc_clutch_step on bench/wc_bench.c

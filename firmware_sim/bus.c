@@ -4,12 +4,9 @@
 #include <stdio.h>
 #include <string.h>
 
-/* ECU_NO_SOCKETCAND: only while firmware_sim/bus_socketcand.c does not exist (mk/ecu.mk). */
 static const ecu_bus_ops_t *const backends[] = {
     &ecu_bus_socketcan_ops,
-#ifndef ECU_NO_SOCKETCAND
     &ecu_bus_socketcand_ops,
-#endif
 };
 
 int ecu_bus_open(ecu_bus_handle_t *h, const char *spec, char *err, size_t err_len)

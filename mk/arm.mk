@@ -1,4 +1,4 @@
-# Cortex-M4F cross build of the library, footprint report and emulated golden test (PERF engineer).
+# Cortex-M4F cross build of the library, footprint report and emulated golden test.
 #   make cross     library + minimal lumped-only firmware for Cortex-M4F, size/stack report, heap/stdio check
 #   make test-arm  bare-metal test image on qemu-system-arm -M mps2-an386: golden scenarios vs the host build
 # Outputs under build/arm/. The report is build/arm/size-report.txt.

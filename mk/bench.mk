@@ -1,4 +1,4 @@
-# Benchmarks (PERF engineer): `make bench` prints `key: value` lines and writes build/bench.txt.
+# Benchmarks: `make bench` prints `key: value` lines and writes build/bench.txt.
 # Not part of `make test` (timing is machine-dependent; targets are reported, not asserted).
 #   make bench                       everything (~2 min: callgrind, offline, NumPy, 30 s real-time run)
 #   make bench BENCH_ONLY=instructions,python     a subset

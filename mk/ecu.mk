@@ -7,11 +7,7 @@ GEN_DIR   := $(BUILD)/gen
 ECU_BIN   := $(ECU_BUILD)/wetclutch-ecu
 ECU_LIBA  := $(BUILD)/lib/libwetclutch.a
 
-# bus_socketcand.c is the NET engineer's; build without it only while it does not exist.
-ECU_SCD_SRC := $(wildcard $(ROOT)/firmware_sim/bus_socketcand.c)
-ECU_DEFS    := $(if $(ECU_SCD_SRC),,-DECU_NO_SOCKETCAND)
-
-ECU_CFLAGS := $(STRICT_CFLAGS) -O2 -g -MMD -MP -D_POSIX_C_SOURCE=200809L $(ECU_DEFS) \
+ECU_CFLAGS := $(STRICT_CFLAGS) -O2 -g -MMD -MP -D_POSIX_C_SOURCE=200809L \
               -I$(ROOT)/include -I$(ROOT)/firmware_sim -I$(GEN_DIR)
 ECU_LDLIBS := -L$(BUILD)/lib -lwetclutch -linih -lm
 
@@ -23,9 +19,8 @@ $(GEN_WCF) &: $(DBC) $(ROOT)/firmware_sim/gen_meta.py | venv
 	cd $(GEN_DIR) && $(VENV)/bin/cantools generate_c_source --use-float --use-round --database-name wcf $(DBC) >/dev/null
 	$(PY) $(ROOT)/firmware_sim/gen_meta.py $(DBC) $(GEN_DIR)/wcf_meta.h ECU
 
-ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c offline.c bus.c bus_socketcan.c
+ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c offline.c bus.c bus_socketcan.c bus_socketcand.c
 ECU_CORE_OBJS := $(addprefix $(ECU_OBJ)/,$(ECU_CORE_SRCS:.c=.o)) $(ECU_OBJ)/wcf.o
-ECU_SCD_OBJ   := $(if $(ECU_SCD_SRC),$(ECU_OBJ)/bus_socketcand.o)
 
 $(ECU_OBJ)/%.o: $(ROOT)/firmware_sim/%.c $(GEN_WCF)
 	@mkdir -p $(@D)
@@ -34,7 +29,7 @@ $(ECU_OBJ)/wcf.o: $(GEN_DIR)/wcf.c $(GEN_DIR)/wcf.h
 	@mkdir -p $(@D)
 	$(CC) $(ECU_CFLAGS) -c -o $@ $<
 
-$(ECU_BIN): $(ECU_OBJ)/main.o $(ECU_CORE_OBJS) $(ECU_SCD_OBJ) $(ECU_LIBA)
+$(ECU_BIN): $(ECU_OBJ)/main.o $(ECU_CORE_OBJS) $(ECU_LIBA)
 	$(CC) -o $@ $(filter %.o,$^) $(ECU_LDLIBS)
 
 .PHONY: ecu test-ecu test-ecu-unit test-ecu-py test-ecu-clang
@@ -56,7 +51,7 @@ $(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vector
 	@mkdir -p $(@D)
 	$(CC) $(ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -DECU_ROOT_DIR='"$(ROOT)"' -c -o $@ $<
 
-$(ECU_BUILD)/test_%: $(ECU_OBJ)/tests/test_%.o $(ECU_CORE_OBJS) $(ECU_SCD_OBJ) $(ECU_LIBA)
+$(ECU_BUILD)/test_%: $(ECU_OBJ)/tests/test_%.o $(ECU_CORE_OBJS) $(ECU_LIBA)
 	$(CC) -o $@ $(filter %.o,$^) -lcmocka $(ECU_LDLIBS)
 
 # C-vs-Python packing: a program generated from the DBC that packs with the generated C code.

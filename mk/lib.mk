@@ -1,4 +1,4 @@
-# wetclutch model library (LIB engineer): lib/*.c + include/*.h -> $(BUILD)/lib/libwetclutch.a
+# wetclutch model library: lib/*.c + include/*.h -> $(BUILD)/lib/libwetclutch.a
 #   make lib        the shared product: host $(CC) -O2, float, strict flags
 #   make test-lib   strict builds under gcc and clang, float and double; all cmocka suites for each
 #                   variant; nm/size check: no heap/stdio symbols, no writable static data

@@ -1,9 +1,9 @@
-# Static analysis of the C code (PERF engineer): cppcheck and clang-tidy over lib/ and firmware_sim/.
+# Static analysis of the C code: cppcheck and clang-tidy over lib/ and firmware_sim/..
 # Any finding fails the build. Checks are curated in .clang-tidy (with the reasons for what is off);
 # genuine false positives are suppressed inline with a comment saying why.
 #   make lint            both tools; logs in build/lint/
 .PHONY: lint lint-cppcheck lint-clang-tidy
-# Clean on the code of 2026-12-12 15:05 UTC, so it is a test tier (run by `make test` and CI).
+# A test tier (run by `make test` and CI): the code is kept clean.
 TEST_TARGETS += lint
 
 CPPCHECK   ?= cppcheck

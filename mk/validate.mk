@@ -1,4 +1,4 @@
-# Parameter studies and the validation report (STUDY engineer).
+# Parameter studies and the validation report.
 #   make pylib         build/lib/libwetclutch_py.so: lib/*.c as a shared library for ctypes (float, like
 #                      the firmware and the ECU), plus the layout probe validation/clib_shim.c;
 #                      and build/lib/libwetclutch_py_double.so, the same in double
