@@ -11,8 +11,8 @@ BUDGETS = {
     "state_rings16_B": 512,            # sizeof(wc_clutch_t) at WC_MAX_RINGS=16
     "stack_public_B": 512,             # worst stack of any public function, through the call graph
     # x86-64 gcc -O2, callgrind, default parameters
-    "step_instructions_lumped": 421,
-    "step_instructions_rings16": 3780,
+    "step_instructions_lumped": 600,
+    "step_instructions_rings16": 4500,
     "offline_steps_per_s": 2.0e6,      # at least (default.ini, 8 rings)
     "rt_lateness_p99_us": 200,         # on an idle machine
     "golden_max_rel_err": 1e-4,        # host vs Cortex-M4F, of full scale

@@ -10,7 +10,9 @@
 ///
 /// Sign convention: slip = speed_in - speed_out; torque_Nm is the torque the clutch applies to the
 /// output (and minus it to the input), positive when the input is faster.
-/// Heat: all friction and drag heat goes into the pack's thermal model. Energies are non-negative.
+/// Heat: friction heat splits between the separator plates and the friction plates' cores; a share of the
+/// drag heat enters the separators, the rest leaves with the oil (lib/wc_thermal.h, lib/wc_drag.h).
+/// Energies are non-negative.
 /// Engagement: an engagement starts in the step where the axial force rises from 0 to > 0 (the applied,
 /// lagged pressure crosses the kiss point); energy_engagement_J is reset to 0 there and accumulates the
 /// heat of every following step while the force stays > 0; it keeps its value after the release until
@@ -28,22 +30,51 @@
 extern "C" {
 #endif
 
+/// What a state derives from its parameter set and dt (init and wc_clutch_set_params recompute it).
+typedef struct {
+    wc_real_t rm_m;           ///< mean friction radius of the pressure law, m
+    wc_real_t lag_alpha;      ///< weight of the command in one step of the actuator lag, 1 - exp(-dt/tau)
+    wc_real_t mu_cut;         ///< Stribeck exponent beyond which its term is below rounding (skipped)
+    wc_real_t qfull_coef_m;   ///< flow a full drag film needs per omega^2 h^3 / eta (lib/wc_drag.h), m
+    wc_real_t f_sep;          ///< share of the friction heat into the separator plates (effusivities)
+    wc_real_t g_W_K;          ///< conductance cores <-> separators through the linings, W/K
+    wc_real_t h_fixed_W_m2K;  ///< convective coefficient without the slip term, W/(m^2 K)
+    wc_real_t lead_alpha;     ///< weight of one step of the surface lead's first-order response
+    wc_real_t lead_K_W;       ///< quasi-steady surface lead per W into the separators (lumped), K/W
+} wc_derived_t;
+
+/// The rings of the radial model (thermal.rings equal-width rings, exact integrals over each): a ring's
+/// torque is faces * mu_i * W * arm[i] (the arms sum to Rm), it slides at r_eff[i] * |omega| and holds
+/// the share afrac[i] of the face area, the mass and the cooling. Derived from the parameters.
+typedef struct {
+    wc_real_t arm_m[WC_MAX_RINGS];
+    wc_real_t r_eff_m[WC_MAX_RINGS];
+    wc_real_t afrac[WC_MAX_RINGS];
+} wc_rings_t;
+
 /// Clutch-model state. Caller-owned, transparent, do not modify. It is plain data: copying it (memcpy
 /// or assignment) copies the whole model state, and a copy continues bit-identically.
 typedef struct {
     const wc_params_t *params;        ///< the validated parameter set (must outlive the state)
     wc_real_t dt_s;                   ///< fixed step period, s
-    wc_real_t temp_C[WC_MAX_RINGS];   ///< ring temperatures, inner to outer, degC (lumped: temp_C[0])
+    // Temperatures are kept as rises above oil_ref_C, the oil temperature of the last step (shifted when it
+    // changes): small numbers near the oil's, so float keeps slow cooling and near-equilibrium exact.
+    // wc_clutch_ring_temp_C() gives a ring's temperature.
+    wc_real_t oil_ref_C;              ///< oil temperature the rises are measured from, degC
+    wc_real_t rise_K[WC_MAX_RINGS];   ///< separator rings, inner to outer, above oil_ref_C, K (lumped: [0])
+    wc_real_t lead_K[WC_MAX_RINGS];   ///< friction surface minus bulk of each ring, K (lumped: [0])
+    wc_real_t core_rise_K;            ///< friction plates' cores, above oil_ref_C, K
+    wc_real_t surface_rise_K;         ///< mean friction surface after the last step, above oil_ref_C, K
     wc_real_t pressure_kPa;           ///< applied (lagged) pressure, kPa
     wc_real_t energy_total_J;         ///< heat generated since init (friction + drag), J
     wc_real_t energy_engagement_J;    ///< heat of the current/last engagement, J
     wc_real_t wear_energy_J_m2;       ///< friction energy per unit area of one face since init, J/m^2
-    wc_real_t eta_Pa_s;               ///< cached oil viscosity at eta_temp_C
-    wc_real_t eta_temp_C;             ///< oil temperature of the cached viscosity
-    wc_real_t rm_m;                   ///< mean friction radius of the pressure law (derived from params)
-    wc_real_t area_m2;                ///< contact area of one face (derived from params)
-    wc_real_t lag_alpha;              ///< weight of the command in one lag step (derived from params)
-    wc_real_t drag_coef_m3;           ///< n*pi*(Ro^4-Ri^4)/(2h), 0 = drag off (derived from params)
+    wc_real_t eta_Pa_s;               ///< oil viscosity at oil_ref_C, Pa s
+    wc_real_t eta_beta_per_K;         ///< its temperature slope -d ln(eta)/dT (film-temperature correction)
+    wc_derived_t k;                   ///< derived from params and dt
+#if WC_MAX_RINGS > 1
+    wc_rings_t rings;                 ///< the radial model's rings (derived from params)
+#endif
     wc_real_t last_in[4];             ///< last valid inputs: pressure, speed in / drive torque, speed out /
                                       ///< load torque, oil temperature
     uint32_t engagements;             ///< engagement starts since init
@@ -70,7 +101,8 @@ typedef struct { WC_OUTPUTS(WC_X_OUT_FIELD_) } wc_out_t;
 #undef WC_X_OUT_FIELD_
 
 /// Validates *p (see wc_params_validate) and dt_s (the table's sim.dt_s range, else WC_FIELD_sim_dt_s)
-/// and initialises *s: every ring and the cached oil temperature at p->oil.temp_C, applied pressure 0,
+/// and initialises *s: every ring, the cores and the cached oil temperature at p->oil.temp_C, surface
+/// leads 0, applied pressure 0,
 /// energies and wear 0, counters 0. Keeps the pointer p. On error *s is left uninitialised (steps return
 /// WC_ERR_NOT_INIT). bad_field may be NULL. Cost: O(rings) + one viscosity.
 wc_status_t wc_clutch_init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s, wc_field_t *bad_field);
@@ -93,20 +125,27 @@ wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_
 /// 1. inputs checked: NaN/Inf -> the last valid value of that input (faults_nonfinite += 1, returns
 ///    WC_ERR_NONFINITE); finite but out of range -> clamped (faults_range += 1, WC_ERR_RANGE);
 ///    the step is still computed and *out is fully written and finite in every case;
-/// 2. applied pressure follows the command with the first-order lag, then the axial force;
-/// 3. mu (at the slip and the temperatures at the start of the step), friction torque (lumped n*mu*W*Rm
-///    or the radial integral), drag (only when the force is 0), capacity;
+/// 2. applied pressure follows the command with the first-order lag (the exact discrete pole), then the
+///    axial force;
+/// 3. mu (at the slip and the surface temperatures at the start of the step), friction torque (lumped
+///    n*mu*W*Rm or the radial integral), drag (only when the force is 0: the partly filled film at the
+///    viscosity of the film temperature, midway between the surface and the oil), capacity;
 /// 4. state: OPEN if force = 0, LOCKED if |slip| <= lock_slip_rpm (friction torque then reported 0: the
 ///    transmitted torque of a locked clutch is set by the drivetrain, not by the clutch), else SLIPPING;
-/// 5. heat = |torque * omega|, temperatures by backward Euler (lumped: closed form; rings: one tridiagonal
-///    solve), energies, wear, warn/crit flags.
+/// 5. heat = |torque * omega|, split between separators, cores and oil; temperatures by backward Euler
+///    (lumped: the two nodes exactly; rings: one tridiagonal solve), surface leads, oil outlet, energies,
+///    wear, warn/crit flags on the hottest surface.
 /// Returns WC_OK, WC_ERR_NONFINITE, WC_ERR_RANGE, WC_ERR_NULL or WC_ERR_NOT_INIT (*out untouched for the
 /// last two). Cost: lumped O(1) (at most one exp; the viscosity only in steps where the oil temperature
 /// changed), radial O(rings).
-wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *out);
+wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_out_t *restrict out);
 
-/// Bulk (mass-weighted) temperature of the state, degC. NaN-free; 0 for NULL/uninitialised.
+/// Bulk (mass-weighted) temperature of the separators, degC. NaN-free; 0 for NULL/uninitialised.
 wc_real_t wc_clutch_temp_bulk_C(const wc_clutch_t *s);
+
+/// Temperature of separator ring i (0 = innermost; lumped: 0) with its surface lead when surface is
+/// true, degC; 0 for NULL, uninitialised or i outside 0..max(rings, 1) - 1.
+wc_real_t wc_clutch_ring_temp_C(const wc_clutch_t *s, int i, bool surface);
 
 /// Request of the steady-state continuous-slip solver (the paper's iterative method, lumped model).
 typedef struct {
@@ -127,14 +166,16 @@ typedef struct {
     wc_real_t mu;          ///< friction coefficient at the final temperature
     wc_real_t torque_Nm;   ///< n*mu*W*Rm, N m
     wc_real_t heat_W;      ///< torque * omega, W
-    wc_real_t temp_C;      ///< steady pack temperature T = T_oil + Q/(h*A_cool), degC
+    wc_real_t temp_C;      ///< steady separator temperature T = T_oil + Q/UA, degC (the surface leads it)
     int iterations;        ///< iterations used
     bool converged;
 } wc_steady_out_t;
 
 /// Steady state of continuous slip: assume mu (at the oil temperature) -> torque -> heat -> steady
-/// temperature T_oil + Q/(h*A_cool) -> mu(T) -> repeat, until converged or max_iter. Speed-dependent
-/// laws use the sliding speed at Rm. Requires h_W_m2K*cool_area_m2 > 0 (else WC_ERR_PARAM). Returns
+/// temperature T_oil + Q/UA (UA: the step's cooling conductance at this slip, h*A_cool for a large lube
+/// flow; at steady state all friction heat leaves through the separators) -> mu at that temperature plus
+/// the surface lead -> repeat, until converged or max_iter. Speed-dependent laws use the sliding speed at
+/// Rm. Requires UA > 0 (else WC_ERR_PARAM). Returns
 /// WC_OK (converged), WC_ERR_NOT_CONVERGED (out holds the last iterate), WC_ERR_PARAM (invalid p or
 /// request), WC_ERR_NONFINITE (NaN/Inf in the request), WC_ERR_NULL. Every output is finite; the
 /// temperature is bounded by the iteration's clamp to [-273, 1e6] degC. Cost: O(max_iter) mu evaluations.

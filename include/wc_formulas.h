@@ -79,6 +79,15 @@ wc_real_t wc_heat_W(wc_real_t torque_Nm, wc_real_t omega_rad_s);
 /// Lumped temperature rise rate dT/dt = Q / (m * cp), K/s. 0 if m*cp <= 0.
 wc_real_t wc_temp_rise_rate_K_s(wc_real_t heat_W, wc_real_t mass_kg, wc_real_t cp_J_kgK);
 
+/// Share of the friction heat that enters the separator plates: e_s / (e_s + e_l) with the thermal
+/// effusivities e = sqrt(k rho cp) of the steel (conductivity_W_mK, steel_density_kg_m3, cp_J_kgK) and of
+/// the lining (lining_k_W_mK, lining_rho_cp_J_m3K) (Blok's partition). 1 when the lining's is 0.
+wc_real_t wc_heat_share_separators(const wc_thermal_params_t *th);
+
+/// Quasi-steady surface-minus-bulk temperature of a separator plate heated on both faces by flux_W_m2:
+/// q L / (3 k), L = plate_thickness_m / 2 (the parabolic profile of a slab absorbing heat uniformly), K.
+wc_real_t wc_surface_lead_K(const wc_thermal_params_t *th, wc_real_t flux_W_m2);
+
 /// Kinematic viscosity from Walther, cSt (mm^2/s), at temp_C (clamped to [-40, 300] degC).
 /// Cost: one log10 and two exp.
 wc_real_t wc_walther_cSt(wc_real_t walther_a, wc_real_t walther_b, wc_real_t temp_C);
@@ -90,6 +99,14 @@ wc_real_t wc_oil_viscosity_Pa_s(const wc_oil_params_t *oil, wc_real_t temp_C);
 /// 0 when gap_m <= 0 (drag off).
 wc_real_t wc_drag_torque_Nm(int faces, wc_real_t eta_Pa_s, wc_real_t omega_rad_s,
                             wc_real_t ri_m, wc_real_t ro_m, wc_real_t gap_m);
+
+/// Open-clutch drag with the lube flow of p (the model of lib/wc_drag.h): a film from Ri outward that
+/// covers the share phi = min(1, q / q_full) of each face, q = oil.flow_l_min / faces and q_full the flow a
+/// full film of gap gap_m pumps out at omega; the aerated rest drags like oil.drag_aerated_frac of a film.
+/// N m, signed like omega; 0 when gap_m <= 0. *film_fraction (may be NULL) receives phi. eta_Pa_s is the
+/// viscosity at the film temperature. With phi = 1 it equals wc_drag_torque_Nm(). p must be valid.
+wc_real_t wc_open_drag_torque_Nm(const wc_params_t *p, wc_real_t eta_Pa_s, wc_real_t omega_rad_s, wc_real_t gap_m,
+                                 wc_real_t *film_fraction);
 
 /// Hersey-type number eta * |omega| / p (p in kPa, converted to Pa), dimensionless. Returns a very
 /// large value (1e30) when pressure_kPa <= 0.

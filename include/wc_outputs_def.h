@@ -22,14 +22,19 @@
     X(torque_Nm, REAL, wc_real_t, "N m", "friction + drag torque on the output, signed")                   \
     X(friction_torque_Nm, REAL, wc_real_t, "N m", "friction part, signed")                                 \
     X(drag_torque_Nm, REAL, wc_real_t, "N m", "viscous drag part (open clutch only), signed")              \
+    X(film_fraction, REAL, wc_real_t, "-", "share of the face the drag film covers (open clutch; 0 when closed)") \
     X(capacity_Nm, REAL, wc_real_t, "N m", "static torque capacity n mu_static W Rm")                      \
-    X(heat_W, REAL, wc_real_t, "W", "mean heat rate into the pack over the step")                          \
+    X(heat_W, REAL, wc_real_t, "W", "mean heat rate generated over the step (friction + drag)")             \
+    X(heat_to_oil_W, REAL, wc_real_t, "W", "heat leaving with the oil: convection from the plates + drag heat not taken by them") \
     X(energy_engagement_J, REAL, wc_real_t, "J", "heat of the current or last engagement")                 \
     X(energy_total_J, REAL, wc_real_t, "J", "total heat since init")                                       \
-    X(temp_C, REAL, wc_real_t, "degC", "bulk (mass-weighted mean) pack temperature")                       \
-    X(temp_max_C, REAL, wc_real_t, "degC", "hottest ring temperature (lumped: = temp_C)")                  \
+    X(temp_C, REAL, wc_real_t, "degC", "bulk (mass-weighted mean) temperature of the separator plates")    \
+    X(temp_surface_C, REAL, wc_real_t, "degC", "mean friction-surface temperature (drives mu(T))")         \
+    X(temp_max_C, REAL, wc_real_t, "degC", "hottest surface temperature (the hot spot; drives the flags)")  \
     X(hot_radius_m, REAL, wc_real_t, "m", "mean friction radius of the hottest ring (lumped: Rm)")         \
-    X(oil_temp_C, REAL, wc_real_t, "degC", "oil temperature used in this step")                            \
+    X(temp_core_C, REAL, wc_real_t, "degC", "temperature of the friction plates' steel cores")             \
+    X(oil_temp_C, REAL, wc_real_t, "degC", "oil (inlet) temperature used in this step")                    \
+    X(oil_out_C, REAL, wc_real_t, "degC", "oil outlet temperature from the oil energy balance")            \
     X(eta_Pa_s, REAL, wc_real_t, "Pa s", "oil dynamic viscosity at oil_temp_C")                            \
     X(hersey, REAL, wc_real_t, "-", "Hersey number eta |omega| / p (1e30 when p = 0)")                     \
     X(wear_energy_J_m2, REAL, wc_real_t, "J/m^2", "accumulated friction energy per unit area of one face") \

@@ -43,7 +43,6 @@
     C(MU0, "friction.model in (constant, linear_temp)")                                                   \
     C(STRIBECK, "friction.model == stribeck")                                                             \
     C(TABLE, "friction.model == table")                                                                   \
-    C(RINGS2, "thermal.rings >= 2")                                                                       \
     C(RIG_J_IN, "rig.type != speed_controlled")                                                           \
     C(RIG_J_OUT, "rig.type == two_inertia")
 
@@ -62,6 +61,17 @@
 #define WC_OIL_ETA_MIN_PA_S 1.0e-5
 #define WC_OIL_ETA_MAX_PA_S 100.0
 
+/// A lube flow so large that its heat capacity rate does not limit the cooling (UA = h A to float
+/// precision): the flooded pack of the paper's single thermal mass.
+#define WC_FLOODED_L_MIN 1.0e6
+
+/// Where plate_thickness_m is given, thermal.mass_kg must lie within these multiples of the steel of the
+/// separators' friction annuli (faces/2 plates of that thickness and steel_density_kg_m3): wide enough
+/// for holes, grooves, teeth and hub and for a study that varies the faces alone, narrow enough to catch
+/// a mass in the wrong unit or of the wrong part.
+#define WC_SEP_MASS_MIN_RATIO 0.5
+#define WC_SEP_MASS_MAX_RATIO 4.0
+
 /// Number of values of an ENUM parameter, and its largest value.
 // An X-macro item: one term of the sum that counts the list.
 #define WC_ENUM_COUNT_X_(name, cname, value, doc) +1 // NOLINT(bugprone-macro-parentheses)
@@ -73,15 +83,16 @@
     X(clutch, r_outer_m, REAL, wc_real_t, "m", 1.0e-4, 1.0, 0.085, ALL, REQ,                               \
       "outer friction radius Ro (> Ri)")                                                                  \
     X(clutch, pressure_law, ENUM, wc_pressure_law_t, "-", 0, WC_ENUM_MAX(clutch, pressure_law),            \
-      WC_LAW_UNIFORM_WEAR, ALL, REQ, "pressure distribution over the face (mean radius, radial integral)") \
+      WC_LAW_UNIFORM_PRESSURE, ALL, REQ,                                                                  \
+      "pressure distribution over the face (mean radius, radial integral); a new clutch: uniform_pressure") \
     X(clutch, piston_area_m2, REAL, wc_real_t, "m^2", 1.0e-6, 1.0, 0.006, ALL, REQ,                        \
       "piston area; apply force W = max(0, p A_piston - F_spring)")                                      \
     X(clutch, spring_force_N, REAL, wc_real_t, "N", 0.0, 1.0e6, 600.0, ALL, REQ,                           \
       "return-spring force (kiss point = spring_force_N / piston_area_m2)")                              \
     X(clutch, pressure_lag_s, REAL, wc_real_t, "s", 0.0, 10.0, 0.02, ALL, REQ,                             \
       "first-order actuator time constant (0 = no lag)")                                                 \
-    X(clutch, lock_slip_rpm, REAL, wc_real_t, "rpm", 0.0, 1000.0, 1.0, ALL, OPT,                           \
-      "|slip| at or below this counts as zero where speeds are measured or imposed")                     \
+    X(clutch, lock_slip_rpm, REAL, wc_real_t, "rpm", 0.0, 1000.0, 10.0, ALL, OPT,                          \
+      "|slip| at or below this counts as zero where speeds are measured or imposed (speed-sensor noise)") \
     X(clutch, max_pressure_kPa, REAL, wc_real_t, "kPa", 1.0, 1.0e5, 3000.0, ALL, OPT,                      \
       "pressure input range [0, max]; larger inputs are clamped and counted")                            \
     X(clutch, max_speed_rpm, REAL, wc_real_t, "rpm", 1.0, 1.0e5, 10000.0, ALL, OPT,                        \
@@ -114,28 +125,54 @@
       "mu table mu[v][T] (INI: table_v_m_s, table_temp_C, table_mu)")
 
 #define WC_PARAMS_THERMAL(X)                                                                               \
-    X(thermal, mass_kg, REAL, wc_real_t, "kg", 1.0e-4, 1.0e4, 0.6, ALL, REQ,                               \
-      "thermal mass of the plates heated by friction")                                                   \
-    X(thermal, cp_J_kgK, REAL, wc_real_t, "J/(kg K)", 1.0, 1.0e5, 480.0, ALL, REQ, "specific heat")        \
-    X(thermal, h_W_m2K, REAL, wc_real_t, "W/(m^2 K)", 0.0, 1.0e6, 400.0, ALL, REQ,                         \
-      "convective coefficient to the oil (0 = adiabatic)")                                               \
-    X(thermal, cool_area_m2, REAL, wc_real_t, "m^2", 0.0, 100.0, 0.0787, ALL, REQ, "wetted cooling area")   \
+    X(thermal, mass_kg, REAL, wc_real_t, "kg", 1.0e-4, 1.0e4, 0.7, ALL, REQ,                               \
+      "separator plates (steel): heated first by friction, cooled by the oil; the rings' mass")          \
+    X(thermal, core_mass_kg, REAL, wc_real_t, "kg", 1.0e-4, 1.0e4, 0.35, ALL, OPT,                         \
+      "steel cores of the friction plates, heated through their linings")                                \
+    X(thermal, cp_J_kgK, REAL, wc_real_t, "J/(kg K)", 1.0, 1.0e5, 480.0, ALL, REQ, "specific heat of the steel") \
+    X(thermal, h_W_m2K, REAL, wc_real_t, "W/(m^2 K)", 0.0, 1.0e6, 100.0, ALL, REQ,                         \
+      "convective coefficient to the oil without lube flow and slip (0 with the terms below = adiabatic)") \
+    X(thermal, h_flow_W_m2K, REAL, wc_real_t, "W/(m^2 K)", 0.0, 1.0e5, 150.0, ALL, OPT,                    \
+      "convection added by the lube flow: h_flow_W_m2K * (oil.flow_l_min / 1 l/min)^h_flow_exp")        \
+    X(thermal, h_flow_exp, REAL, wc_real_t, "-", 0.0, 2.0, 0.8, ALL, OPT, "exponent of the lube-flow term") \
+    X(thermal, h_slip_W_m2K, REAL, wc_real_t, "W/(m^2 K)", 0.0, 1.0e5, 30.0, ALL, OPT,                     \
+      "convection added by slip: h_slip_W_m2K * (sliding speed at Rm / 1 m/s)^h_slip_exp")              \
+    X(thermal, h_slip_exp, REAL, wc_real_t, "-", 0.0, 2.0, 0.5, ALL, OPT, "exponent of the slip term")     \
+    X(thermal, cool_area_m2, REAL, wc_real_t, "m^2", 0.0, 100.0, 0.0787, ALL, REQ,                         \
+      "wetted cooling area of the separator plates")                                                     \
     X(thermal, rings, INT, int, "-", 0, WC_MAX_RINGS, ((WC_MAX_RINGS >= 8) ? 8 : 0), ALL, REQ,             \
       "0 = lumped model (torque n mu W Rm); 1..WC_MAX_RINGS = radial model (torque by the radial integral)") \
-    X(thermal, conductivity_W_mK, REAL, wc_real_t, "W/(m K)", 1.0e-3, 1.0e4, 45.0, RINGS2, REQ,            \
-      "radial conductivity of the plates")                                                               \
-    X(thermal, thickness_m, REAL, wc_real_t, "m", 1.0e-6, 1.0, 0.008, RINGS2, OPT,                         \
-      "summed thickness of the radially conducting plates")                                              \
-    X(thermal, warn_C, REAL, wc_real_t, "degC", -50.0, 990.0, 150.0, ALL, REQ,                            \
-      "warning threshold on the hottest temperature")                                                    \
+    X(thermal, conductivity_W_mK, REAL, wc_real_t, "W/(m K)", 1.0e-3, 1.0e4, 45.0, ALL, REQ,               \
+      "conductivity of the steel (radially between rings, and through the plate thickness)")            \
+    X(thermal, plate_thickness_m, REAL, wc_real_t, "m", 0.0, 0.02, 0.002, ALL, OPT,                        \
+      "separator plate thickness: surface-temperature lead, radial conduction over faces/2 plates, mass check " \
+      "(0 = surface = bulk, no mass check; rings >= 2 need it > 0)")                                     \
+    X(thermal, steel_density_kg_m3, REAL, wc_real_t, "kg/m^3", 1000.0, 20000.0, 7850.0, ALL, OPT,          \
+      "density of the steel (effusivity, surface lead, mass check)")                                     \
+    X(thermal, lining_k_W_mK, REAL, wc_real_t, "W/(m K)", 0.0, 10.0, 0.2, ALL, OPT,                        \
+      "conductivity of the friction lining between cores and separators (0 = no heat flow between them)") \
+    X(thermal, lining_thickness_m, REAL, wc_real_t, "m", 1.0e-5, 0.01, 0.0005, ALL, OPT,                   \
+      "thickness of one lining layer")                                                                   \
+    X(thermal, lining_rho_cp_J_m3K, REAL, wc_real_t, "J/(m^3 K)", 0.0, 1.0e8, 1.5e6, ALL, OPT,            \
+      "volumetric heat capacity of the lining: the friction heat splits by effusivity sqrt(k rho cp) "  \
+      "(0 = all of it into the separators)")                                                             \
+    X(thermal, warn_C, REAL, wc_real_t, "degC", -50.0, 990.0, 150.0, ALL, REQ,                             \
+      "warning threshold on the hottest surface temperature")                                            \
     X(thermal, crit_C, REAL, wc_real_t, "degC", -40.0, 1000.0, 200.0, ALL, REQ,                            \
-      "critical threshold on the hottest temperature (> warn_C)")
+      "critical threshold on the hottest surface temperature (> warn_C)")
 
 #define WC_PARAMS_OIL(X)                                                                                   \
-    X(oil, temp_C, REAL, wc_real_t, "degC", WC_OIL_TEMP_MIN_C, WC_OIL_TEMP_MAX_C, 80.0, ALL, REQ,                                  \
+    X(oil, temp_C, REAL, wc_real_t, "degC", WC_OIL_TEMP_MIN_C, WC_OIL_TEMP_MAX_C, 80.0, ALL, REQ,          \
       "initial oil and pack temperature")                                                                \
-    X(oil, drag_gap_m, REAL, wc_real_t, "m", 0.0, 0.01, 0.0001, ALL, REQ,                                  \
-      "film gap h per face for the open-clutch drag (0 = drag off)")                                     \
+    X(oil, flow_l_min, REAL, wc_real_t, "l/min", 0.0, WC_FLOODED_L_MIN, 2.0, ALL, OPT,                                \
+      "lube flow through the clutch (0 = none: no film, no cooling through the oil)")                    \
+    X(oil, cp_J_kgK, REAL, wc_real_t, "J/(kg K)", 100.0, 1.0e4, 2000.0, ALL, OPT, "specific heat of the oil") \
+    X(oil, drag_gap_m, REAL, wc_real_t, "m", 0.0, 0.01, 0.0002, ALL, REQ,                                  \
+      "film gap h per face of the released pack, for the open-clutch drag (0 = drag off)")               \
+    X(oil, drag_aerated_frac, REAL, wc_real_t, "-", 0.0, 1.0, 0.02, ALL, OPT,                              \
+      "drag of the aerated part of the gap, as a fraction of a full film's")                            \
+    X(oil, drag_heat_to_plates, REAL, wc_real_t, "-", 0.0, 1.0, 0.2, ALL, OPT,                             \
+      "fraction of the drag heat that goes into the separator plates (the rest leaves with the oil)")  \
     X(oil, walther_a, REAL, wc_real_t, "-", 0.1, 20.0, 8.472, ALL, OPT,                                    \
       "Walther A: log10(log10(nu_cSt + 0.7)) = A - B log10(T_K)")                                        \
     X(oil, walther_b, REAL, wc_real_t, "-", 0.1, 10.0, 3.326, ALL, OPT, "Walther B")                       \
@@ -150,7 +187,8 @@
 #define WC_PARAMS_RIG(X)                                                                                   \
     X(rig, type, ENUM, wc_rig_type_t, "-", 0, WC_ENUM_MAX(rig, type), WC_RIG_INERTIA_STOP, ALL, REQ,       \
       "test-rig type of the engagement dynamics")                                                        \
-    X(rig, j_in_kgm2, REAL, wc_real_t, "kg m^2", 1.0e-6, 1.0e4, 0.2, RIG_J_IN, REQ, "input inertia")       \
+    X(rig, j_in_kgm2, REAL, wc_real_t, "kg m^2", 1.0e-6, 1.0e4, 0.4, RIG_J_IN, REQ,                        \
+      "input inertia (an SAE No. 2 style test inertia)")                                                 \
     X(rig, j_out_kgm2, REAL, wc_real_t, "kg m^2", 1.0e-6, 1.0e4, 0.1, RIG_J_OUT, REQ, "output inertia")    \
     X(rig, speed_in_rpm, REAL, wc_real_t, "rpm", -1.0e5, 1.0e5, 3000.0, ALL, REQ,                          \
       "initial input speed (|.| <= clutch.max_speed_rpm)")                                               \

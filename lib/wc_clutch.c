@@ -1,27 +1,35 @@
 // wetclutch -- the clutch model: init, reset, live re-parameterisation and the clutch-only step.
 #include "wc_step.h"
 
-// What the state derives from a validated parameter set.
+// What the state derives from a validated parameter set and its dt.
 static void wc__derive(wc_clutch_t *s, const wc_params_t *p) {
     const wc_clutch_params_t *c = &p->clutch;
+    wc_derived_t *k = &s->k;
     s->params = p;
-    s->rm_m = wc__rm_m(c->pressure_law, c->r_inner_m, c->r_outer_m);
-    s->area_m2 = wc__area_m2(c->r_inner_m, c->r_outer_m);
-    s->lag_alpha = wc__lag_alpha(s->dt_s, c->pressure_lag_s);
-    s->drag_coef_m3 = wc__drag_coef_m3(p);
-    s->eta_Pa_s = wc_oil_viscosity_Pa_s(&p->oil, s->eta_temp_C);
+    k->rm_m = wc__rm_m(c->pressure_law, c->r_inner_m, c->r_outer_m);
+    k->lag_alpha = wc__lag_alpha(s->dt_s, c->pressure_lag_s);
+    k->mu_cut = wc__stribeck_cut(&p->friction);
+    k->qfull_coef_m = wc__drag_qfull_coef(p);
+    wc__thermal_derive(p, s->dt_s, k);
+#if WC_RADIAL
+    wc__rings_derive(c, p->thermal.rings, &s->rings);
+#endif
+    s->eta_Pa_s = wc__oil_viscosity_slope(&p->oil, s->oil_ref_C, &s->eta_beta_per_K);
 }
 
 static wc_status_t wc__init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s) {
     s->dt_s = dt_s;
+    s->oil_ref_C = p->oil.temp_C; // the pack starts at the oil's initial temperature
     for (int i = 0; i < WC_MAX_RINGS; i++) {
-        s->temp_C[i] = p->oil.temp_C;
+        s->rise_K[i] = WC_R(0.0);
+        s->lead_K[i] = WC_R(0.0);
     }
+    s->core_rise_K = WC_R(0.0);
+    s->surface_rise_K = WC_R(0.0);
     s->pressure_kPa = WC_R(0.0);
     s->energy_total_J = WC_R(0.0);
     s->energy_engagement_J = WC_R(0.0);
     s->wear_energy_J_m2 = WC_R(0.0);
-    s->eta_temp_C = p->oil.temp_C;
     wc__derive(s, p);
     s->last_in[0] = WC_R(0.0);
     s->last_in[1] = WC_R(0.0);
@@ -74,12 +82,19 @@ wc_real_t wc_clutch_temp_bulk_C(const wc_clutch_t *s) {
     }
 #if WC_RADIAL
     if (s->params->thermal.rings >= 2) {
-        wc_real_t bulk, hot, r;
-        wc__thermal_summary(s->params, s->temp_C, &bulk, &hot, &r);
-        return bulk;
+        wc__temps_t t;
+        wc__thermal_summary(s->params, &s->rings, s->rise_K, s->lead_K, &t);
+        return s->oil_ref_C + t.bulk;
     }
 #endif
-    return s->temp_C[0];
+    return s->oil_ref_C + s->rise_K[0];
+}
+
+wc_real_t wc_clutch_ring_temp_C(const wc_clutch_t *s, int i, bool surface) {
+    if (s == NULL || !wc__ready(s) || i < 0 || i >= ((s->params->thermal.rings < 1) ? 1 : s->params->thermal.rings)) {
+        return WC_R(0.0);
+    }
+    return s->oil_ref_C + s->rise_K[i] + (surface ? s->lead_K[i] : WC_R(0.0));
 }
 
 wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_t *bad_field) {
@@ -100,16 +115,17 @@ wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_
     const int new_n = (p->thermal.rings < 1) ? 1 : p->thermal.rings;
     if (old_n != new_n) {
         // The old layout's bulk temperature on every ring of the new one: the heat content is kept.
-        const wc_real_t bulk = wc_clutch_temp_bulk_C(s);
+        const wc_real_t bulk = wc_clutch_temp_bulk_C(s) - s->oil_ref_C;
         for (int i = 0; i < WC_MAX_RINGS; i++) {
-            s->temp_C[i] = bulk;
+            s->rise_K[i] = bulk;
+            s->lead_K[i] = WC_R(0.0);
         }
     }
     wc__derive(s, p);
     return WC_OK;
 }
 
-wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *out) {
+wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_out_t *restrict out) {
     if (s == NULL || in == NULL || out == NULL) {
         return WC_ERR_NULL;
     }
@@ -141,10 +157,10 @@ wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *o
 
     // 4. State and torques.
     wc_clutch_state_t st;
-    wc_real_t tf = WC_R(0.0), td = WC_R(0.0), scale = WC_R(0.0);
+    wc_real_t tf = WC_R(0.0), td = WC_R(0.0), scale = WC_R(0.0), film = WC_R(0.0);
     if (!(w > WC_R(0.0))) {
         st = WC_STATE_OPEN;
-        td = wc__drag_c_Nms(s, w) * omega;
+        td = wc__drag_step(s, w, omega, &film) * omega;
     } else if (WC_FABS(slip_rpm) <= c->lock_slip_rpm) {
         st = WC_STATE_LOCKED;
     } else {
@@ -157,8 +173,10 @@ wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *o
     // 5. Heat, temperatures, energies, wear.
     const wc_real_t qf = e.tf_Nm * scale; // friction heat rate, W (0 unless slipping)
     const wc_real_t qd = td * omega;      // drag heat rate, W (>= 0)
+    const wc_real_t v = s->k.rm_m * WC_FABS(omega);
     wc__account(s, qf * s->dt_s, qd * s->dt_s);
-    wc__heat(s, ring_Nm, scale, qd, oil);
+    wc__temps_t t;
+    const wc_real_t ua = wc__heat(s, ring_Nm, scale, qd, v, &t);
 
     // 6. Outputs.
     out->state = st;
@@ -166,12 +184,13 @@ wc_status_t wc_clutch_step(wc_clutch_t *s, const wc_clutch_in_t *in, wc_out_t *o
     out->speed_out_rpm = n2;
     out->slip_rpm = slip_rpm;
     out->slip_rad_s = omega;
-    out->sliding_speed_m_s = s->rm_m * WC_FABS(omega);
+    out->sliding_speed_m_s = v;
     out->friction_torque_Nm = tf;
     out->drag_torque_Nm = td;
+    out->film_fraction = film;
     out->torque_Nm = tf + td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__outputs(s, w, omega, &e, oil, out);
+    wc__outputs(s, w, omega, &e, &t, ua, qd, out);
     return wc__flags_status(flags);
 }

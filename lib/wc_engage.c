@@ -162,18 +162,32 @@ static void wc__dynamics(const wc__rig_t *k, const wc__torque_t *e, wc_real_t cd
             const wc_real_t tc = dir * e->tf_Nm;
             const wc_real_t slip1 = slip0 + dt * (a0 - inv_j * tc);
             if (!wc__eq(slip0, WC_R(0.0)) && dir * slip1 <= WC_R(0.0)) {
-                // Lock-up inside the step, exactly at zero slip, at fraction f of the step.
+                // The slip reaches zero inside the step, at fraction f of it.
                 const wc_real_t f = wc__clamp(slip0 / (slip0 - slip1), WC_R(0.0), WC_R(1.0));
+                const wc_real_t rest = (WC_R(1.0) - f) * dt;
                 wc__advance(k, tc, f * dt, &w_in, &w_out);
-                wc__advance(k, t_need, (WC_R(1.0) - f) * dt, &w_in, &w_out);
-                if (k->free_in) {
-                    w_in = w_out;
-                } else {
-                    w_out = w_in;
-                }
                 fric_J = e->tf_Nm * WC_R(0.5) * WC_FABS(slip0) * f * dt;
-                tc_mean = f * tc + (WC_R(1.0) - f) * t_need;
-                st = WC_STATE_LOCKED;
+                if (WC_FABS(t_need) <= wc__max(e->cap_Nm, e->tf_Nm)) {
+                    // Lock-up exactly at zero slip: friction can hold it (statically, or kinetically
+                    // for a rising mu-v curve, which would bring any slip straight back).
+                    wc__advance(k, t_need, rest, &w_in, &w_out);
+                    if (k->free_in) {
+                        w_in = w_out;
+                    } else {
+                        w_out = w_in;
+                    }
+                    tc_mean = f * tc + (WC_R(1.0) - f) * t_need;
+                    st = WC_STATE_LOCKED;
+                } else {
+                    // Holding zero slip would take more torque than friction gives: the slip goes
+                    // through zero and the clutch slips on the other way for the rest of the step.
+                    const wc_real_t tc2 = wc__sgn(t_need) * e->tf_Nm;
+                    const wc_real_t slip2 = rest * (a0 - inv_j * tc2); // from zero, the sign of t_need
+                    wc__advance(k, tc2, rest, &w_in, &w_out);
+                    fric_J += e->tf_Nm * WC_R(0.5) * WC_FABS(slip2) * rest;
+                    tc_mean = f * tc + (WC_R(1.0) - f) * tc2;
+                    st = WC_STATE_SLIPPING;
+                }
             } else {
                 wc__advance(k, tc, dt, &w_in, &w_out);
                 fric_J = e->tf_Nm * WC_R(0.5) * dir * (slip0 + slip1) * dt;
@@ -232,7 +246,7 @@ static void wc__rig_step(wc_engage_t *s, const wc_engage_in_t *in, wc__rig_t *k,
     }
 }
 
-wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *out) {
+wc_status_t wc_engage_step(wc_engage_t *restrict s, const wc_engage_in_t *restrict in, wc_out_t *restrict out) {
     if (s == NULL || in == NULL || out == NULL) {
         return WC_ERR_NULL;
     }
@@ -261,11 +275,13 @@ wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *o
     wc__torque_t e;
     wc__torque(c, w, slip0, ring_Nm, &e);
 
-    // 4. Dynamics: stick/slip with the exact lock-up.
+    // 4. Dynamics: stick/slip with the exact lock-up; the open pack's drag per slip at the start slip.
     wc__dyn_t d;
+    wc_real_t film = WC_R(0.0);
+    const wc_real_t cd = wc__drag_step(c, w, slip0, &film);
     const wc_real_t wmax = wc__rpm_to_rad_s(p->clutch.max_speed_rpm);
-    wc__dynamics(&k, &e, wc__drag_c_Nms(c, w), dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm),
-                 s->omega_in_rad_s, s->omega_out_rad_s, &d);
+    wc__dynamics(&k, &e, cd, dt, w > WC_R(0.0), wc__rpm_to_rad_s(p->clutch.lock_slip_rpm), s->omega_in_rad_s,
+                 s->omega_out_rad_s, &d);
     s->omega_in_rad_s = wc__clamp(d.w_in, -wmax, wmax);
     s->omega_out_rad_s = wc__clamp(d.w_out, -wmax, wmax);
     s->state = (uint8_t)d.st;
@@ -274,22 +290,25 @@ wc_status_t wc_engage_step(wc_engage_t *s, const wc_engage_in_t *in, wc_out_t *o
     // 5. Heat, temperatures, energies, wear: the friction heat is spread like the ring torques.
     const wc_real_t qf = d.fric_J / dt, qd = d.drag_J / dt;
     const wc_real_t scale = (e.tf_Nm > WC_R(0.0)) ? qf / e.tf_Nm : WC_R(0.0);
+    const wc_real_t slip_end = s->omega_in_rad_s - s->omega_out_rad_s;
+    const wc_real_t v = c->k.rm_m * WC_R(0.5) * (WC_FABS(slip0) + WC_FABS(slip_end)); // step-mean sliding speed
     wc__account(c, d.fric_J, d.drag_J);
-    wc__heat(c, ring_Nm, scale, qd, oil);
+    wc__temps_t t;
+    const wc_real_t ua = wc__heat(c, ring_Nm, scale, qd, v, &t);
 
     // 6. Outputs.
-    const wc_real_t slip_end = s->omega_in_rad_s - s->omega_out_rad_s;
     out->state = d.st;
     out->speed_in_rpm = wc__rad_s_to_rpm(s->omega_in_rad_s);
     out->speed_out_rpm = wc__rad_s_to_rpm(s->omega_out_rad_s);
     out->slip_rpm = wc__rad_s_to_rpm(slip_end);
     out->slip_rad_s = slip_end;
-    out->sliding_speed_m_s = c->rm_m * WC_FABS(slip_end);
+    out->sliding_speed_m_s = c->k.rm_m * WC_FABS(slip_end);
     out->friction_torque_Nm = d.tc_mean;
     out->drag_torque_Nm = d.td;
+    out->film_fraction = film;
     out->torque_Nm = d.tc_mean + d.td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__outputs(c, w, slip0, &e, oil, out);
+    wc__outputs(c, w, slip0, &e, &t, ua, qd, out);
     return wc__flags_status(flags);
 }

@@ -47,7 +47,20 @@ wc_real_t wc_mu_linear_temp(wc_real_t mu0, wc_real_t k_per_C, wc_real_t temp_C, 
 
 wc_real_t wc_mu_stribeck(wc_real_t v_m_s, wc_real_t mu_static, wc_real_t mu_kinetic, wc_real_t v_stribeck_m_s,
                          wc_real_t delta, wc_real_t viscous_s_per_m) {
-    return wc__stribeck(v_m_s, mu_static, mu_kinetic, v_stribeck_m_s, delta, viscous_s_per_m);
+    return wc__stribeck(v_m_s, mu_static, mu_kinetic, v_stribeck_m_s, delta, viscous_s_per_m, WC_EXP_CUT);
+}
+
+wc_real_t wc__stribeck_cut(const wc_friction_params_t *f) {
+#ifdef WC_REAL_DOUBLE
+    const wc_real_t half_ulp_of_1e3 = 1.1102230246251565e-16 * 1.0e-3; // 2^-53 * 1e-3
+#else
+    const wc_real_t half_ulp_of_1e3 = 5.9604645e-8f * 1.0e-3f; // 2^-24 * 1e-3
+#endif
+    const wc_real_t d = WC_FABS(f->mu_static - f->mu_kinetic);
+    if (!(d > WC_R(0.0))) {
+        return WC_R(0.0); // no Stribeck term at all
+    }
+    return wc__min(WC_EXP_CUT, WC_LOG(d / half_ulp_of_1e3));
 }
 
 wc_real_t wc_mu(const wc_friction_params_t *f, wc_real_t v_m_s, wc_real_t temp_C) { return wc__mu(f, v_m_s, temp_C); }

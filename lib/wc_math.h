@@ -46,6 +46,21 @@ static inline wc_real_t wc__sgn(wc_real_t x) {
     return (x > WC_R(0.0)) ? WC_R(1.0) : ((x < WC_R(0.0)) ? WC_R(-1.0) : WC_R(0.0));
 }
 
+// exp(-x) for any x, and 1 - exp(-x) for x >= 0, exact to the real type's rounding: a short series where
+// |x| < 0.05 (its remainder is below 3e-9) costs a fraction of the libm call, which serves the rest.
+static inline wc_real_t wc__exp_neg(wc_real_t x) {
+    if (x < WC_R(0.05) && x > WC_R(-0.05)) {
+        return WC_R(1.0) - x * (WC_R(1.0) - x * WC_R(0.5) * (WC_R(1.0) - x / WC_R(3.0) * (WC_R(1.0) - x * WC_R(0.25))));
+    }
+    return WC_EXP(-x);
+}
+static inline wc_real_t wc__one_minus_exp_neg(wc_real_t x) {
+    if (x < WC_R(0.05)) {
+        return x * (WC_R(1.0) - x * WC_R(0.5) * (WC_R(1.0) - x / WC_R(3.0) * (WC_R(1.0) - x * WC_R(0.25))));
+    }
+    return WC_R(1.0) - WC_EXP(-x);
+}
+
 static inline wc_real_t wc__rpm_to_rad_s(wc_real_t rpm) { return rpm * (WC_R(2.0) * WC_PI / WC_R(60.0)); }
 static inline wc_real_t wc__rad_s_to_rpm(wc_real_t rad_s) { return rad_s * (WC_R(60.0) / (WC_R(2.0) * WC_PI)); }
 

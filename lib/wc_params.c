@@ -277,6 +277,13 @@ void wc_params_paper_example(wc_params_t *p) {
     p->thermal.h_W_m2K = WC_R(200.0);
     p->thermal.cool_area_m2 = WC_R(0.05);
     p->thermal.rings = 0;
+    // The paper's single thermal mass: one node, all heat into it, cooled by h A alone.
+    p->thermal.h_flow_W_m2K = WC_R(0.0);
+    p->thermal.h_slip_W_m2K = WC_R(0.0);
+    p->thermal.plate_thickness_m = WC_R(0.0);
+    p->thermal.lining_k_W_mK = WC_R(0.0);
+    p->thermal.lining_rho_cp_J_m3K = WC_R(0.0);
+    p->oil.flow_l_min = (wc_real_t)WC_FLOODED_L_MIN;
     p->oil.drag_gap_m = WC_R(0.0);
 }
 
@@ -343,7 +350,6 @@ static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
     on[WC_C_MU0] = f->model == WC_MU_CONSTANT || f->model == WC_MU_LINEAR_TEMP;
     on[WC_C_STRIBECK] = f->model == WC_MU_STRIBECK;
     on[WC_C_TABLE] = f->model == WC_MU_TABLE;
-    on[WC_C_RINGS2] = t->rings >= 2;
     const wc_status_t st = wc__check_rows(p, WC_GROUP_PARAMS, on, bad);
     if (st != WC_OK) {
         return st;
@@ -362,6 +368,16 @@ static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
     }
     WC_CHECK(f->hersey_hydro > f->hersey_mixed, WC_FIELD_friction_hersey_hydro);
     WC_CHECK(t->crit_C > t->warn_C, WC_FIELD_thermal_crit_C);
+    WC_CHECK(t->rings < 2 || t->plate_thickness_m > WC_R(0.0), WC_FIELD_thermal_plate_thickness_m);
+    if (t->plate_thickness_m > WC_R(0.0)) {
+        // The separators' mass against the steel of their friction annuli (faces/2 plates).
+        const wc_real_t annulus_kg = t->steel_density_kg_m3 * WC_PI *
+                                     (c->r_outer_m * c->r_outer_m - c->r_inner_m * c->r_inner_m) *
+                                     t->plate_thickness_m * WC_R(0.5) * (wc_real_t)c->faces;
+        WC_CHECK(t->mass_kg >= (wc_real_t)WC_SEP_MASS_MIN_RATIO * annulus_kg &&
+                     t->mass_kg <= (wc_real_t)WC_SEP_MASS_MAX_RATIO * annulus_kg,
+                 WC_FIELD_thermal_mass_kg);
+    }
     // The viscosity falls with temperature: its two ends bound it everywhere the model evaluates it.
     const wc_real_t eta_cold = wc_oil_viscosity_Pa_s(&p->oil, (wc_real_t)WC_OIL_TEMP_MIN_C);
     const wc_real_t eta_hot = wc_oil_viscosity_Pa_s(&p->oil, (wc_real_t)WC_VISC_TEMP_MAX_C);

@@ -1,13 +1,14 @@
 // wetclutch -- the parts of one step that the clutch-only step (wc_clutch.c) and the engagement step
 // (wc_engage.c) share, in the order a step uses them: input checks, actuation and the engagement
-// bookkeeping, oil viscosity, torque, heat into the thermal model, energy and wear, outputs. Internal;
-// inline, so that each step compiles into one straight function (the radial paths are calls: their
-// per-ring work dwarfs a call).
+// bookkeeping, oil viscosity, torque and drag, heat into the thermal model, energy and wear, outputs.
+// Internal; inline, so that each step compiles into one straight function (the radial paths are calls:
+// their per-ring work dwarfs a call).
 #ifndef WC_STEP_H
 #define WC_STEP_H
 
 #include "wc_actuation.h"
 #include "wc_drag.h"
+#include "wc_oil.h"
 #include "wc_thermal.h"
 #include "wc_torque.h"
 
@@ -52,7 +53,7 @@ static inline void wc__count_faults(wc_clutch_t *s, unsigned flags) {
 // Actuation of one step: applied pressure and axial force; an engagement starts where the force rises
 // from 0. Also refreshes the cached viscosity when the oil temperature changed.
 static inline wc_real_t wc__actuate_step(wc_clutch_t *s, wc_real_t cmd_kPa, wc_real_t oil_C) {
-    const wc_real_t w = wc__actuate(&s->params->clutch, s->lag_alpha, cmd_kPa, &s->pressure_kPa);
+    const wc_real_t w = wc__actuate(&s->params->clutch, s->k.lag_alpha, cmd_kPa, &s->pressure_kPa);
     if (w > WC_R(0.0)) {
         if (s->engaged == 0u) {
             s->engaged = 1u;
@@ -64,42 +65,73 @@ static inline wc_real_t wc__actuate_step(wc_clutch_t *s, wc_real_t cmd_kPa, wc_r
     } else {
         s->engaged = 0u;
     }
-    if (oil_C < s->eta_temp_C || oil_C > s->eta_temp_C) { // oil_C is finite here
-        s->eta_temp_C = oil_C;
-        s->eta_Pa_s = wc_oil_viscosity_Pa_s(&s->params->oil, oil_C);
+    if (oil_C < s->oil_ref_C || oil_C > s->oil_ref_C) { // oil_C is finite here
+        // The viscosity at this step's oil, and the rises measured from it (the temperatures stay).
+        s->eta_Pa_s = wc__oil_viscosity_slope(&s->params->oil, oil_C, &s->eta_beta_per_K);
+        const wc_real_t d = s->oil_ref_C - oil_C;
+        for (int i = 0; i < WC_MAX_RINGS; i++) {
+            s->rise_K[i] += d;
+        }
+        s->core_rise_K += d;
+        s->surface_rise_K += d;
+        s->oil_ref_C = oil_C;
     }
     return w;
 }
 
-// Friction torque and capacity at the slip omega and the temperatures at the start of the step;
+// Friction torque and capacity at the slip omega and the surface temperatures at the start of the step;
 // ring_Nm[] receives the torque of each ring (lumped: [0]).
 static inline void wc__torque(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *ring_Nm,
                               wc__torque_t *e) {
 #if WC_RADIAL
     if (s->params->thermal.rings != 0) {
-        wc__torque_rings(s->params, s->rm_m, s->temp_C, force_N, omega_rad_s, ring_Nm, e);
+        wc__torque_rings(s->params, &s->rings, s->k.rm_m, s->k.mu_cut, s->oil_ref_C, s->rise_K, s->lead_K, force_N,
+                         omega_rad_s, ring_Nm, e);
         return;
     }
 #endif
-    wc__torque_lumped(s->params, s->rm_m, s->temp_C[0], force_N, omega_rad_s, ring_Nm, e);
+    wc__torque_lumped(s->params, s->k.rm_m, s->k.mu_cut, s->oil_ref_C + s->rise_K[0] + s->lead_K[0], force_N,
+                      omega_rad_s, ring_Nm, e);
 }
 
-// Drag torque per slip rad/s of the open pack, N m s (0 while the force is > 0 or drag is off).
-static inline wc_real_t wc__drag_c_Nms(const wc_clutch_t *s, wc_real_t force_N) {
-    return (force_N > WC_R(0.0)) ? WC_R(0.0) : s->drag_coef_m3 * s->eta_Pa_s;
+// Drag torque per slip rad/s of the open pack at slip omega, N m s (0 while the force is > 0 or drag is
+// off), with the film viscosity at the film temperature midway between the surface (as the last step
+// left it) and this step's oil; *film receives the share of the face the film covers.
+static inline wc_real_t wc__drag_step(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *film) {
+    const wc_params_t *p = s->params;
+    *film = WC_R(0.0);
+    if (force_N > WC_R(0.0) || !(p->oil.drag_gap_m > WC_R(0.0))) {
+        return WC_R(0.0);
+    }
+    const wc_real_t eta = s->eta_Pa_s * wc__exp_neg(s->eta_beta_per_K * WC_R(0.5) * s->surface_rise_K);
+    return wc__drag_c_Nms(p, s->k.qfull_coef_m, p->oil.drag_gap_m, eta, omega_rad_s, film);
 }
 
-// Heat of the step into the thermal model: ring_Nm[i] * scale_rad_s of friction, drag_W of drag.
-static inline void wc__heat(wc_clutch_t *s, const wc_real_t *ring_Nm, wc_real_t scale_rad_s, wc_real_t drag_W,
-                            wc_real_t oil_C) {
+// Heat of the step into the thermal model: friction ring_Nm[i] * scale_rad_s (split between separators
+// and cores), the plates' share of the drag heat drag_W; the oil is this step's (the rises' reference).
+// *t receives the new temperatures; returns the cooling conductance to the oil, W/K.
+static inline wc_real_t wc__heat(wc_clutch_t *s, const wc_real_t *ring_Nm, wc_real_t scale_rad_s, wc_real_t drag_W,
+                                 wc_real_t sliding_m_s, wc__temps_t *t) {
+    const wc_params_t *p = s->params;
+    const wc_derived_t *k = &s->k;
+    const wc_real_t drag_plates = p->oil.drag_heat_to_plates * drag_W;
+    const wc_real_t ua = wc__cooling_W_K(&p->thermal, k->h_fixed_W_m2K, wc__c_oil_W_K(&p->oil), sliding_m_s);
 #if WC_RADIAL
-    if (s->params->thermal.rings != 0) {
-        wc__thermal_rings(s->params, s->dt_s, s->temp_C, ring_Nm, scale_rad_s, drag_W, oil_C);
-        return;
+    if (p->thermal.rings != 0) {
+        wc__heat_rings(p, k, &s->rings, s->dt_s, s->rise_K, &s->core_rise_K, s->lead_K, ring_Nm, scale_rad_s,
+                       drag_plates, ua, t);
+        return ua;
     }
 #endif
-    s->temp_C[0] = wc__thermal_lumped(&s->params->thermal, s->dt_s, s->temp_C[0], ring_Nm[0] * scale_rad_s + drag_W,
-                                      oil_C);
+    const wc_real_t fric = ring_Nm[0] * scale_rad_s;
+    wc__thermal_lumped(&p->thermal, k, s->dt_s, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
+                       (WC_R(1.0) - k->f_sep) * fric, ua, WC_R(0.0));
+    s->lead_K[0] += k->lead_alpha * (k->lead_K_W * k->f_sep * fric - s->lead_K[0]);
+    t->bulk = s->rise_K[0];
+    t->surface = s->rise_K[0] + s->lead_K[0];
+    t->hot = t->surface;
+    t->hot_radius_m = s->k.rm_m;
+    return ua;
 }
 
 // Energies and wear of the step.
@@ -109,36 +141,40 @@ static inline void wc__account(wc_clutch_t *s, wc_real_t friction_J, wc_real_t d
     if (s->engaged != 0u) {
         s->energy_engagement_J += e;
     }
-    s->wear_energy_J_m2 += friction_J / ((wc_real_t)s->params->clutch.faces * s->area_m2);
+    const wc_clutch_params_t *c = &s->params->clutch;
+    s->wear_energy_J_m2 += friction_J / ((wc_real_t)c->faces * wc__area_m2(c->r_inner_m, c->r_outer_m));
 }
 
-// The outputs that follow from the state and the step's evaluation (the caller has written the
-// speeds, slip, torques, heat and state).
-static inline void wc__outputs(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, const wc__torque_t *e,
-                               wc_real_t oil_C, wc_out_t *out) {
+// The outputs that follow from the state after the step's heat (the caller has written the speeds,
+// slip, torques, heat and state): t the new temperatures, ua_W_K the cooling conductance of the step,
+// drag_W its drag heat. Keeps the mean surface temperature for the next step's drag film.
+static inline void wc__outputs(wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, const wc__torque_t *e,
+                               const wc__temps_t *t, wc_real_t ua_W_K, wc_real_t drag_W, wc_out_t *out) {
     const wc_params_t *p = s->params;
+    const wc_real_t oil_C = s->oil_ref_C;
+    s->surface_rise_K = t->surface;
+    out->temp_C = oil_C + t->bulk;
+    out->temp_surface_C = oil_C + t->surface;
+    out->temp_max_C = oil_C + t->hot;
+    out->hot_radius_m = t->hot_radius_m;
+    out->temp_core_C = oil_C + s->core_rise_K;
     out->pressure_kPa = s->pressure_kPa;
     out->force_N = force_N;
-    out->contact_pressure_kPa = wc__contact_pressure_kPa(force_N, s->area_m2);
+    out->contact_pressure_kPa =
+        wc__contact_pressure_kPa(force_N, wc__area_m2(p->clutch.r_inner_m, p->clutch.r_outer_m));
     out->mu = e->mu_eff;
     out->mu_static = e->mu_static;
     out->capacity_Nm = e->cap_Nm;
     out->oil_temp_C = oil_C;
+    // Convection from the separators plus the drag heat they did not take, at the end of the step.
+    out->heat_to_oil_W = ua_W_K * t->bulk + (WC_R(1.0) - p->oil.drag_heat_to_plates) * drag_W;
+    const wc_real_t c_oil = wc__c_oil_W_K(&p->oil);
+    out->oil_out_C = (c_oil > WC_R(0.0)) ? oil_C + out->heat_to_oil_W / c_oil : oil_C;
     out->eta_Pa_s = s->eta_Pa_s;
     out->hersey = wc__hersey(s->eta_Pa_s, omega_rad_s, out->contact_pressure_kPa);
     out->regime = wc__regime(&p->friction, out->hersey);
     out->energy_engagement_J = s->energy_engagement_J;
     out->energy_total_J = s->energy_total_J;
-#if WC_RADIAL
-    if (p->thermal.rings != 0) {
-        wc__thermal_summary(p, s->temp_C, &out->temp_C, &out->temp_max_C, &out->hot_radius_m);
-    } else
-#endif
-    {
-        out->temp_C = s->temp_C[0];
-        out->temp_max_C = s->temp_C[0];
-        out->hot_radius_m = s->rm_m;
-    }
     out->wear_energy_J_m2 = s->wear_energy_J_m2;
     out->wear_depth_m = p->wear.coeff_m3_J * s->wear_energy_J_m2;
     out->lining_remaining = wc__clamp(WC_R(1.0) - out->wear_depth_m / p->wear.allowance_m, WC_R(0.0), WC_R(1.0));

@@ -1,4 +1,4 @@
-// wetclutch -- the radial thermal model and the public heat helpers (wc_formulas.h).
+// wetclutch -- the thermal model's derived constants, the radial model and the public heat helpers.
 #include "wc_thermal.h"
 
 wc_real_t wc_heat_W(wc_real_t torque_Nm, wc_real_t omega_rad_s) { return WC_FABS(torque_Nm * omega_rad_s); }
@@ -8,77 +8,141 @@ wc_real_t wc_temp_rise_rate_K_s(wc_real_t heat_W, wc_real_t mass_kg, wc_real_t c
     return (c > WC_R(0.0)) ? heat_W / c : WC_R(0.0);
 }
 
+wc_real_t wc_heat_share_separators(const wc_thermal_params_t *th) {
+    const wc_real_t e_steel = WC_SQRT(th->conductivity_W_mK * th->steel_density_kg_m3 * th->cp_J_kgK);
+    const wc_real_t e_lining = WC_SQRT(th->lining_k_W_mK * th->lining_rho_cp_J_m3K);
+    return e_steel / (e_steel + e_lining);
+}
+
+wc_real_t wc_surface_lead_K(const wc_thermal_params_t *th, wc_real_t flux_W_m2) {
+    return flux_W_m2 * WC_R(0.5) * th->plate_thickness_m / (WC_R(3.0) * th->conductivity_W_mK);
+}
+
+void wc__thermal_derive(const wc_params_t *p, wc_real_t dt_s, wc_derived_t *k) {
+    const wc_thermal_params_t *th = &p->thermal;
+    const wc_real_t faces_area = (wc_real_t)p->clutch.faces * wc__area_m2(p->clutch.r_inner_m, p->clutch.r_outer_m);
+    const wc_real_t flow = p->oil.flow_l_min;
+    k->f_sep = wc_heat_share_separators(th);
+    k->g_W_K = th->lining_k_W_mK * faces_area / th->lining_thickness_m;
+    k->h_fixed_W_m2K = th->h_W_m2K;
+    if (th->h_flow_W_m2K > WC_R(0.0) && flow > WC_R(0.0)) {
+        k->h_fixed_W_m2K += th->h_flow_W_m2K * WC_EXP(th->h_flow_exp * WC_LOG(flow));
+    }
+    const wc_real_t half = WC_R(0.5) * th->plate_thickness_m;
+    if (half > WC_R(0.0)) {
+        const wc_real_t diffusivity = th->conductivity_W_mK / (th->steel_density_kg_m3 * th->cp_J_kgK);
+        const wc_real_t tau = half * half / (WC_PI * WC_PI * diffusivity);
+        k->lead_alpha = -WC_EXPM1(-dt_s / tau);
+        k->lead_K_W = wc_surface_lead_K(th, WC_R(1.0)) / faces_area;
+    } else {
+        k->lead_alpha = WC_R(0.0);
+        k->lead_K_W = WC_R(0.0);
+    }
+}
+
 #if WC_RADIAL
-void wc__thermal_rings(const wc_params_t *p, wc_real_t dt_s, wc_real_t *temp_C, const wc_real_t *ring_Nm,
-                       wc_real_t scale_rad_s, wc_real_t drag_heat_W, wc_real_t oil_C) {
+void wc__heat_rings(const wc_params_t *p, const wc_derived_t *k, const wc_rings_t *rg, wc_real_t dt_s, wc_real_t *rise_K,
+                    wc_real_t *core_K, wc_real_t *lead_K, const wc_real_t *ring_Nm, wc_real_t scale_rad_s,
+                    wc_real_t drag_W, wc_real_t ua_W_K, wc__temps_t *t) {
     const wc_thermal_params_t *th = &p->thermal;
     const int n = th->rings;
-    const wc_real_t c_dt = th->mass_kg * th->cp_J_kgK / dt_s; // heat capacity / dt, W/K
-    const wc_real_t ha = th->h_W_m2K * th->cool_area_m2;       // convective conductance, W/K
-    wc__rings_t q;
-    wc__rings(&p->clutch, n, &q);
-    const wc_real_t ri = q.ri, ro = q.ro;
-    const bool drag = drag_heat_W > WC_R(0.0);
-    const wc_real_t dq = drag ? drag_heat_W / (ro * ro * ro * ro - ri * ri * ri * ri) : WC_R(0.0);
-    // Conductance between neighbours at boundary radius r_b: k * (2 pi r_b * thickness) / dr.
-    const wc_real_t gk = (n >= 2) ? th->conductivity_W_mK * th->thickness_m * WC_R(2.0) * WC_PI / q.dr : WC_R(0.0);
-    // Forward sweep: c' into cp[], d' into temp_C[]; the back substitution yields the new temperatures.
+    const wc_real_t c_dt = th->mass_kg * th->cp_J_kgK / dt_s; // separators' heat capacity / dt, W/K
+    const wc_real_t ri = p->clutch.r_inner_m, ro = p->clutch.r_outer_m;
+    const wc_real_t dr = (ro - ri) / (wc_real_t)n;
+    const wc_real_t g_lining = k->g_W_K;
+    // The core first, against the rings' temperatures at the start of the step.
+    wc_real_t fric = WC_R(0.0), gt = WC_R(0.0);
+    for (int i = 0; i < WC_MAX_RINGS; i++) {
+        if (i >= n) {
+            break;
+        }
+        fric += ring_Nm[i];
+        gt += rg->afrac[i] * rise_K[i];
+    }
+    const wc_real_t cc = th->core_mass_kg * th->cp_J_kgK / dt_s;
+    const wc_real_t core = (cc * *core_K + (WC_R(1.0) - k->f_sep) * fric * scale_rad_s + g_lining * gt) / (cc + g_lining);
+    *core_K = core;
+    const bool drag = drag_W > WC_R(0.0);
+    const wc_real_t dq = drag ? drag_W / (ro * ro * ro * ro - ri * ri * ri * ri) : WC_R(0.0);
+    // Conductance between neighbours at boundary radius r_b: k * (2 pi r_b * faces/2 plates) / dr.
+    const wc_real_t gk = (n >= 2) ? th->conductivity_W_mK * th->plate_thickness_m * (wc_real_t)p->clutch.faces * WC_PI / dr
+                                  : WC_R(0.0);
+    const wc_real_t sep = k->f_sep * scale_rad_s;
+    const wc_real_t lead_w = sep * k->lead_K_W;
+    // Forward sweep: c' into cp[], d' into rise_K[]; the surface leads follow their rings' own flux.
     wc_real_t cp[WC_MAX_RINGS];
     wc_real_t g_prev = WC_R(0.0), cp_prev = WC_R(0.0), dp_prev = WC_R(0.0);
     for (int i = 0; i < WC_MAX_RINGS; i++) {
         if (i >= n) {
             break;
         }
-        wc__ring_t g;
-        wc__ring_at(&q, i, &g);
-        const wc_real_t ci = c_dt * g.afrac;
-        const wc_real_t hi = ha * g.afrac;
-        const wc_real_t gi = (i < n - 1) ? gk * g.r_hi : WC_R(0.0);
-        wc_real_t qi = ring_Nm[i] * scale_rad_s;
+        const wc_real_t af = rg->afrac[i];
+        const wc_real_t ci = c_dt * af;
+        const wc_real_t hi = ua_W_K * af;
+        const wc_real_t r_hi = (i == n - 1) ? ro : ri + (wc_real_t)(i + 1) * dr;
+        const wc_real_t gi = (i < n - 1) ? gk * r_hi : WC_R(0.0);
+        wc_real_t qi = sep * ring_Nm[i] - g_lining * af * (rise_K[i] - core);
         if (drag) {
-            const wc_real_t lo2 = g.r_lo * g.r_lo, hi2 = g.r_hi * g.r_hi;
+            const wc_real_t r_lo = ri + (wc_real_t)i * dr;
+            const wc_real_t lo2 = r_lo * r_lo, hi2 = r_hi * r_hi;
             qi += dq * (hi2 - lo2) * (hi2 + lo2);
         }
-        const wc_real_t d = ci * temp_C[i] + qi + hi * oil_C;
+        lead_K[i] += k->lead_alpha * (lead_w * ring_Nm[i] / af - lead_K[i]);
+        const wc_real_t d = ci * rise_K[i] + qi; // the oil is the rises' zero
         const wc_real_t inv_m = WC_R(1.0) / (ci + hi + g_prev + gi + g_prev * cp_prev); // b_i - a_i c'_(i-1)
         const wc_real_t cpi = -gi * inv_m;
         const wc_real_t dpi = (d + g_prev * dp_prev) * inv_m;
         cp[i] = cpi;
-        temp_C[i] = dpi;
+        rise_K[i] = dpi;
         g_prev = gi;
         cp_prev = cpi;
         dp_prev = dpi;
     }
-    for (int i = WC_MAX_RINGS - 2; i >= 0; i--) {
-        if (i <= n - 2) {
+    // Back substitution, and the bulk, mean surface and hottest surface of the new temperatures.
+    wc_real_t bulk = WC_R(0.0), surf = WC_R(0.0), hot_t = WC_R(0.0);
+    int hot = -1;
+    for (int i = WC_MAX_RINGS - 1; i >= 0; i--) {
+        if (i > n - 1) {
+            continue;
+        }
+        if (i < n - 1) {
             // cp[i] for i <= n - 2 was written by the forward sweep (the analyzer cannot pair the bounds).
-            temp_C[i] -= cp[i] * temp_C[i + 1]; // NOLINT(clang-analyzer-core.UndefinedBinaryOperatorResult)
+            rise_K[i] -= cp[i] * rise_K[i + 1]; // NOLINT(clang-analyzer-core.UndefinedBinaryOperatorResult)
+        }
+        const wc_real_t ts = rise_K[i] + lead_K[i];
+        bulk += rg->afrac[i] * rise_K[i];
+        surf += rg->afrac[i] * ts;
+        if (hot < 0 || ts >= hot_t) { // ties: the inner ring, as the summary
+            hot = i;
+            hot_t = ts;
         }
     }
+    t->bulk = bulk;
+    t->surface = surf;
+    t->hot = hot_t;
+    t->hot_radius_m = rg->r_eff_m[hot];
 }
 
-void wc__thermal_summary(const wc_params_t *p, const wc_real_t *temp_C, wc_real_t *bulk_C, wc_real_t *max_C,
-                         wc_real_t *hot_radius_m) {
+void wc__thermal_summary(const wc_params_t *p, const wc_rings_t *rg, const wc_real_t *rise_K, const wc_real_t *lead_K,
+                         wc__temps_t *t) {
     const int n = p->thermal.rings;
-    wc__rings_t q;
-    wc__rings(&p->clutch, n, &q);
     int hot = 0;
-    wc_real_t bulk = WC_R(0.0);
+    wc_real_t bulk = WC_R(0.0), surf = WC_R(0.0), hot_t = rise_K[0] + lead_K[0];
     for (int i = 0; i < WC_MAX_RINGS; i++) {
         if (i >= n) {
             break;
         }
-        const wc_real_t r_lo = q.ri + (wc_real_t)i * q.dr;
-        const wc_real_t r_hi = (i == n - 1) ? q.ro : q.ri + (wc_real_t)(i + 1) * q.dr;
-        bulk += (r_hi - r_lo) * (r_hi + r_lo) * q.inv_a2 * temp_C[i];
-        if (temp_C[i] > temp_C[hot]) {
+        const wc_real_t ts = rise_K[i] + lead_K[i];
+        bulk += rg->afrac[i] * rise_K[i];
+        surf += rg->afrac[i] * ts;
+        if (ts > hot_t) {
             hot = i;
+            hot_t = ts;
         }
     }
-    wc__ring_t g;
-    wc__ring_at(&q, hot, &g);
-    *bulk_C = bulk;
-    *max_C = temp_C[hot];
-    *hot_radius_m = g.r_eff;
+    t->bulk = bulk;
+    t->surface = surf;
+    t->hot = hot_t;
+    t->hot_radius_m = rg->r_eff_m[hot];
 }
 #endif

@@ -20,11 +20,11 @@ typedef struct {
 } wc__torque_t;
 
 // Lumped: mu at Rm*|omega| and temp_C; ring_Nm[0] receives the torque (the heat's distribution).
-static inline void wc__torque_lumped(const wc_params_t *p, wc_real_t rm_m, wc_real_t temp_C, wc_real_t force_N,
-                                     wc_real_t omega_rad_s, wc_real_t *ring_Nm, wc__torque_t *e) {
+static inline void wc__torque_lumped(const wc_params_t *p, wc_real_t rm_m, wc_real_t mu_cut, wc_real_t temp_C,
+                                     wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *ring_Nm, wc__torque_t *e) {
     const wc_friction_params_t *f = &p->friction;
     const wc_real_t nw = (wc_real_t)p->clutch.faces * force_N;
-    const wc_real_t mu = wc__mu(f, rm_m * WC_FABS(omega_rad_s), temp_C);
+    const wc_real_t mu = wc__mu_cut(f, rm_m * WC_FABS(omega_rad_s), temp_C, mu_cut);
     const wc_real_t mus = wc__mu_static(f, temp_C);
     e->mu_eff = mu;
     e->mu_static = mus;
@@ -33,8 +33,10 @@ static inline void wc__torque_lumped(const wc_params_t *p, wc_real_t rm_m, wc_re
     ring_Nm[0] = e->tf_Nm;
 }
 
-// Radial: thermal.rings rings at ring_temp_C[]; ring_Nm[i] receives each ring's torque.
-void wc__torque_rings(const wc_params_t *p, wc_real_t rm_m, const wc_real_t *ring_temp_C, wc_real_t force_N,
-                      wc_real_t omega_rad_s, wc_real_t *ring_Nm, wc__torque_t *e);
+// Radial: thermal.rings rings, ring i at the surface temperature base_C + rise_K[i] + lead_K[i];
+// ring_Nm[i] receives each ring's torque.
+void wc__torque_rings(const wc_params_t *p, const wc_rings_t *rg, wc_real_t rm_m, wc_real_t mu_cut, wc_real_t base_C,
+                      const wc_real_t *rise_K, const wc_real_t *lead_K, wc_real_t force_N, wc_real_t omega_rad_s,
+                      wc_real_t *ring_Nm, wc__torque_t *e);
 
 #endif // WC_TORQUE_H

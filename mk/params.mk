@@ -2,7 +2,8 @@
 # generator and the docs. tools/gen_params_json.c expands include/wc_params_def.h,
 # include/wc_outputs_def.h and firmware_sim/ecu_params_def.h.
 #   make params-json   build/gen/wc_params.json (also built by `make`)
-#   make params-doc    rewrites the key table of firmware_sim/README.md and the package's copy of the JSON
+#   make params-doc    rewrites the key table of firmware_sim/README.md, firmware_sim/config/default.ini
+#                      and the package's copy of the JSON
 PARAMS_JSON     := $(BUILD)/gen/wc_params.json
 PARAMS_GEN      := $(BUILD)/tools/gen_params_json
 PARAMS_DEF_HDRS := $(ROOT)/include/wc_params_def.h $(ROOT)/include/wc_outputs_def.h $(ROOT)/firmware_sim/ecu_params_def.h
@@ -21,5 +22,6 @@ $(PARAMS_JSON): $(PARAMS_GEN)
 	$(PARAMS_GEN) > $@.tmp && mv $@.tmp $@
 
 params-doc: $(PARAMS_JSON) | venv
-	$(PY) $(ROOT)/tools/params_doc.py --json $(PARAMS_JSON) --readme $(ROOT)/firmware_sim/README.md --write
+	$(PY) $(ROOT)/tools/params_doc.py --json $(PARAMS_JSON) --readme $(ROOT)/firmware_sim/README.md \
+	  --ini $(ROOT)/firmware_sim/config/default.ini --write
 	cp $(PARAMS_JSON) $(PKG_PARAMS_JSON)

@@ -10,7 +10,6 @@
 
 size_t wc_py_sizeof_real(void);
 size_t wc_py_sizeof(int which);
-size_t wc_py_clutch_temp_offset(void);
 size_t wc_py_out_offsetof(int index);
 
 size_t wc_py_sizeof_real(void) { return sizeof(wc_real_t); }
@@ -31,8 +30,6 @@ size_t wc_py_sizeof(int which)
     default: return 0;
     }
 }
-
-size_t wc_py_clutch_temp_offset(void) { return offsetof(wc_clutch_t, temp_C); }
 
 #define X_OUT_OFF_(name, kind, ctype, unit, doc) offsetof(wc_out_t, name),
 static const size_t out_offsets[] = {WC_OUTPUTS(X_OUT_OFF_)};

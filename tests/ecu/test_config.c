@@ -155,12 +155,12 @@ static void bad_numbers(void **state)
     int ln = line_of(base, "faces = 8");
     expect_one("faces = 8", "faces = eight", ln, "[clutch] faces: bad number 'eight'");
     expect_one("faces = 8", "faces = 8.5", ln, "[clutch] faces: bad number '8.5'");
-    ln = line_of(base, "mass_kg = 0.6");
-    expect_one("mass_kg = 0.6", "mass_kg = 0.6kg", ln, "[thermal] mass_kg: bad number '0.6kg'");
-    expect_one("mass_kg = 0.6", "mass_kg = nan", ln, "[thermal] mass_kg: bad number 'nan'");
-    expect_one("mass_kg = 0.6", "mass_kg =", ln, "[thermal] mass_kg: bad number ''");
+    ln = line_of(base, "mass_kg = 0.7");
+    expect_one("mass_kg = 0.7", "mass_kg = 0.7kg", ln, "[thermal] mass_kg: bad number '0.7kg'");
+    expect_one("mass_kg = 0.7", "mass_kg = nan", ln, "[thermal] mass_kg: bad number 'nan'");
+    expect_one("mass_kg = 0.7", "mass_kg =", ln, "[thermal] mass_kg: bad number ''");
     /* configparser would keep "; note" in the value, so inih must not strip it either */
-    expect_one("mass_kg = 0.6", "mass_kg = 0.6 ; note", ln, "[thermal] mass_kg: bad number '0.6 ; note'");
+    expect_one("mass_kg = 0.7", "mass_kg = 0.7 ; note", ln, "[thermal] mass_kg: bad number '0.7 ; note'");
 }
 
 static void out_of_range(void **state)
@@ -184,8 +184,8 @@ static void invalid_enums(void **state)
                "[friction] model: invalid value 'magic' (one of constant|linear_temp|stribeck|table)");
     ln = line_of(base, "type = inertia_stop");
     expect_one("type = inertia_stop", "type = flywheel", ln, "[rig] type: invalid value 'flywheel'");
-    ln = line_of(base, "pressure_law = uniform_wear");
-    expect_one("pressure_law = uniform_wear", "pressure_law = Uniform_Wear", ln,
+    ln = line_of(base, "pressure_law = uniform_pressure");
+    expect_one("pressure_law = uniform_pressure", "pressure_law = Uniform_Wear", ln,
                "[clutch] pressure_law: invalid value 'Uniform_Wear'");
 }
 
@@ -195,11 +195,11 @@ static void missing_required(void **state)
     const int sec = line_of(base, "[clutch]");
     expect_one("faces = 8", "", sec, "[clutch] faces: missing required key");
     const int sec_rig = line_of(base, "[rig]");
-    expect_one("j_in_kgm2 = 0.2", "", sec_rig, "[rig] j_in_kgm2: missing required key");
+    expect_one("j_in_kgm2 = 0.4", "", sec_rig, "[rig] j_in_kgm2: missing required key");
     /* optional keys may be left out */
     char path[64];
     char *msgs = NULL;
-    assert_int_equal(load_variant("lock_slip_rpm = 1.0", "", path, &msgs), 0);
+    assert_int_equal(load_variant("lock_slip_rpm = 10", "", path, &msgs), 0);
     free(msgs);
 }
 

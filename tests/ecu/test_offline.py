@@ -103,7 +103,11 @@ def test_inertia_stop_default_clutch(tmp_path, run_ecu):
 @pytest.mark.parametrize("config", [PAPER, DEFAULT], ids=["lumped", "radial"])
 def test_adiabatic_rise_is_E_over_m_cp(tmp_path, run_ecu, config):
     cp = read_ini(config)
-    cp.set("thermal", "h_W_m2K", "0")
+    # adiabatic, and all the heat in the separators (no lining split, no core, no drag heat to the oil)
+    for key, value in (("h_W_m2K", "0"), ("h_flow_W_m2K", "0"), ("h_slip_W_m2K", "0"), ("lining_k_W_mK", "0"),
+                       ("lining_rho_cp_J_m3K", "0")):
+        cp.set("thermal", key, value)
+    cp.set("oil", "drag_heat_to_plates", "1")
     cfg = write_ini(cp, tmp_path / "adiabatic.ini")
     m, c = cp.getfloat("thermal", "mass_kg"), cp.getfloat("thermal", "cp_J_kgK")
     t_oil = cp.getfloat("oil", "temp_C")

@@ -17,9 +17,16 @@ TABLE = paramtable.load_table(JSON)
 DEFAULT_INI = CONFIG_DIR / "default.ini"
 
 # Companion values that make a parameter's extreme reachable at all: the cross-field rules of the
-# library (Ri < Ro, mu_min <= every mu, speeds within max_speed_rpm, a bounded viscosity).
+# library (Ri < Ro, mu_min <= every mu, speeds within max_speed_rpm, a bounded viscosity, a separator
+# mass that fits its plates: without plate_thickness_m that check is off).
+NO_MASS_CHECK = {"thermal.plate_thickness_m": 0.0, "thermal.rings": 0}
 COMPANIONS = {
-    "clutch.r_inner_m": {"clutch.r_outer_m": 1.0},
+    "clutch.faces": NO_MASS_CHECK,
+    "clutch.r_inner_m": {"clutch.r_outer_m": 1.0, **NO_MASS_CHECK},
+    "clutch.r_outer_m": NO_MASS_CHECK,
+    "thermal.mass_kg": NO_MASS_CHECK,
+    "thermal.steel_density_kg_m3": NO_MASS_CHECK,
+    "thermal.plate_thickness_m": {"thermal.mass_kg": 12.0},
     "friction.mu_min": {"friction.mu_static": 1.0, "friction.mu_kinetic": 1.0},
     "oil.walther_a": {"oil.walther_b": 10.0},
     "friction.hersey_mixed": {"friction.hersey_hydro": 1.0},
@@ -106,9 +113,10 @@ def test_package_copy_of_the_table_is_current():
         f"{pkg} differs from {JSON}: run `make params-doc`"
 
 
-def test_readme_key_table_is_current():
+def test_readme_key_table_and_default_ini_are_current():
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "params_doc.py"), "--json", str(JSON),
-                        "--readme", str(ROOT / "firmware_sim" / "README.md")], capture_output=True, text=True)
+                        "--readme", str(ROOT / "firmware_sim" / "README.md"), "--ini", str(DEFAULT_INI)],
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
 
 

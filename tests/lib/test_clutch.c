@@ -17,9 +17,12 @@ static void adiabatic_rise_lumped_and_rings(void **st) {
     (void)st;
     for (int rings = 0; rings <= WC_MAX_RINGS; rings += (WC_MAX_RINGS > 1 ? WC_MAX_RINGS : 1)) {
         wc_params_t p;
-        wc_params_paper_example(&p);
+        wc_params_paper_example(&p); // one thermal mass, all heat into it
         p.thermal.h_W_m2K = WC_R(0.0);
         p.thermal.rings = rings;
+        if (rings >= 2) {
+            p.thermal.plate_thickness_m = WC_R(0.003); // the rings conduct through the plates
+        }
         wc_clutch_t c;
         assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
         const wc_out_t o = run_const(&c, 2000, WC_R(400.0), WC_R(1000.0), WC_R(0.0), WC_R(80.0));
@@ -68,9 +71,9 @@ static void steady_state_closed_form(void **st) {
     wc_params_paper_example(&p);
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.5), NULL), WC_OK);
-    // 10 rpm slip: Q = 144 * 1.047 = 150.8 W, hA = 10 W/K -> +15.08 K; 20 tau.
-    const wc_out_t o = run_const(&c, (int)(20 * 92 / 0.5), WC_R(400.0), WC_R(10.0), WC_R(0.0), WC_R(60.0));
-    const double q = 144.0 * 10.0 * RPM2RAD;
+    // 30 rpm slip: Q = 144 * 3.14 = 452.4 W, hA = 10 W/K -> +45.24 K; 20 tau.
+    const wc_out_t o = run_const(&c, (int)(20 * 92 / 0.5), WC_R(400.0), WC_R(30.0), WC_R(0.0), WC_R(60.0));
+    const double q = 144.0 * 30.0 * RPM2RAD;
     assert_close(o.heat_W, q, TOL_EXACT, 0.0);
     assert_close(o.temp_C, 60.0 + q / 10.0, 1e-5, 1e-3);
 }
@@ -84,13 +87,12 @@ static void pressure_lag_and_kiss_point(void **st) {
     assert_int_equal(wc_clutch_init(&c, &p, dt, NULL), WC_OK);
     const wc_clutch_in_t in = {WC_R(500.0), WC_R(0.0), WC_R(0.0), WC_R(80.0)};
     wc_out_t o;
-    const double a = 0.001 / (0.02 + 0.001);
     bool kissed = false;
     for (int n = 1; n <= 100; n++) {
         assert_int_equal(wc_clutch_step(&c, &in, &o), WC_OK);
-        const double pd = 500.0 * (1.0 - pow(1.0 - a, n));
+        // The exact discrete pole: a held command gives the continuous step response at every step.
+        const double pd = 500.0 * (1.0 - exp(-n * 0.001 / 0.02));
         assert_close(o.pressure_kPa, pd, 10 * TOL_EXACT, 1e-9);
-        assert_close(o.pressure_kPa, 500.0 * (1.0 - exp(-n * 0.001 / 0.02)), 0.0, 500.0 * 0.001 / 0.02); // O(dt/tau)
         const double w = fmax(0.0, pd * 1000.0 * 0.006 - 600.0);
         assert_close(o.force_N, w, 10 * TOL_EXACT, 1e-3);
         if (pd <= 100.0) {
@@ -114,6 +116,7 @@ static void ring_model_equals_lumped_for_one_ring(void **st) {
         wc_params_t p;
         wc_params_default(&p);
         p.clutch.pressure_law = (wc_pressure_law_t)law;
+        p.thermal.lining_k_W_mK = WC_R(0.0); // the ring path couples the cores by a split step
         wc_clutch_t a, b;
         p.thermal.rings = 0;
         wc_params_t q = p;
@@ -198,24 +201,31 @@ static void hot_spot_at_outer_radius_uniform_pressure(void **st) {
     p.clutch.pressure_law = WC_LAW_UNIFORM_PRESSURE;
     p.friction.model = WC_MU_CONSTANT;
     p.thermal.rings = WC_MAX_RINGS;
-    p.thermal.h_W_m2K = WC_R(0.0);
+    p.thermal.h_W_m2K = WC_R(0.0); // adiabatic, and no drag heat leaving with the oil
+    p.thermal.h_flow_W_m2K = WC_R(0.0);
+    p.thermal.h_slip_W_m2K = WC_R(0.0);
+    p.oil.drag_gap_m = WC_R(0.0);
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
     const wc_out_t o = run_const(&c, 500, WC_R(1000.0), WC_R(2000.0), WC_R(0.0), WC_R(80.0));
     const double dr = (0.085 - 0.064) / WC_MAX_RINGS, lo = 0.085 - dr, hi = 0.085;
     assert_close(o.hot_radius_m, 2.0 / 3.0 * (hi * hi * hi - lo * lo * lo) / (hi * hi - lo * lo), 4 * TOL_EXACT, 0.0);
-    assert_close(o.temp_max_C, c.temp_C[WC_MAX_RINGS - 1], 0.0, 0.0);
+    assert_close(o.temp_max_C, wc_clutch_ring_temp_C(&c, WC_MAX_RINGS - 1, true), 0.0, 0.0);
     for (int i = 1; i < WC_MAX_RINGS; i++) {
-        assert_true(c.temp_C[i] > c.temp_C[i - 1]); // rises with radius (heat flux ~ p*mu*r*omega)
+        // rises with radius (heat flux ~ p*mu*r*omega)
+        assert_true(wc_clutch_ring_temp_C(&c, i, false) > wc_clutch_ring_temp_C(&c, i - 1, false));
+        assert_true(c.lead_K[i] > c.lead_K[i - 1]); // and so does the surface's lead (flux ~ r)
     }
-    assert_true(o.temp_max_C > o.temp_C);
-    // Energy: conduction conserves heat, so the bulk rise is E/(m cp) (h = 0).
-    assert_close(o.temp_C - 80.0, o.energy_total_J / (0.6 * 480.0), 10 * TOL_ACC, 1e-4);
-    // Ring-wise balance of the first step's heat by an independent calculation: each ring's
-    // adiabatic heat per area is proportional to r, so after release conduction flattens the profile.
+    assert_true(o.temp_max_C > o.temp_surface_C && o.temp_surface_C > o.temp_C);
+    // Energy: conduction and the exchange with the cores conserve heat (adiabatic).
+    const double cs = 0.7 * 480.0, cc = 0.35 * 480.0;
+    assert_close((o.temp_C - 80.0) * cs + (o.temp_core_C - 80.0) * cc, o.energy_total_J, 10 * TOL_ACC, 1e-3);
+    // After release conduction flattens the profile, and the cores catch up through the linings.
     const wc_out_t o2 = run_const(&c, 20000, WC_R(0.0), WC_R(0.0), WC_R(0.0), WC_R(80.0));
-    assert_true(c.temp_C[WC_MAX_RINGS - 1] - c.temp_C[0] < WC_R(0.05) * (o.temp_max_C - (wc_real_t)80.0));
-    assert_close(o2.temp_C, o.temp_C, 10 * TOL_ACC, 1e-4); // still adiabatic
+    assert_true(wc_clutch_ring_temp_C(&c, WC_MAX_RINGS - 1, false) - wc_clutch_ring_temp_C(&c, 0, false) <
+                WC_R(0.05) * (o.temp_max_C - (wc_real_t)80.0));
+    assert_close((o2.temp_C - 80.0) * cs + (o2.temp_core_C - 80.0) * cc, o.energy_total_J, 10 * TOL_ACC, 1e-3);
+    assert_true(o2.temp_core_C > o.temp_core_C);
 }
 
 static void uniform_wear_constant_mu_gives_uniform_temperature(void **st) {
@@ -226,13 +236,14 @@ static void uniform_wear_constant_mu_gives_uniform_temperature(void **st) {
     // p(r) ~ 1/r and v ~ r: the heat flux per area is the same on every ring.
     wc_params_t p;
     wc_params_default(&p);
+    p.clutch.pressure_law = WC_LAW_UNIFORM_WEAR;
     p.friction.model = WC_MU_CONSTANT;
     p.thermal.rings = WC_MAX_RINGS;
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
     const wc_out_t o = run_const(&c, 500, WC_R(1000.0), WC_R(2000.0), WC_R(0.0), WC_R(80.0));
     for (int i = 0; i < WC_MAX_RINGS; i++) {
-        assert_close(c.temp_C[i], o.temp_C, 1e-4, 1e-3);
+        assert_close(wc_clutch_ring_temp_C(&c, i, false), o.temp_C, 1e-4, 1e-3);
     }
 }
 
@@ -241,14 +252,17 @@ static void open_clutch_drag(void **st) {
     wc_params_t p;
     wc_params_default(&p);
     p.thermal.rings = 0;
+    p.oil.temp_C = WC_R(40.0);                       // the film starts at the oil's temperature
+    p.oil.flow_l_min = (wc_real_t)WC_FLOODED_L_MIN;  // a flooded pack: the full film
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
-    const wc_out_t o = run_const(&c, 10, WC_R(50.0), WC_R(2500.0), WC_R(500.0), WC_R(40.0)); // below the kiss point
+    const wc_out_t o = run_const(&c, 1, WC_R(50.0), WC_R(2500.0), WC_R(500.0), WC_R(40.0)); // below the kiss point
     assert_int_equal(o.state, WC_STATE_OPEN);
     const double nu = pow(10.0, pow(10.0, 8.472 - 3.326 * log10(40.0 + 273.15))) - 0.7;
     const double eta = nu * 1e-6 * 850.0;
     const double w = 2000.0 * RPM2RAD;
-    const double td = 8 * PI_D * eta * w * (pow(0.085, 4) - pow(0.064, 4)) / (2 * 1e-4);
+    const double td = 8 * PI_D * eta * w * (pow(0.085, 4) - pow(0.064, 4)) / (2 * 2e-4);
+    assert_close(o.film_fraction, 1.0, 0.0, 0.0);
     assert_close(o.eta_Pa_s, eta, 50 * TOL_EXACT, 0.0);
     assert_close(o.drag_torque_Nm, td, 50 * TOL_EXACT, 0.0);
     assert_close(o.torque_Nm, td, 50 * TOL_EXACT, 0.0);
@@ -256,6 +270,7 @@ static void open_clutch_drag(void **st) {
     assert_close(o.heat_W, td * w, 50 * TOL_EXACT, 0.0);
     assert_int_equal(o.regime, WC_REGIME_HYDRODYNAMIC);
     // Reverse slip: drag is signed, heat positive.
+    assert_int_equal(wc_clutch_reset(&c), WC_OK);
     const wc_out_t r = run_const(&c, 1, WC_R(50.0), WC_R(500.0), WC_R(2500.0), WC_R(40.0));
     assert_close(r.drag_torque_Nm, -td, 50 * TOL_EXACT, 0.0);
     assert_true(r.heat_W > WC_R(0.0));
@@ -281,17 +296,18 @@ static void slipping_locked_and_regimes(void **st) {
     assert_close(o.friction_torque_Nm, 0.0, 0.0, 0.0);
     assert_close(o.heat_W, 0.0, 0.0, 0.0);
     const double w = 800.0 * 1000.0 * 0.006 - 600.0;
-    assert_close(o.capacity_Nm, 8 * 0.11 * w * 0.0745, 4 * TOL_EXACT, 0.0); // mu_static at t_ref
+    const double rm = 2.0 / 3.0 * (pow(0.085, 3) - pow(0.064, 3)) / (pow(0.085, 2) - pow(0.064, 2)); // uniform pressure
+    assert_close(o.capacity_Nm, 8 * 0.11 * w * rm, 4 * TOL_EXACT, 0.0); // mu_static at t_ref
     assert_int_equal(o.regime, WC_REGIME_BOUNDARY);
     // Negative slip: negative torque, kinetic Stribeck mu at Rm*|omega|.
     o = run_const(&c, 1, WC_R(800.0), WC_R(0.0), WC_R(3000.0), WC_R(80.0));
     assert_int_equal(o.state, WC_STATE_SLIPPING);
-    const double v = 0.0745 * 3000.0 * RPM2RAD;
+    const double v = rm * 3000.0 * RPM2RAD;
     // mu is evaluated at the start-of-step temperature, still the oil's 80 C = t_ref (factor 1).
     const double mu = 0.13 + (0.11 - 0.13) * exp(-v / 0.5) + 0.0005 * v;
     assert_close(o.mu, mu, 4 * TOL_EXACT, 0.0);
     assert_true(o.temp_C > WC_R(80.0));
-    assert_close(o.torque_Nm, -8 * o.mu * w * 0.0745, 4 * TOL_EXACT, 0.0);
+    assert_close(o.torque_Nm, -8 * o.mu * w * rm, 4 * TOL_EXACT, 0.0);
     const double hersey = o.eta_Pa_s * 3000.0 * RPM2RAD / (w / (PI_D * (0.085 * 0.085 - 0.064 * 0.064)));
     assert_close(o.hersey, hersey, 4 * TOL_EXACT, 0.0);
     assert_int_equal(o.regime, WC_REGIME_MIXED);
@@ -375,7 +391,7 @@ static void nonfinite_and_out_of_range_inputs(void **st) {
         // The last valid values were used.
         assert_close(o.slip_rpm, 1900.0, 0.0, 1e-3);
         assert_close(o.oil_temp_C, 70.0, 0.0, 0.0);
-        assert_close(o.pressure_kPa, p_before + c.lag_alpha * (600.0 - p_before), 1e-6, 1e-6);
+        assert_close(o.pressure_kPa, p_before + c.k.lag_alpha * (600.0 - p_before), 1e-6, 1e-6);
     }
     // Out of range: clamped, counted, status RANGE.
     const wc_clutch_in_t rng[] = {
@@ -535,16 +551,17 @@ static void set_params_between_steps(void **st) {
     wc_params_t lag = b;
     lag.clutch.pressure_lag_s = WC_R(0.01);
     assert_int_equal(wc_clutch_set_params(&c, &lag, NULL), WC_OK);
-    assert_close(c.lag_alpha, 0.001 / (0.01 + 0.001), TOL_EXACT, 0.0);
+    assert_close(c.k.lag_alpha, 1.0 - exp(-0.001 / 0.01), TOL_EXACT, 0.0);
     // A new ring count: every ring at the old bulk temperature, so the heat content is the same.
     if (WC_MAX_RINGS >= 4) {
         wc_params_t rings = lag;
         rings.thermal.rings = 4;
+        rings.thermal.plate_thickness_m = WC_R(0.003);
         const double bulk = wc_clutch_temp_bulk_C(&c);
         assert_int_equal(wc_clutch_set_params(&c, &rings, NULL), WC_OK);
         assert_close(wc_clutch_temp_bulk_C(&c), bulk, TOL_EXACT, 0.0);
         for (int i = 0; i < 4; i++) {
-            assert_close(c.temp_C[i], bulk, TOL_EXACT, 0.0);
+            assert_close(wc_clutch_ring_temp_C(&c, i, false), bulk, TOL_EXACT, 0.0);
         }
     }
     // NULLs and an uninitialised state.

@@ -159,7 +159,7 @@ static void inertia_stop_output_held(void **st) {
     assert_int_equal(wc_engage_step(&e, &in, &o), WC_OK);
     assert_int_equal(o.state, WC_STATE_SLIPPING);
     assert_close(o.torque_Nm, -144.0, TOL_EXACT, 0.0);
-    assert_close(o.speed_in_rpm * RPM2RAD, (-200.0 + 144.0) / 0.2 * 0.001, TOL_EXACT, 1e-9);
+    assert_close(o.speed_in_rpm * RPM2RAD, (-200.0 + 144.0) / r.j_in_kgm2 * 0.001, TOL_EXACT, 1e-9);
     assert_close(o.speed_out_rpm, 0.0, 0.0, 0.0);
 }
 
@@ -191,6 +191,8 @@ static void imposed_speeds(void **st) {
     assert_close(o.heat_W, 0.0, 0.0, 0.0);
     // SPIN_UP on the inertia_stop rig: the input is imposed, then released to coast against drag.
     wc_params_default(&p);
+    p.oil.flow_l_min = (wc_real_t)WC_FLOODED_L_MIN; // the full film
+    p.oil.drag_heat_to_plates = WC_R(0.0);           // the film stays at the oil's temperature
     wc_rig_params_default(&r);
     r.speed_in_rpm = WC_R(0.0);
     assert_int_equal(wc_engage_init(&e, &p, &r, WC_R(0.001), NULL), WC_OK);
@@ -203,8 +205,8 @@ static void imposed_speeds(void **st) {
     in.impose_in = false;
     assert_int_equal(wc_engage_step(&e, &in, &o), WC_OK);
     const double w = 2000.0 * RPM2RAD;
-    const double c = 8 * PI_D * o.eta_Pa_s * (pow(0.085, 4) - pow(0.064, 4)) / (2e-4); // N m s
-    const double w1 = w / (1.0 + 0.001 * c / 0.2);                                       // implicit drag
+    const double c = 8 * PI_D * o.eta_Pa_s * (pow(0.085, 4) - pow(0.064, 4)) / (2 * 2e-4); // N m s
+    const double w1 = w / (1.0 + 0.001 * c / r.j_in_kgm2);                                // implicit drag
     assert_close(o.speed_in_rpm * RPM2RAD, w1, 4 * TOL_EXACT, 1e-9);
     assert_close(o.drag_torque_Nm, c * w1, 10 * TOL_EXACT, 0.0);
     assert_close(o.speed_out_rpm, 0.0, 0.0, 0.0);
@@ -215,7 +217,10 @@ static void implicit_drag_is_stable(void **st) {
     wc_params_t p;
     wc_params_default(&p);
     p.oil.drag_gap_m = WC_R(1e-5); // strong drag
+    p.oil.drag_heat_to_plates = WC_R(1.0); // all of its heat into the plates, none leaves
     p.thermal.h_W_m2K = WC_R(0.0);
+    p.thermal.h_flow_W_m2K = WC_R(0.0);
+    p.thermal.h_slip_W_m2K = WC_R(0.0);
     p.thermal.rings = 0;
     wc_rig_params_t r = {WC_RIG_TWO_INERTIA, WC_R(1e-4), WC_R(2e-4), WC_R(3000.0), WC_R(-1000.0)};
     wc_engage_t e;
@@ -233,7 +238,15 @@ static void implicit_drag_is_stable(void **st) {
     const double ke0 = 0.5 * 1e-4 * pow(3000 * RPM2RAD, 2) + 0.5 * 2e-4 * pow(1000 * RPM2RAD, 2);
     const double ke1 = 0.5 * 1e-4 * pow(o.speed_in_rpm * RPM2RAD, 2) + 0.5 * 2e-4 * pow(o.speed_out_rpm * RPM2RAD, 2);
     assert_close(o.energy_total_J, ke0 - ke1, 10 * TOL_ACC, 1e-6);
-    assert_close(o.temp_C - 80.0, o.energy_total_J / (0.6 * 480.0), 10 * TOL_ACC, 1e-5);
+    // The rise is ~0.02 K: in float each of the 50 steps rounds both temperatures to their resolution at
+    // 80 C (7.6e-6 K), which bounds the stored energy's error by 50 ulp * (m cp of both); double: exact.
+#ifdef WC_REAL_DOUBLE
+    const double t_res = 0.0;
+#else
+    const double t_res = 50 * 7.63e-6 * (0.7 + 0.35) * 480.0;
+#endif
+    assert_close((o.temp_C - 80.0) * 0.7 * 480.0 + (o.temp_core_C - 80.0) * 0.35 * 480.0, o.energy_total_J,
+                 10 * TOL_ACC, 1e-5 + t_res);
 }
 
 // Input speed at t = 0.06 s of an engagement with Stribeck friction and a pressure lag, for a given dt.
@@ -407,6 +420,43 @@ static void set_params_keeps_speeds(void **st) {
     assert_int_equal(wc_engage_set_params(NULL, &p2, &r2, NULL), WC_ERR_NULL);
 }
 
+// A drive torque beyond what friction gives: the slip goes through zero inside a step without locking
+// (the capacity is checked at the crossing) and the speed follows the exact piecewise-linear solution;
+// the energy balance includes the drive's work.
+static void slip_through_zero_when_capacity_is_exceeded(void **st) {
+    (void)st;
+    wc_params_t p;
+    wc_params_paper_example(&p); // constant mu 0.08, 400 kPa -> 144 N m
+    wc_rig_params_t r;
+    wc_rig_params_default(&r);
+    r.j_in_kgm2 = WC_R(0.1);
+    r.speed_in_rpm = WC_R(300.0);
+    wc_engage_t e;
+    const double dt = 0.001, j = 0.1, w0 = 300.0 * RPM2RAD, drive = -400.0, tf = 144.0;
+    assert_int_equal(wc_engage_init(&e, &p, &r, (wc_real_t)dt, NULL), WC_OK);
+    wc_engage_in_t in = in_p(WC_R(400.0));
+    in.drive_torque_Nm = (wc_real_t)drive;
+    const double a1 = (drive - tf) / j, a2 = (drive + tf) / j, t_cross = -w0 / a1;
+    double work = 0.0, w_prev = w0;
+    wc_out_t o;
+    for (int k = 1; k <= 30; k++) {
+        assert_int_equal(wc_engage_step(&e, &in, &o), WC_OK);
+        assert_int_equal(o.state, WC_STATE_SLIPPING); // never locked
+        const double t = k * dt;
+        const double w = (t <= t_cross) ? w0 + a1 * t : a2 * (t - t_cross);
+        assert_close(o.speed_in_rpm * RPM2RAD, w, 0.0, 50 * TOL_EXACT * w0);
+        assert_close(o.torque_Nm, (t <= t_cross) ? tf : ((t - dt >= t_cross) ? -tf : o.torque_Nm), TOL_EXACT, 1e-9);
+        // The drive's work over the step: the speed is linear within each part of it.
+        const double tc = fmin(fmax(t_cross, t - dt), t);
+        const double w_c = (tc <= t_cross) ? w0 + a1 * tc : a2 * (tc - t_cross);
+        work += drive * (0.5 * (w_prev + w_c) * (tc - (t - dt)) + 0.5 * (w_c + w) * (t - tc));
+        w_prev = w;
+    }
+    const double ke0 = 0.5 * j * w0 * w0, ke1 = 0.5 * j * pow(o.speed_in_rpm * RPM2RAD, 2);
+    assert_close(ke1 - ke0, work - o.energy_total_J, 50 * TOL_ACC, 1e-6 * ke0);
+    assert_true(o.speed_in_rpm < WC_R(0.0));
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(inertia_stop_constant_torque),
@@ -420,6 +470,7 @@ int main(void) {
         cmocka_unit_test(falling_curve_locks_without_chatter),
         cmocka_unit_test(engage_input_faults),
         cmocka_unit_test(set_params_keeps_speeds),
+        cmocka_unit_test(slip_through_zero_when_capacity_is_exceeded),
     };
     return cmocka_run_group_tests_name("engage (" WCT_PRECISION ")", tests, NULL, NULL);
 }

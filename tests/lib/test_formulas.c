@@ -43,7 +43,7 @@ static void paper_example_params_through_the_step(void **st) {
     assert_close(o.slip_rad_s, omega, TOL_EXACT, 0.0);
     assert_close(o.sliding_speed_m_s, 0.075 * omega, TOL_EXACT, 0.0);
     assert_close(o.heat_W, 144.0 * omega, TOL_EXACT, 0.0);
-    assert_close(wc_friction_force_per_pair_N(o.torque_Nm, p.clutch.faces, c.rm_m), 320.0, TOL_EXACT, 0.0);
+    assert_close(wc_friction_force_per_pair_N(o.torque_Nm, p.clutch.faces, c.k.rm_m), 320.0, TOL_EXACT, 0.0);
 }
 
 static void mean_radii(void **st) {

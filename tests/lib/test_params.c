@@ -113,8 +113,8 @@ static bool mutate(wc_params_t *p, int k, wc_field_t *f) {
             return true;
         }
         p->thermal.rings = 2;
-        p->thermal.thickness_m = WC_R(0.0);
-        *f = WC_FIELD_thermal_thickness_m;
+        p->thermal.plate_thickness_m = WC_R(0.0); // the rings conduct through the plates
+        *f = WC_FIELD_thermal_plate_thickness_m;
         return true;
     case 46: p->thermal.warn_C = WC_R(-500.0); *f = WC_FIELD_thermal_warn_C; return true;
     case 47: p->thermal.crit_C = WC_R(100.0); *f = WC_FIELD_thermal_crit_C; return true; // crit < warn
@@ -125,6 +125,15 @@ static bool mutate(wc_params_t *p, int k, wc_field_t *f) {
     case 52: p->oil.density_kg_m3 = WC_R(0.0); *f = WC_FIELD_oil_density_kg_m3; return true;
     case 53: p->wear.coeff_m3_J = WC_R(-1e-15); *f = WC_FIELD_wear_coeff_m3_J; return true;
     case 54: p->wear.allowance_m = WC_R(0.0); *f = WC_FIELD_wear_allowance_m; return true;
+    // Walther coefficients in range that give an absurd viscosity (3.6e28 Pa s at -40 C).
+    case 55: p->oil.walther_b = WC_R(1.663); *f = WC_FIELD_oil_walther_b; return true;
+    // Separator mass against the steel of its annuli (0.62 kg for 8 faces, 2 mm, 64/85 mm): grams for kg,
+    // or a mass of the wrong part.
+    case 56: p->thermal.mass_kg = WC_R(0.25); *f = WC_FIELD_thermal_mass_kg; return true;
+    case 57: p->thermal.mass_kg = WC_R(3.0); *f = WC_FIELD_thermal_mass_kg; return true;
+    case 58: p->oil.flow_l_min = WC_R(-1.0); *f = WC_FIELD_oil_flow_l_min; return true;
+    case 59: p->oil.drag_aerated_frac = WC_R(1.5); *f = WC_FIELD_oil_drag_aerated_frac; return true;
+    case 60: p->thermal.lining_thickness_m = WC_R(0.0); *f = WC_FIELD_thermal_lining_thickness_m; return true;
     default: return false;
     }
 }
@@ -152,7 +161,7 @@ static void every_invalid_parameter_rejected(void **st) {
         assert_int_equal(wc_clutch_step(&c, &in, &o), WC_ERR_NOT_INIT);
         n++;
     }
-    assert_int_equal(n, 55);
+    assert_int_equal(n, 61);
     // The valid table passes.
     wc_params_default(&p);
     p.friction.model = WC_MU_TABLE;

@@ -28,7 +28,7 @@ static void run_scenario(void) {
     wc_params_default(&p);
     p.thermal.rings = WC_MAX_RINGS >= 8 ? 8 : 0;
     wc_rig_params_t r;
-    wc_rig_params_default(&r); // inertia_stop, 0.2 kg m^2 at 3000 rpm
+    wc_rig_params_default(&r); // inertia_stop, 0.4 kg m^2 at 3000 rpm
     wc_engage_t e;
     assert_int_equal(wc_engage_init(&e, &p, &r, WC_R(0.001), NULL), WC_OK);
     for (int k = 0; k < N_STEPS; k++) {
@@ -69,7 +69,7 @@ static void double_reference_run(void **st) {
     assert_true(kl > 100 && kl < 1200);
     const double w0 = 3000.0 * RPM2RAD;
     assert_close(rows[kl].v[0], 0.0, 0.0, 0.0);
-    assert_close(rows[kl].v[4], 0.5 * 0.2 * w0 * w0, 1e-9, 0.0);
+    assert_close(rows[kl].v[4], 0.5 * 0.4 * w0 * w0, 1e-9, 0.0); // the default rig: 0.4 kg m^2
     assert_true(rows[kl].v[5] < rows[kl].v[4]); // drag before the kiss point is not engagement energy
     assert_true(rows[N_STEPS - 1].v[3] >= rows[N_STEPS - 1].v[2]);
     const char *path = getenv("WC_PRECISION_TRACE");

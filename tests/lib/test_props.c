@@ -30,15 +30,31 @@ static void random_params(wct_rng_t *g, wc_params_t *p, wc_rig_params_t *r, wc_r
     p->friction.t_ref_C = (wc_real_t)wct_uniform(g, 20.0, 100.0);
     p->friction.mu_min = (wc_real_t)wct_uniform(g, 0.0, 0.045);
     p->friction.table = &ptab;
-    p->thermal.mass_kg = (wc_real_t)wct_uniform(g, 0.2, 3.0);
     p->thermal.cp_J_kgK = (wc_real_t)wct_uniform(g, 400.0, 500.0);
     p->thermal.h_W_m2K = (wc_real_t)wct_uniform(g, 0.0, 1000.0);
+    p->thermal.h_flow_W_m2K = (wc_real_t)wct_uniform(g, 0.0, 300.0);
+    p->thermal.h_flow_exp = (wc_real_t)wct_uniform(g, 0.3, 1.2);
+    p->thermal.h_slip_W_m2K = (wc_real_t)wct_uniform(g, 0.0, 100.0);
+    p->thermal.h_slip_exp = (wct_int(g, 0, 1) == 0) ? WC_R(0.5) : (wc_real_t)wct_uniform(g, 0.3, 1.2);
     p->thermal.cool_area_m2 = (wc_real_t)wct_uniform(g, 0.01, 0.2);
     p->thermal.rings = wct_int(g, 0, WC_MAX_RINGS);
     p->thermal.conductivity_W_mK = (wc_real_t)wct_uniform(g, 0.2, 50.0);
-    p->thermal.thickness_m = (wc_real_t)wct_uniform(g, 0.002, 0.02);
+    p->thermal.steel_density_kg_m3 = (wc_real_t)wct_uniform(g, 7000.0, 8000.0);
+    p->thermal.plate_thickness_m = (wc_real_t)wct_uniform(g, 0.001, 0.004);
+    const double annulus_kg = (double)p->thermal.steel_density_kg_m3 * PI_D *
+                              (pow(p->clutch.r_outer_m, 2) - pow(p->clutch.r_inner_m, 2)) *
+                              (double)p->thermal.plate_thickness_m * 0.5 * p->clutch.faces;
+    p->thermal.mass_kg = (wc_real_t)(annulus_kg * wct_uniform(g, 0.9, 2.5));
+    p->thermal.core_mass_kg = (wc_real_t)wct_uniform(g, 0.05, 1.0);
+    p->thermal.lining_k_W_mK = (wct_int(g, 0, 3) == 0) ? WC_R(0.0) : (wc_real_t)wct_uniform(g, 0.05, 0.5);
+    p->thermal.lining_thickness_m = (wc_real_t)wct_uniform(g, 2e-4, 1e-3);
+    p->thermal.lining_rho_cp_J_m3K = (wc_real_t)wct_uniform(g, 0.0, 3e6);
     p->oil.temp_C = (wc_real_t)wct_uniform(g, 20.0, 120.0);
     p->oil.drag_gap_m = (wct_int(g, 0, 2) == 0) ? WC_R(0.0) : (wc_real_t)wct_uniform(g, 5e-5, 3e-4);
+    p->oil.flow_l_min = (wct_int(g, 0, 3) == 0) ? WC_R(0.0) : (wc_real_t)wct_uniform(g, 0.1, 10.0);
+    p->oil.cp_J_kgK = (wc_real_t)wct_uniform(g, 1500.0, 2500.0);
+    p->oil.drag_aerated_frac = (wc_real_t)wct_uniform(g, 0.0, 0.2);
+    p->oil.drag_heat_to_plates = (wc_real_t)wct_uniform(g, 0.0, 1.0);
     r->type = WC_RIG_TWO_INERTIA;
     r->j_in_kgm2 = (wc_real_t)wct_uniform(g, 0.01, 1.0);
     r->j_out_kgm2 = (wc_real_t)wct_uniform(g, 0.01, 1.0);
@@ -51,7 +67,8 @@ static double kinetic(const wc_rig_params_t *r, const wc_out_t *o) {
     return 0.5 * r->j_in_kgm2 * pow(o->speed_in_rpm * RPM2RAD, 2) + 0.5 * r->j_out_kgm2 * pow(o->speed_out_rpm * RPM2RAD, 2);
 }
 
-// Free inertias, no drive or load, adiabatic: kinetic-energy loss = heat generated = heat stored.
+// Free inertias, no drive or load: kinetic-energy loss = heat generated = heat stored in the separators
+// and the cores + heat carried away by the oil, step by step (cooling, flow and the heat split on).
 static void energy_conservation_closes(void **st) {
     (void)st;
     wct_rng_t g = {0x9E3779B97F4A7C15ULL};
@@ -61,7 +78,6 @@ static void energy_conservation_closes(void **st) {
         wc_rig_params_t r;
         wc_real_t dt;
         random_params(&g, &p, &r, &dt);
-        p.thermal.h_W_m2K = WC_R(0.0);
         wc_field_t bad;
         wc_engage_t e;
         if (wc_engage_init(&e, &p, &r, dt, &bad) != WC_OK) {
@@ -74,6 +90,7 @@ static void energy_conservation_closes(void **st) {
         memset(&in, 0, sizeof in);
         in.oil_temp_C = p.oil.temp_C;
         wc_out_t o;
+        double to_oil_J = 0.0;
         for (int k = 0; k < 400; k++) {
             if (k % 50 == 0) {
                 in.pressure_kPa = (wc_real_t)(wct_int(&g, 0, 3) == 0 ? 0.0 : wct_uniform(&g, 0.0, 2000.0));
@@ -88,8 +105,10 @@ static void energy_conservation_closes(void **st) {
                 fail();
             }
             worst = fmax(worst, err / (ke0 + 1e-30));
-            const double stored = (o.temp_C - p.oil.temp_C) * p.thermal.mass_kg * p.thermal.cp_J_kgK;
-            assert_close(stored, o.energy_total_J, 50 * TOL_ACC, 50 * TOL_ACC * ke0 + 1e-6);
+            to_oil_J += (double)o.heat_to_oil_W * dt;
+            const double stored = ((double)o.temp_C - p.oil.temp_C) * p.thermal.mass_kg * p.thermal.cp_J_kgK +
+                                  ((double)o.temp_core_C - p.oil.temp_C) * p.thermal.core_mass_kg * p.thermal.cp_J_kgK;
+            assert_close(stored + to_oil_J, o.energy_total_J, 50 * TOL_ACC, 50 * TOL_ACC * ke0 + 1e-6);
             assert_true(o.energy_engagement_J <= o.energy_total_J * (1 + 1e-6) + 1e-9);
             assert_true(o.heat_W >= WC_R(0.0));
         }
@@ -130,7 +149,7 @@ static void temperature_never_below_oil(void **st) {
             assert_true(o.temp_max_C >= o.temp_C - eps);
             const int n = p.thermal.rings > 0 ? p.thermal.rings : 1;
             for (int i = 0; i < n; i++) {
-                assert_true(e.clutch.temp_C[i] >= p.oil.temp_C - eps);
+                assert_true(wc_clutch_ring_temp_C(&e.clutch, i, false) >= p.oil.temp_C - eps);
             }
             assert_true(o.heat_W >= WC_R(0.0));
             assert_true(o.mu >= p.friction.mu_min * (1 - 1e-5));
@@ -187,7 +206,7 @@ static void outputs_finite_for_any_input(void **st) {
             assert_out_finite(&o);
         }
         for (int i = 0; i < WC_MAX_RINGS; i++) {
-            assert_true(isfinite(e.clutch.temp_C[i]) && isfinite(cl.temp_C[i]));
+            assert_true(isfinite(e.clutch.rise_K[i]) && isfinite(cl.rise_K[i]) && isfinite(e.clutch.lead_K[i]));
         }
     }
 }

@@ -45,14 +45,13 @@ class Lib:
             raise StudyError(f"cannot load {path}: {exc}") from None
         self.path = path
         self.table = table or paramtable.table()
-        for probe in ("wc_py_sizeof_real", "wc_py_sizeof", "wc_py_clutch_temp_offset", "wc_py_out_offsetof"):
+        for probe in ("wc_py_sizeof_real", "wc_py_sizeof", "wc_py_out_offsetof"):
             if not hasattr(self.dll, probe):
                 raise StudyError(f"{path} lacks {probe}: it is not the library built by `make pylib`")
         d = self.dll
         d.wc_py_sizeof_real.restype = C.c_size_t
         d.wc_py_sizeof.restype = C.c_size_t
         d.wc_py_sizeof.argtypes = [C.c_int]
-        d.wc_py_clutch_temp_offset.restype = C.c_size_t
         d.wc_py_out_offsetof.restype = C.c_size_t
         d.wc_py_out_offsetof.argtypes = [C.c_int]
         size = d.wc_py_sizeof_real()
@@ -118,7 +117,6 @@ class Lib:
                 raise StudyError(f"{self.path}: struct {name} is {c_size} bytes in C but "
                                  f"{C.sizeof(ours[name])} as built from {self.table.path}")
         self.clutch_state_size = int(d.wc_py_sizeof(SIZES.index("clutch_state")))
-        self.clutch_temp_offset = int(d.wc_py_clutch_temp_offset())
         for i, o in enumerate(self.table.outputs):
             if int(d.wc_py_out_offsetof(i)) != getattr(self.Out, o.name).offset:
                 raise StudyError(f"{self.path}: wc_out_t.{o.name} offset differs from {self.table.path}")
@@ -165,6 +163,7 @@ class Lib:
             "wc_radial_torque_Nm": (R, [P, C.c_int, R, R, C.POINTER(R), R]),
             "wc_clutch_init": (C.c_int, [C.c_void_p, P, R, C.POINTER(C.c_int)]),
             "wc_clutch_step": (C.c_int, [C.c_void_p, C.POINTER(self.ClutchIn), C.POINTER(self.Out)]),
+            "wc_clutch_ring_temp_C": (R, [C.c_void_p, C.c_int, C.c_bool]),
         }
         for name, (res, args) in sig.items():
             if not hasattr(d, name):
@@ -202,7 +201,7 @@ class Lib:
 
 class ClutchModel:
     """A wc_clutch_t driven step by step (clutch-only step: speeds are inputs). The state is an
-    opaque buffer of the C size; ring temperatures are read at the C offset of temp_C."""
+    opaque buffer of the C size; ring temperatures come from wc_clutch_ring_temp_C()."""
 
     def __init__(self, lib: Lib, params, dt_s: float):  # type: ignore[no-untyped-def]
         self.lib = lib
@@ -226,9 +225,9 @@ class ClutchModel:
             raise StudyError(f"wc_clutch_step: {self.lib.dll.wc_status_str(st).decode()}")
         return self.out
 
-    def ring_temps_C(self) -> list[float]:
-        arr = (self.lib.real * self.rings).from_buffer(self.buf, self.lib.clutch_temp_offset)
-        return [float(x) for x in arr]
+    def ring_temps_C(self, surface: bool = False) -> list[float]:
+        """Each separator ring's temperature, inner to outer (with its surface lead if surface)."""
+        return [float(self.lib.dll.wc_clutch_ring_temp_C(self.buf, i, surface)) for i in range(self.rings)]
 
 
 @lru_cache(maxsize=4)
