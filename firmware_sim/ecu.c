@@ -10,11 +10,11 @@
 
 static const uint32_t tx_ids[ECU_TX_COUNT] = {
     WCF_STATUS_FRAME_ID, WCF_SPEEDS_FRAME_ID, WCF_THERMAL_FRAME_ID, WCF_ENERGY_WEAR_FRAME_ID,
-    WCF_DIAG_RX_FRAME_ID, WCF_DIAG_RT_FRAME_ID, WCF_DIAG_BUS_FRAME_ID,
+    WCF_THERMAL_DETAIL_FRAME_ID, WCF_DIAG_RX_FRAME_ID, WCF_DIAG_RT_FRAME_ID, WCF_DIAG_BUS_FRAME_ID,
 };
 static const uint32_t tx_cycle_ms[ECU_TX_COUNT] = {
     WCF_META_STATUS_CYCLE_MS, WCF_META_SPEEDS_CYCLE_MS, WCF_META_THERMAL_CYCLE_MS,
-    WCF_META_ENERGY_WEAR_CYCLE_MS, WCF_META_DIAG_RX_CYCLE_MS, WCF_META_DIAG_RT_CYCLE_MS,
+    WCF_META_ENERGY_WEAR_CYCLE_MS, WCF_META_THERMAL_DETAIL_CYCLE_MS, WCF_META_DIAG_RX_CYCLE_MS, WCF_META_DIAG_RT_CYCLE_MS,
     WCF_META_DIAG_BUS_CYCLE_MS,
 };
 
@@ -60,8 +60,11 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
     e->out.speed_out_rpm = cfg->rig.speed_out_rpm;
     e->out.slip_rpm = cfg->rig.speed_in_rpm - cfg->rig.speed_out_rpm;
     e->out.temp_C = cfg->p.oil.temp_C;
+    e->out.temp_surface_C = cfg->p.oil.temp_C;
     e->out.temp_max_C = cfg->p.oil.temp_C;
+    e->out.temp_core_C = cfg->p.oil.temp_C;
     e->out.oil_temp_C = cfg->p.oil.temp_C;
+    e->out.oil_out_C = cfg->p.oil.temp_C;
     e->out.lining_remaining = WC_R(1.0);
     return WC_OK;
 }
@@ -195,6 +198,18 @@ void ecu_build(ecu_t *e, ecu_tx_msg_t msg, uint64_t now_ns, ecu_frame_t *frame)
         m.lining_remaining_pct = ENC(uint8_t, wcf_energy_wear_lining_remaining_pct,
                                      WCF_META_ENERGY_WEAR_LINING_REMAINING_PCT, o->lining_remaining * WC_R(100.0));
         (void)wcf_energy_wear_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_THERMAL_DETAIL: {
+        struct wcf_thermal_detail_t m;
+        (void)wcf_thermal_detail_init(&m);
+        m.temp_surface_c =
+            ENC(uint16_t, wcf_thermal_detail_temp_surface_c, WCF_META_THERMAL_DETAIL_TEMP_SURFACE_C, o->temp_surface_C);
+        m.temp_core_c = ENC(uint16_t, wcf_thermal_detail_temp_core_c, WCF_META_THERMAL_DETAIL_TEMP_CORE_C, o->temp_core_C);
+        m.oil_out_c = ENC(uint16_t, wcf_thermal_detail_oil_out_c, WCF_META_THERMAL_DETAIL_OIL_OUT_C, o->oil_out_C);
+        m.heat_to_oil_w =
+            ENC(uint16_t, wcf_thermal_detail_heat_to_oil_w, WCF_META_THERMAL_DETAIL_HEAT_TO_OIL_W, o->heat_to_oil_W);
+        (void)wcf_thermal_detail_pack(frame->data, &m, 8);
         break;
     }
     case ECU_TX_DIAG_RX: {

@@ -14,13 +14,13 @@
 #                            creating .venv; the repository's host/src is put first on PYTHONPATH
 #   WETCLUTCH_DEMO_BUS=socketcan|socketcand   force a transport
 #   WETCLUTCH_DEMO_OUT=DIR   output directory (default build/demo)
-#   WETCLUTCH_DEMO_PROFILE   engage --profile (default step:1000)
+#   WETCLUTCH_DEMO_PROFILE   engage --profile (default step:700)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 OUT=${WETCLUTCH_DEMO_OUT:-$ROOT/build/demo}
 CONFIG=$ROOT/firmware_sim/config/default.ini
-PROFILE=${WETCLUTCH_DEMO_PROFILE:-step:1000}
+PROFILE=${WETCLUTCH_DEMO_PROFILE:-step:700}
 ECU_BIN=$ROOT/build/ecu/wetclutch-ecu
 MAKE_JOBS=${MAKE_JOBS:-2}
 

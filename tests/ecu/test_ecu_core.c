@@ -191,6 +191,7 @@ static void tx_cadence_follows_the_dbc(void **state)
     assert_int_equal(count[ECU_TX_SPEEDS], 2000 / WCF_META_SPEEDS_CYCLE_MS);
     assert_int_equal(count[ECU_TX_THERMAL], 2000 / WCF_META_THERMAL_CYCLE_MS);
     assert_int_equal(count[ECU_TX_ENERGY_WEAR], 2000 / WCF_META_ENERGY_WEAR_CYCLE_MS);
+    assert_int_equal(count[ECU_TX_THERMAL_DETAIL], 2000 / WCF_META_THERMAL_DETAIL_CYCLE_MS);
     assert_int_equal(count[ECU_TX_DIAG_RX], 2);
     assert_int_equal(count[ECU_TX_DIAG_RT], 2);
     assert_int_equal(count[ECU_TX_DIAG_BUS], 2);
