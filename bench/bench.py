@@ -97,6 +97,10 @@ def bench_instructions(args):
         emit(f'step_profile_{name}_slip', f'self instructions per step: {prof}')
         eng = callgrind_per_step(args.valgrind, args.bench, 'wc_engage_step', 'engage_step', rings, 4 * n, args.work)
         emit(f'engage_step_instructions_{name}', f'{eng:.0f}  (wc_engage_step, mean over inertia-stop cycles)')
+        inv = {ph: callgrind_per_step(args.valgrind, args.bench, 'wc_pressure_for_torque', ph, rings, n, args.work)
+               for ph in ('inverse_slip', 'inverse_lock')}
+        emit(f'inverse_instructions_{name}', f'{max(inv.values()):.0f}  (wc_pressure_for_torque, worst of slipping '
+             f'{inv["inverse_slip"]:.0f} and locked {inv["inverse_lock"]:.0f})')
 
 
 def bench_arm(args):

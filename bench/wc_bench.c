@@ -4,7 +4,9 @@
  *                                     callgrind --toggle-collect=wc_clutch_step (instructions / N).
  *                                     PHASE: open (drag), slip, lock, slip_oil (oil temperature changes
  *                                     every step, so the viscosity is re-evaluated every step), engage_step
- *                                     (wc_engage_step through a whole inertia-stop engagement).
+ *                                     (wc_engage_step through a whole inertia-stop engagement), inverse_slip,
+ *                                     inverse_lock (wc_pressure_for_torque on a warm, slipping or locked state,
+ *                                     the target torque changing every call).
  *   wc_bench engage RINGS P_kPa T_END_S REPEAT
  *                                     the reference engagement (default parameters, inertia_stop rig,
  *                                     P_kPa step at 20 ms, dt 1 ms), timed over REPEAT runs; prints
@@ -29,7 +31,7 @@ static double now_s(void)
 
 static int usage(void)
 {
-    fprintf(stderr, "usage: wc_bench count open|slip|lock|slip_oil|engage_step RINGS N\n"
+    fprintf(stderr, "usage: wc_bench count open|slip|lock|slip_oil|engage_step|inverse_slip|inverse_lock RINGS N\n"
                     "       wc_bench engage RINGS P_kPa T_END_S REPEAT\n");
     return 2;
 }
@@ -70,6 +72,21 @@ static int count(const char *phase, int rings, long n)
         return 1;
     }
     wc_clutch_in_t in = {500.0f, 2000.0f, 500.0f, p.oil.temp_C};
+    if (strncmp(phase, "inverse_", 8) == 0) {
+        const int lock = strcmp(phase, "inverse_lock") == 0;
+        if (lock) {
+            in.speed_out_rpm = in.speed_in_rpm;
+        }
+        for (int k = 0; k < 200; ++k) { /* warm and filled */
+            (void)wc_clutch_step(&c, &in, &out);
+        }
+        for (long k = 0; k < n; ++k) {
+            wc_real_t p_cmd;
+            (void)wc_pressure_for_torque(&c, NULL, (wc_real_t)(50 + k % 200), in.speed_in_rpm, in.speed_out_rpm, &p_cmd);
+            sink_f = (float)p_cmd;
+        }
+        return 0;
+    }
     if (strcmp(phase, "open") == 0) {
         in.pressure_kPa = 0.0f;
     } else if (strcmp(phase, "lock") == 0) {

@@ -281,7 +281,8 @@ static void *slot(ecu_config_t *c, const cfg_key_t *k)
     wc_param_info_t info;
     (void)wc_param_info(k->field, &info);
     char *base = info.group == WC_GROUP_RIG ? (char *)&c->rig
-               : info.group == WC_GROUP_SIM ? (char *)&c->sim
+               : info.group == WC_GROUP_SIM   ? (char *)&c->sim
+               : info.group == WC_GROUP_ADAPT ? (char *)&c->adapt
                                             : (char *)&c->p;
     return base + info.offset;
 }
@@ -452,6 +453,7 @@ void ecu_config_defaults(ecu_config_t *c)
     memset(c, 0, sizeof *c);
     wc_params_default(&c->p);
     wc_rig_params_default(&c->rig);
+    wc_adapt_params_default(&c->adapt);
     c->sim = sim_defaults;
     c->ecu = ecu_defaults;
     snprintf(c->path, sizeof c->path, "(built-in defaults)");
@@ -489,6 +491,9 @@ static void validate(parse_t *ps)
     wc_status_t st = wc_params_validate(&c->p, &bad);
     if (st == WC_OK) {
         st = wc_rig_params_validate(&c->rig, &c->p, &bad);
+    }
+    if (st == WC_OK) {
+        st = wc_adapt_params_validate(&c->adapt, &bad);
     }
     if (st == WC_OK && wc_param_check(WC_FIELD_sim_dt_s, c->sim.dt_s) != WC_OK) {
         st = WC_ERR_PARAM;

@@ -30,6 +30,7 @@ typedef struct {
     wc_params_t p;
     wc_rig_params_t rig;
     wc_sim_params_t sim;
+    wc_adapt_params_t adapt;   /* the torque-mode adaptation (used by the ECU's inverse) */
     ecu_params_t ecu;
     wc_mu_table_t table;     /* [friction] table_* keys, used by model = table */
     wc_real_t table_v_m_s[WC_TABLE_MAX_DIM];

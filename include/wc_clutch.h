@@ -33,11 +33,13 @@ extern "C" {
 /// What a state derives from its parameter set and dt (init and wc_clutch_set_params recompute it).
 typedef struct {
     wc_real_t rm_m;           ///< mean friction radius of the pressure law, m
-    wc_real_t lag_alpha;      ///< weight of the command in one step of the actuator lag, 1 - exp(-dt/tau)
+    wc_real_t area_m2;        ///< contact area of one face, m^2
+    wc_real_t lag_decay;      ///< decay of the actuator lag's deviation in one step, exp(-dt/tau)
+    wc_real_t cent_N_s2;      ///< centrifugal piston force per (rad/s)^2 after the balance dam, N s^2
     wc_real_t mu_cut;         ///< Stribeck exponent beyond which its term is below rounding (skipped)
     wc_real_t qfull_coef_m;   ///< flow a full drag film needs per omega^2 h^3 / eta (lib/wc_drag.h), m
     wc_real_t f_sep;          ///< share of the friction heat into the separator plates (effusivities)
-    wc_real_t g_W_K;          ///< conductance cores <-> separators through the linings, W/K
+    wc_real_t c_oil_W_K;      ///< heat capacity rate of the lube flow, W/K
     wc_real_t h_fixed_W_m2K;  ///< convective coefficient without the slip term, W/(m^2 K)
     wc_real_t lead_alpha;     ///< weight of one step of the surface lead's first-order response
     wc_real_t lead_K_W;       ///< quasi-steady surface lead per W into the separators (lumped), K/W
@@ -64,8 +66,8 @@ typedef struct {
     wc_real_t rise_K[WC_MAX_RINGS];   ///< separator rings, inner to outer, above oil_ref_C, K (lumped: [0])
     wc_real_t lead_K[WC_MAX_RINGS];   ///< friction surface minus bulk of each ring, K (lumped: [0])
     wc_real_t core_rise_K;            ///< friction plates' cores, above oil_ref_C, K
-    wc_real_t surface_rise_K;         ///< mean friction surface after the last step, above oil_ref_C, K
-    wc_real_t pressure_kPa;           ///< applied (lagged) pressure, kPa
+    wc_real_t pressure_kPa;           ///< applied pressure in the piston chamber, kPa
+    wc_real_t stroke_m;               ///< piston position: 0 released, clutch.stroke_m at the kiss point
     wc_real_t energy_total_J;         ///< heat generated since init (friction + drag), J
     wc_real_t energy_engagement_J;    ///< heat of the current/last engagement, J
     wc_real_t wear_energy_J_m2;       ///< friction energy per unit area of one face since init, J/m^2
@@ -83,7 +85,7 @@ typedef struct {
     uint8_t initialised;              ///< set by init; steps on an uninitialised state fail
     uint8_t engaged;                  ///< 1 while the axial force is > 0
     uint8_t state;                    ///< wc_clutch_state_t of the last step
-    uint8_t reserved_;
+    uint8_t filled;                   ///< 1 while the piston is at the kiss point (always with stroke_m 0)
 } wc_clutch_t;
 
 /// Inputs of one clutch-only step (all measured/commanded values of this step).
@@ -139,6 +141,15 @@ wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_
 /// last two). Cost: lumped O(1) (at most one exp; the viscosity only in steps where the oil temperature
 /// changed), radial O(rings).
 wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_out_t *restrict out);
+
+/// The estimator use with a transmitted-torque estimate: as wc_clutch_step, but the friction torque is
+/// |torque_Nm| (N m, [0, 1e5]) with the slip's sign instead of pressure times mu. The pack slips where the
+/// slip exceeds lock_slip_rpm and the torque is > 0; its heat is that torque times the slip, spread over
+/// the rings like the model's torque; the engagement follows the torque (> 0) as well as the force; mu is
+/// reported as torque / (n W Rm) where W > 0. A NaN/Inf estimate: the model's torque for this step,
+/// counted and returned as WC_ERR_NONFINITE; above 1e5: clamped (WC_ERR_RANGE).
+wc_status_t wc_clutch_step_torque(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_real_t torque_Nm,
+                                  wc_out_t *restrict out);
 
 /// Bulk (mass-weighted) temperature of the separators, degC. NaN-free; 0 for NULL/uninitialised.
 wc_real_t wc_clutch_temp_bulk_C(const wc_clutch_t *s);

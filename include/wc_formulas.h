@@ -28,8 +28,15 @@ wc_real_t wc_mean_radius_m(wc_pressure_law_t law, wc_real_t ri_m, wc_real_t ro_m
 /// Axial force W = max(0, p*A_piston - F_spring), N (p in kPa is converted to Pa).
 wc_real_t wc_axial_force_N(wc_real_t pressure_kPa, wc_real_t piston_area_m2, wc_real_t spring_force_N);
 
-/// Kiss-point pressure F_spring / A_piston, kPa. 0 if piston_area_m2 <= 0.
+/// The pressure that balances a spring force F_spring on the piston, F_spring / A_piston, kPa (the kiss
+/// point, with the spring's force at the kiss point: spring_force_N + spring_rate_N_m * stroke_m). 0 if
+/// piston_area_m2 <= 0.
 wc_real_t wc_kiss_point_kPa(wc_real_t piston_area_m2, wc_real_t spring_force_N);
+
+/// Centrifugal force on the piston of the oil turning at omega_rad_s in the chamber, after the balance
+/// dam: (1 - dam_fraction) rho omega^2 A / 4 (A / pi + 2 (piston_r_inner_m^2 - oil_r0_m^2)), N (lib/
+/// wc_actuation.h). 0 for p NULL.
+wc_real_t wc_centrifugal_force_N(const wc_params_t *p, wc_real_t omega_rad_s);
 
 /// Mean contact pressure P = W / A, kPa. 0 if area_m2 <= 0.
 wc_real_t wc_contact_pressure_kPa(wc_real_t force_N, wc_real_t area_m2);

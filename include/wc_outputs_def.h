@@ -10,7 +10,10 @@
     X(state, ENUM, wc_clutch_state_t, "-", "OPEN / SLIPPING / LOCKED")                                    \
     X(regime, ENUM, wc_regime_t, "-", "lubrication regime from the Hersey number")                        \
     X(pressure_kPa, REAL, wc_real_t, "kPa", "applied (lagged) pressure")                                   \
-    X(force_N, REAL, wc_real_t, "N", "axial force W = max(0, p A_piston - F_spring)")                      \
+    X(pressure_eff_kPa, REAL, wc_real_t, "kPa", "effective piston pressure: applied plus the centrifugal force's share") \
+    X(stroke_fraction, REAL, wc_real_t, "-", "piston stroke from released (0) to the kiss point (1)")       \
+    X(filled, BOOL, bool, "-", "the piston is at the kiss point: the pack is closed")                       \
+    X(force_N, REAL, wc_real_t, "N", "axial force W = max(0, p A_piston + F_centrifugal - F_spring)")       \
     X(contact_pressure_kPa, REAL, wc_real_t, "kPa", "W / A")                                               \
     X(speed_in_rpm, REAL, wc_real_t, "rpm", "input speed at the end of the step")                          \
     X(speed_out_rpm, REAL, wc_real_t, "rpm", "output speed at the end of the step")                        \

@@ -25,6 +25,8 @@ extern "C" {
 typedef enum { WC_ENUM_clutch_pressure_law(WC_X_ENUMERATOR_) } wc_pressure_law_t;
 /// [friction] model (see WC_ENUM_friction_model).
 typedef enum { WC_ENUM_friction_model(WC_X_ENUMERATOR_) } wc_friction_model_t;
+/// [clutch] cylinder (see WC_ENUM_clutch_cylinder).
+typedef enum { WC_ENUM_clutch_cylinder(WC_X_ENUMERATOR_) } wc_cylinder_t;
 /// [rig] type (see WC_ENUM_rig_type).
 typedef enum { WC_ENUM_rig_type(WC_X_ENUMERATOR_) } wc_rig_type_t;
 
@@ -64,6 +66,9 @@ typedef struct {
 /// [rig] parameters of the engagement-dynamics module (wc_engage_*).
 typedef struct { WC_PARAMS_RIG(WC_X_FIELD_) } wc_rig_params_t;
 
+/// [adapt] the adaptation of the friction scale and the kiss point (wc_adapt_*).
+typedef struct { WC_PARAMS_ADAPT(WC_X_FIELD_) } wc_adapt_params_t;
+
 /// [sim] the step (passed to the init functions as dt_s).
 typedef struct { WC_PARAMS_SIM(WC_X_FIELD_) } wc_sim_params_t;
 
@@ -87,7 +92,8 @@ typedef enum { WC_PARAM_REAL = 0, WC_PARAM_INT = 1, WC_PARAM_ENUM = 2, WC_PARAM_
 typedef enum {
     WC_GROUP_PARAMS = 0, ///< wc_params_t (offset from its start)
     WC_GROUP_RIG = 1,    ///< wc_rig_params_t
-    WC_GROUP_SIM = 2     ///< wc_sim_params_t
+    WC_GROUP_SIM = 2,    ///< wc_sim_params_t
+    WC_GROUP_ADAPT = 3   ///< wc_adapt_params_t
 } wc_param_group_t;
 
 /// One row of the parameter table as the library holds it (the doc text stays in wc_params_def.h).
@@ -147,6 +153,13 @@ void wc_rig_params_default(wc_rig_params_t *r);
 /// Returns WC_OK, WC_ERR_NULL (p NULL) or WC_ERR_PARAM; *bad_field (may be NULL) receives the first
 /// offending field (WC_FIELD_NONE when valid). Cost: O(fields), plus O(table size) for the table law.
 wc_status_t wc_params_validate(const wc_params_t *p, wc_field_t *bad_field);
+
+/// Fills *a with the table's adaptation defaults. NULL is ignored.
+void wc_adapt_params_default(wc_adapt_params_t *a);
+
+/// Checks an adaptation parameter set (the table's ranges, mu_scale_min <= 1 <= mu_scale_max). Same return
+/// convention as wc_params_validate().
+wc_status_t wc_adapt_params_validate(const wc_adapt_params_t *a, wc_field_t *bad_field);
 
 /// Checks a rig parameter set against a (valid) clutch parameter set (speeds within max_speed_rpm).
 /// Same return convention as wc_params_validate().

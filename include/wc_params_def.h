@@ -30,6 +30,10 @@
       " (1 - k_per_C (T - t_ref_C))")                                                                     \
     V(table, WC_MU_TABLE, 3, "mu = table(|v|, T) (1 - k_per_C (T - t_ref_C)), bilinear, clamped at the ends")
 
+#define WC_ENUM_clutch_cylinder(V)                                                                         \
+    V(input, WC_CYL_INPUT, 0, "the piston chamber turns with the input side")                            \
+    V(output, WC_CYL_OUTPUT, 1, "the piston chamber turns with the output side")
+
 #define WC_ENUM_rig_type(V)                                                                                \
     V(inertia_stop, WC_RIG_INERTIA_STOP, 0, "SAE No. 2 style: free input inertia, output held")            \
     V(two_inertia, WC_RIG_TWO_INERTIA, 1, "input inertia + drive torque, output inertia + load torque")     \
@@ -87,8 +91,26 @@
       "pressure distribution over the face (mean radius, radial integral); a new clutch: uniform_pressure") \
     X(clutch, piston_area_m2, REAL, wc_real_t, "m^2", 1.0e-6, 1.0, 0.006, ALL, REQ,                        \
       "piston area; apply force W = max(0, p A_piston - F_spring)")                                      \
-    X(clutch, spring_force_N, REAL, wc_real_t, "N", 0.0, 1.0e6, 600.0, ALL, REQ,                           \
-      "return-spring force (kiss point = spring_force_N / piston_area_m2)")                              \
+    X(clutch, spring_force_N, REAL, wc_real_t, "N", 0.0, 1.0e6, 400.0, ALL, REQ,                           \
+      "return-spring force at the released piston (preload); at the kiss point it is that plus "         \
+      "spring_rate_N_m * stroke_m")                                                                      \
+    X(clutch, spring_rate_N_m, REAL, wc_real_t, "N/m", 0.0, 1.0e9, 1.25e5, ALL, OPT,                       \
+      "return-spring rate: its force grows with the stroke")                                             \
+    X(clutch, stroke_m, REAL, wc_real_t, "m", 0.0, 0.02, 0.0016, ALL, OPT,                                 \
+      "piston stroke from the released position to the kiss point, filled by the valve's flow "         \
+      "(0 = no fill: the pack is always closed)")                                                        \
+    X(clutch, fill_flow_l_min, REAL, wc_real_t, "l/min", 0.01, 1000.0, 6.0, ALL, OPT,                      \
+      "largest oil flow into and out of the piston chamber while the piston strokes")                   \
+    X(clutch, fill_dp_kPa, REAL, wc_real_t, "kPa", 1.0, 1.0e4, 200.0, ALL, OPT,                            \
+      "valve pressure drop at which the fill flow reaches fill_flow_l_min (below it, its square root)")  \
+    X(clutch, piston_r_inner_m, REAL, wc_real_t, "m", 0.0, 0.99, 0.06, ALL, OPT,                           \
+      "inner radius of the piston annulus (its outer radius follows from piston_area_m2)")               \
+    X(clutch, oil_r0_m, REAL, wc_real_t, "m", 0.0, 0.99, 0.03, ALL, OPT,                                   \
+      "radius of the oil's free surface in the rotating piston chamber (its feed), <= piston_r_inner_m") \
+    X(clutch, dam_fraction, REAL, wc_real_t, "-", 0.0, 1.0, 0.8, ALL, OPT,                                 \
+      "share of the centrifugal piston force cancelled by the balance dam (1 = none acts)")             \
+    X(clutch, cylinder, ENUM, wc_cylinder_t, "-", 0, WC_ENUM_MAX(clutch, cylinder), WC_CYL_INPUT, ALL, OPT, \
+      "side whose speed spins the oil in the piston chamber")                                           \
     X(clutch, pressure_lag_s, REAL, wc_real_t, "s", 0.0, 10.0, 0.02, ALL, REQ,                             \
       "first-order actuator time constant (0 = no lag)")                                                 \
     X(clutch, lock_slip_rpm, REAL, wc_real_t, "rpm", 0.0, 1000.0, 10.0, ALL, OPT,                          \
@@ -169,6 +191,9 @@
     X(oil, cp_J_kgK, REAL, wc_real_t, "J/(kg K)", 100.0, 1.0e4, 2000.0, ALL, OPT, "specific heat of the oil") \
     X(oil, drag_gap_m, REAL, wc_real_t, "m", 0.0, 0.01, 0.0002, ALL, REQ,                                  \
       "film gap h per face of the released pack, for the open-clutch drag (0 = drag off)")               \
+    X(oil, drag_gap_min_m, REAL, wc_real_t, "m", 0.0, 0.01, 0.00002, ALL, OPT,                             \
+      "film gap per face with the piston at the kiss point: the gap closes with the stroke, so the drag " \
+      "rises as the pack closes (<= drag_gap_m)")                                                        \
     X(oil, drag_aerated_frac, REAL, wc_real_t, "-", 0.0, 1.0, 0.02, ALL, OPT,                              \
       "drag of the aerated part of the gap, as a fraction of a full film's")                            \
     X(oil, drag_heat_to_plates, REAL, wc_real_t, "-", 0.0, 1.0, 0.2, ALL, OPT,                             \
@@ -195,11 +220,27 @@
     X(rig, speed_out_rpm, REAL, wc_real_t, "rpm", -1.0e5, 1.0e5, 0.0, ALL, OPT,                            \
       "initial output speed (inertia_stop holds the output at it; |.| <= clutch.max_speed_rpm)")
 
+#define WC_PARAMS_ADAPT(X)                                                                                 \
+    X(adapt, forget, REAL, wc_real_t, "-", 0.9, 1.0, 0.998, ALL, OPT,                                       \
+      "forgetting factor of the recursive least squares, per update (1 = never forget)")                \
+    X(adapt, min_slip_rpm, REAL, wc_real_t, "rpm", 0.0, 1.0e4, 30.0, ALL, OPT,                             \
+      "learn only while |slip| is above this (the torque is friction's then)")                          \
+    X(adapt, min_dp_kPa, REAL, wc_real_t, "kPa", 0.0, 1.0e4, 30.0, ALL, OPT,                               \
+      "learn only with the pressure this far above the model's kiss point")                             \
+    X(adapt, max_step_mu, REAL, wc_real_t, "-", 0.0, 1.0, 0.002, ALL, OPT,                                 \
+      "largest change of the friction scale in one update")                                             \
+    X(adapt, max_step_kPa, REAL, wc_real_t, "kPa", 0.0, 100.0, 0.5, ALL, OPT,                              \
+      "largest change of the kiss-point offset in one update")                                          \
+    X(adapt, mu_scale_min, REAL, wc_real_t, "-", 0.1, 1.0, 0.5, ALL, OPT, "lower bound of the friction scale") \
+    X(adapt, mu_scale_max, REAL, wc_real_t, "-", 1.0, 10.0, 1.5, ALL, OPT, "upper bound of the friction scale") \
+    X(adapt, kiss_max_kPa, REAL, wc_real_t, "kPa", 0.0, 1.0e4, 200.0, ALL, OPT,                            \
+      "bound of |kiss-point offset|")
+
 #define WC_PARAMS_SIM(X)                                                                                   \
     X(sim, dt_s, REAL, wc_real_t, "s", 1.0e-5, 1.0, 0.001, ALL, REQ, "fixed model step")
 
 /// The parameters of wc_params_t, section by section, then the rig's and the step's.
 #define WC_PARAMS_MODEL(X) WC_PARAMS_CLUTCH(X) WC_PARAMS_FRICTION(X) WC_PARAMS_THERMAL(X) WC_PARAMS_OIL(X) WC_PARAMS_WEAR(X)
-#define WC_PARAMS_ALL(X) WC_PARAMS_MODEL(X) WC_PARAMS_RIG(X) WC_PARAMS_SIM(X)
+#define WC_PARAMS_ALL(X) WC_PARAMS_MODEL(X) WC_PARAMS_RIG(X) WC_PARAMS_ADAPT(X) WC_PARAMS_SIM(X)
 
 #endif // WC_PARAMS_DEF_H

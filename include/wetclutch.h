@@ -10,6 +10,7 @@
 ///   wc_formulas.h pure helpers: one function per formula of the paper (area, Rm, torque, mu laws, ...)
 ///   wc_clutch.h   the clutch model: state, clutch-only step, live re-parameterisation, steady state
 ///   wc_engage.h   engagement dynamics (inertia_stop / two_inertia / speed_controlled rigs)
+///   wc_control.h  the inverse model (pressure for a torque) and the adaptation of friction and kiss point
 ///
 /// Linking into firmware (e.g. a 10 ms task on a Cortex-M4F):
 ///     arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os
@@ -42,5 +43,6 @@
 #include "wc_formulas.h"
 #include "wc_clutch.h"
 #include "wc_engage.h"
+#include "wc_control.h"
 
 #endif // WETCLUTCH_H

@@ -7,7 +7,9 @@ static void wc__derive(wc_clutch_t *s, const wc_params_t *p) {
     wc_derived_t *k = &s->k;
     s->params = p;
     k->rm_m = wc__rm_m(c->pressure_law, c->r_inner_m, c->r_outer_m);
-    k->lag_alpha = wc__lag_alpha(s->dt_s, c->pressure_lag_s);
+    k->area_m2 = wc__area_m2(c->r_inner_m, c->r_outer_m);
+    k->lag_decay = wc__lag_decay(s->dt_s, c->pressure_lag_s);
+    k->cent_N_s2 = wc__centrifugal_coef(p);
     k->mu_cut = wc__stribeck_cut(&p->friction);
     k->qfull_coef_m = wc__drag_qfull_coef(p);
     wc__thermal_derive(p, s->dt_s, k);
@@ -25,8 +27,8 @@ static wc_status_t wc__init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s
         s->lead_K[i] = WC_R(0.0);
     }
     s->core_rise_K = WC_R(0.0);
-    s->surface_rise_K = WC_R(0.0);
     s->pressure_kPa = WC_R(0.0);
+    s->stroke_m = WC_R(0.0); // released
     s->energy_total_J = WC_R(0.0);
     s->energy_engagement_J = WC_R(0.0);
     s->wear_energy_J_m2 = WC_R(0.0);
@@ -41,8 +43,38 @@ static wc_status_t wc__init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s
     s->initialised = WC_INIT_MAGIC;
     s->engaged = 0u;
     s->state = (uint8_t)WC_STATE_OPEN;
-    s->reserved_ = 0u;
+    s->filled = (uint8_t)((p->clutch.stroke_m > WC_R(0.0)) ? 0u : 1u);
     return WC_OK;
+}
+
+// The estimator use: the friction torque is the caller's estimate t_Nm; the heat keeps the model's
+// distribution over the rings (or, without model torque, the rings' arms), scaled to it.
+static void wc__use_torque_estimate(const wc_clutch_t *s, wc_real_t force_N, wc_real_t t_Nm, wc_real_t *ring_Nm,
+                                    wc__torque_t *e) {
+    const wc_params_t *p = s->params;
+    const int n = (p->thermal.rings > 0) ? p->thermal.rings : 1;
+    const bool by_model = e->tf_Nm > WC_R(0.0);
+    const wc_real_t k = by_model ? t_Nm / e->tf_Nm : t_Nm / s->k.rm_m;
+    for (int i = 0; i < WC_MAX_RINGS; i++) {
+        if (i >= n) {
+            break;
+        }
+#if WC_RADIAL
+        const wc_real_t arm = (p->thermal.rings > 0) ? s->rings.arm_m[i] : s->k.rm_m;
+#else
+        const wc_real_t arm = s->k.rm_m;
+#endif
+        ring_Nm[i] = by_model ? ring_Nm[i] * k : k * arm;
+    }
+    if (force_N > WC_R(0.0)) {
+        e->mu_eff = t_Nm / ((wc_real_t)p->clutch.faces * force_N * s->k.rm_m);
+    }
+    e->tf_Nm = t_Nm;
+}
+
+void wc__torque_of_state(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *ring_Nm,
+                         wc__torque_t *e) {
+    wc__torque(s, force_N, omega_rad_s, ring_Nm, e);
 }
 
 static bool wc__ready(const wc_clutch_t *s) { return s->initialised == WC_INIT_MAGIC && s->params != NULL; }
@@ -125,7 +157,10 @@ wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_
     return WC_OK;
 }
 
-wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_out_t *restrict out) {
+// The clutch-only step; t_given >= 0 (or NaN/Inf) is a torque estimate, WC_NO_ESTIMATE none.
+#define WC_NO_ESTIMATE WC_R(-1.0)
+static inline wc_status_t wc__clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_real_t t_given,
+                                   wc_out_t *restrict out) {
     if (s == NULL || in == NULL || out == NULL) {
         return WC_ERR_NULL;
     }
@@ -144,21 +179,41 @@ wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restri
     const wc_real_t oil = wc__sanitize(in->oil_temp_C, (wc_real_t)WC_OIL_TEMP_MIN_C, (wc_real_t)WC_OIL_TEMP_MAX_C,
                                        &s->last_in[3], &flags);
     wc__count_faults(s, flags);
+    const unsigned flags_in = flags;
     const wc_real_t slip_rpm = n1 - n2;
     const wc_real_t omega = wc__rpm_to_rad_s(slip_rpm);
 
-    // 2. Actuation.
-    const wc_real_t w = wc__actuate_step(s, cmd, oil);
+    // 2. Actuation; with a torque estimate, the engagement follows the torque as well.
+    wc_real_t fc;
+    const wc_real_t w_cyl = wc__rpm_to_rad_s(c->cylinder == WC_CYL_OUTPUT ? n2 : n1);
+    const wc_real_t w = wc__actuate_step(s, cmd, w_cyl, oil, &fc);
+    wc_real_t t_est = WC_NO_ESTIMATE; // < 0: none
+    if (!(t_given < WC_R(0.0))) { // an estimate, or NaN
+        if (wc__fin(t_given)) {
+            t_est = wc__min(t_given, WC_TORQUE_MAX_NM);
+            if (t_given > WC_TORQUE_MAX_NM) {
+                flags |= WC_FAULT_RANGE;
+            }
+        } else {
+            flags |= WC_FAULT_NONFINITE; // this step: the model's torque
+        }
+        wc__count_faults(s, flags & ~flags_in);
+    }
+    wc__engagement(s, w > WC_R(0.0) || t_est > WC_R(0.0));
 
     // 3. Friction torque and capacity at the start of the step.
     wc_real_t ring_Nm[WC_MAX_RINGS];
     wc__torque_t e;
     wc__torque(s, w, omega, ring_Nm, &e);
+    if (t_est >= WC_R(0.0)) {
+        wc__use_torque_estimate(s, w, t_est, ring_Nm, &e);
+    }
 
     // 4. State and torques.
     wc_clutch_state_t st;
     wc_real_t tf = WC_R(0.0), td = WC_R(0.0), scale = WC_R(0.0), film = WC_R(0.0);
-    if (!(w > WC_R(0.0))) {
+    const bool applied = w > WC_R(0.0) || t_est > WC_R(0.0);
+    if (!applied) {
         st = WC_STATE_OPEN;
         td = wc__drag_step(s, w, omega, &film) * omega;
     } else if (WC_FABS(slip_rpm) <= c->lock_slip_rpm) {
@@ -191,6 +246,16 @@ wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restri
     out->torque_Nm = tf + td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__outputs(s, w, omega, &e, &t, ua, qd, out);
+    wc__outputs(s, w, fc, omega, &e, &t, ua, qd, out);
     return wc__flags_status(flags);
+}
+
+wc_status_t wc_clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_out_t *restrict out) {
+    return wc__clutch_step(s, in, WC_NO_ESTIMATE, out);
+}
+
+wc_status_t wc_clutch_step_torque(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_real_t torque_Nm,
+                                  wc_out_t *restrict out) {
+    // |NaN| stays NaN (counted in the step); an infinite estimate is non-finite too.
+    return wc__clutch_step(s, in, wc__fin(torque_Nm) ? WC_FABS(torque_Nm) : (wc_real_t)NAN, out);
 }

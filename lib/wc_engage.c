@@ -267,7 +267,10 @@ wc_status_t wc_engage_step(wc_engage_t *restrict s, const wc_engage_in_t *restri
     wc__count_faults(c, flags);
 
     // 2. Actuation.
-    const wc_real_t w = wc__actuate_step(c, cmd, oil);
+    wc_real_t fc;
+    const wc_real_t w_cyl = p->clutch.cylinder == WC_CYL_OUTPUT ? s->omega_out_rad_s : s->omega_in_rad_s;
+    const wc_real_t w = wc__actuate_step(c, cmd, w_cyl, oil, &fc);
+    wc__engagement(c, w > WC_R(0.0));
 
     // 3. Friction torque and capacity at the slip at the start of the step.
     const wc_real_t slip0 = s->omega_in_rad_s - s->omega_out_rad_s;
@@ -309,6 +312,6 @@ wc_status_t wc_engage_step(wc_engage_t *restrict s, const wc_engage_in_t *restri
     out->torque_Nm = d.tc_mean + d.td;
     out->heat_W = qf + qd;
     out->input_fault = flags != 0u;
-    wc__outputs(c, w, slip0, &e, &t, ua, qd, out);
+    wc__outputs(c, w, fc, slip0, &e, &t, ua, qd, out);
     return wc__flags_status(flags);
 }

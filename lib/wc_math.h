@@ -3,6 +3,7 @@
 #ifndef WC_MATH_H
 #define WC_MATH_H
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -22,6 +23,13 @@
 #define WC_FABS fabsf
 #define WC_SQRT sqrtf
 #define WC_EXPM1 expm1f
+#endif
+
+// The real type's rounding unit.
+#ifdef WC_REAL_DOUBLE
+#define WC_EPS DBL_EPSILON
+#else
+#define WC_EPS FLT_EPSILON
 #endif
 
 // Beyond this argument exp(-x) is below the rounding of any quantity it is added to (< 4e-11 in float,

@@ -39,6 +39,7 @@ static const char *wc__nth(const char *s, int i) {
 #define WC_GROUP_wear WC_GROUP_PARAMS
 #define WC_GROUP_rig WC_GROUP_RIG
 #define WC_GROUP_sim WC_GROUP_SIM
+#define WC_GROUP_adapt WC_GROUP_ADAPT
 #define WC_OFF_clutch(k) offsetof(wc_params_t, clutch.k)
 #define WC_OFF_friction(k) offsetof(wc_params_t, friction.k)
 #define WC_OFF_thermal(k) offsetof(wc_params_t, thermal.k)
@@ -46,6 +47,7 @@ static const char *wc__nth(const char *s, int i) {
 #define WC_OFF_wear(k) offsetof(wc_params_t, wear.k)
 #define WC_OFF_rig(k) offsetof(wc_rig_params_t, k)
 #define WC_OFF_sim(k) offsetof(wc_sim_params_t, k)
+#define WC_OFF_adapt(k) offsetof(wc_adapt_params_t, k)
 // Width of an INT or ENUM field (an enum's is the target ABI's); REAL and TABLE fields need none.
 #define WC_SIZE_REAL(ctype) 0u
 #define WC_SIZE_INT(ctype) sizeof(ctype)
@@ -240,6 +242,7 @@ static const wc_params_t wc__defaults = {
     .wear = {WC_PARAMS_WEAR(WC_X_DEF_)},
 };
 static const wc_rig_params_t wc__rig_defaults = {WC_PARAMS_RIG(WC_X_DEF_)};
+static const wc_adapt_params_t wc__adapt_defaults = {WC_PARAMS_ADAPT(WC_X_DEF_)};
 #undef WC_X_DEF_
 
 void wc_params_default(wc_params_t *p) {
@@ -254,6 +257,12 @@ void wc_rig_params_default(wc_rig_params_t *r) {
     }
 }
 
+void wc_adapt_params_default(wc_adapt_params_t *a) {
+    if (a != NULL) {
+        *a = wc__adapt_defaults;
+    }
+}
+
 void wc_params_paper_example(wc_params_t *p) {
     if (p == NULL) {
         return;
@@ -265,6 +274,9 @@ void wc_params_paper_example(wc_params_t *p) {
     p->clutch.pressure_law = WC_LAW_UNIFORM_WEAR;
     p->clutch.piston_area_m2 = WC_R(0.01);
     p->clutch.spring_force_N = WC_R(0.0);
+    p->clutch.spring_rate_N_m = WC_R(0.0);
+    p->clutch.stroke_m = WC_R(0.0);      // no fill: 400 kPa is 4000 N at once
+    p->clutch.dam_fraction = WC_R(1.0);  // no centrifugal force
     p->clutch.pressure_lag_s = WC_R(0.0);
     p->friction.model = WC_MU_CONSTANT;
     p->friction.mu0 = WC_R(0.08);
@@ -356,6 +368,10 @@ static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
     }
     // Relations between fields.
     WC_CHECK(c->r_outer_m > c->r_inner_m * WC_R(1.0001), WC_FIELD_clutch_r_outer_m);
+    // The piston annulus's outer radius, sqrt(A / pi + r_i^2), is a radius of the clutch: at most 1 m.
+    WC_CHECK(c->piston_area_m2 / WC_PI + c->piston_r_inner_m * c->piston_r_inner_m <= WC_R(1.0),
+             WC_FIELD_clutch_piston_r_inner_m);
+    WC_CHECK(c->oil_r0_m <= c->piston_r_inner_m, WC_FIELD_clutch_oil_r0_m); // the oil feeds the chamber from inside
     if (on[WC_C_MU0]) {
         WC_CHECK(f->mu_min <= f->mu0, WC_FIELD_friction_mu_min);
     } else if (on[WC_C_STRIBECK]) {
@@ -369,6 +385,7 @@ static wc_status_t wc__validate(const wc_params_t *p, wc_field_t *bad) {
     WC_CHECK(f->hersey_hydro > f->hersey_mixed, WC_FIELD_friction_hersey_hydro);
     WC_CHECK(t->crit_C > t->warn_C, WC_FIELD_thermal_crit_C);
     WC_CHECK(t->rings < 2 || t->plate_thickness_m > WC_R(0.0), WC_FIELD_thermal_plate_thickness_m);
+    WC_CHECK(!(p->oil.drag_gap_m > WC_R(0.0)) || p->oil.drag_gap_min_m <= p->oil.drag_gap_m, WC_FIELD_oil_drag_gap_min_m);
     if (t->plate_thickness_m > WC_R(0.0)) {
         // The separators' mass against the steel of their friction annuli (faces/2 plates).
         const wc_real_t annulus_kg = t->steel_density_kg_m3 * WC_PI *
@@ -394,6 +411,18 @@ wc_status_t wc_params_validate(const wc_params_t *p, wc_field_t *bad_field) {
         return WC_ERR_NULL;
     }
     return wc__validate(p, bad);
+}
+
+wc_status_t wc_adapt_params_validate(const wc_adapt_params_t *a, wc_field_t *bad_field) {
+    wc_field_t dummy = WC_FIELD_NONE;
+    wc_field_t *bad = (bad_field != NULL) ? bad_field : &dummy;
+    *bad = WC_FIELD_NONE;
+    if (a == NULL) {
+        return WC_ERR_NULL;
+    }
+    bool on[WC_C_COUNT_] = {false};
+    on[WC_C_ALL] = true;
+    return wc__check_rows(a, WC_GROUP_ADAPT, on, bad);
 }
 
 wc_status_t wc_rig_params_validate(const wc_rig_params_t *r, const wc_params_t *p, wc_field_t *bad_field) {

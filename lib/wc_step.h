@@ -35,6 +35,9 @@ static inline wc_real_t wc__sanitize(wc_real_t x, wc_real_t lo, wc_real_t hi, wc
 }
 
 static inline wc_status_t wc__flags_status(unsigned flags) {
+    if (flags == 0u) {
+        return WC_OK;
+    }
     if ((flags & WC_FAULT_NONFINITE) != 0u) {
         return WC_ERR_NONFINITE;
     }
@@ -42,6 +45,9 @@ static inline wc_status_t wc__flags_status(unsigned flags) {
 }
 
 static inline void wc__count_faults(wc_clutch_t *s, unsigned flags) {
+    if (flags == 0u) {
+        return; // the common case
+    }
     if ((flags & WC_FAULT_NONFINITE) != 0u && s->faults_nonfinite < UINT32_MAX) {
         s->faults_nonfinite++;
     }
@@ -50,11 +56,29 @@ static inline void wc__count_faults(wc_clutch_t *s, unsigned flags) {
     }
 }
 
-// Actuation of one step: applied pressure and axial force; an engagement starts where the force rises
-// from 0. Also refreshes the cached viscosity when the oil temperature changed.
-static inline wc_real_t wc__actuate_step(wc_clutch_t *s, wc_real_t cmd_kPa, wc_real_t oil_C) {
-    const wc_real_t w = wc__actuate(&s->params->clutch, s->k.lag_alpha, cmd_kPa, &s->pressure_kPa);
-    if (w > WC_R(0.0)) {
+// Actuation of one step with the cylinder turning at omega_cyl: piston, pressure and axial force. *fc_N
+// receives the centrifugal force. Also refreshes the cached viscosity when the oil temperature changed.
+static inline wc_real_t wc__actuate_step(wc_clutch_t *s, wc_real_t cmd_kPa, wc_real_t omega_cyl, wc_real_t oil_C,
+                                         wc_real_t *fc_N) {
+    const wc_clutch_params_t *c = &s->params->clutch;
+    *fc_N = s->k.cent_N_s2 * omega_cyl * omega_cyl;
+    const wc_real_t w = wc__actuate(c, s->k.lag_decay, s->dt_s, cmd_kPa, *fc_N, &s->pressure_kPa, &s->stroke_m, &s->filled);
+    if (oil_C < s->oil_ref_C || oil_C > s->oil_ref_C) { // oil_C is finite here
+        // The viscosity at this step's oil, and the rises measured from it (the temperatures stay).
+        s->eta_Pa_s = wc__oil_viscosity_slope(&s->params->oil, oil_C, &s->eta_beta_per_K);
+        const wc_real_t d = s->oil_ref_C - oil_C;
+        for (int i = 0; i < WC_MAX_RINGS; i++) {
+            s->rise_K[i] += d;
+        }
+        s->core_rise_K += d;
+        s->oil_ref_C = oil_C;
+    }
+    return w;
+}
+
+// Engagement bookkeeping: an engagement starts in the step where the pack becomes applied.
+static inline void wc__engagement(wc_clutch_t *s, bool applied) {
+    if (applied) {
         if (s->engaged == 0u) {
             s->engaged = 1u;
             s->energy_engagement_J = WC_R(0.0);
@@ -65,18 +89,6 @@ static inline wc_real_t wc__actuate_step(wc_clutch_t *s, wc_real_t cmd_kPa, wc_r
     } else {
         s->engaged = 0u;
     }
-    if (oil_C < s->oil_ref_C || oil_C > s->oil_ref_C) { // oil_C is finite here
-        // The viscosity at this step's oil, and the rises measured from it (the temperatures stay).
-        s->eta_Pa_s = wc__oil_viscosity_slope(&s->params->oil, oil_C, &s->eta_beta_per_K);
-        const wc_real_t d = s->oil_ref_C - oil_C;
-        for (int i = 0; i < WC_MAX_RINGS; i++) {
-            s->rise_K[i] += d;
-        }
-        s->core_rise_K += d;
-        s->surface_rise_K += d;
-        s->oil_ref_C = oil_C;
-    }
-    return w;
 }
 
 // Friction torque and capacity at the slip omega and the surface temperatures at the start of the step;
@@ -94,6 +106,10 @@ static inline void wc__torque(const wc_clutch_t *s, wc_real_t force_N, wc_real_t
                       omega_rad_s, ring_Nm, e);
 }
 
+// wc__torque out of line, for the callers outside the steps (one copy of the friction law in flash).
+void wc__torque_of_state(const wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, wc_real_t *ring_Nm,
+                         wc__torque_t *e);
+
 // Drag torque per slip rad/s of the open pack at slip omega, N m s (0 while the force is > 0 or drag is
 // off), with the film viscosity at the film temperature midway between the surface (as the last step
 // left it) and this step's oil; *film receives the share of the face the film covers.
@@ -103,8 +119,25 @@ static inline wc_real_t wc__drag_step(const wc_clutch_t *s, wc_real_t force_N, w
     if (force_N > WC_R(0.0) || !(p->oil.drag_gap_m > WC_R(0.0))) {
         return WC_R(0.0);
     }
-    const wc_real_t eta = s->eta_Pa_s * wc__exp_neg(s->eta_beta_per_K * WC_R(0.5) * s->surface_rise_K);
-    return wc__drag_c_Nms(p, s->k.qfull_coef_m, p->oil.drag_gap_m, eta, omega_rad_s, film);
+    wc_real_t surface_rise = s->rise_K[0] + s->lead_K[0];
+#if WC_RADIAL
+    if (p->thermal.rings != 0) {
+        surface_rise = WC_R(0.0);
+        for (int i = 0; i < WC_MAX_RINGS; i++) {
+            if (i >= p->thermal.rings) {
+                break;
+            }
+            surface_rise += s->rings.afrac[i] * (s->rise_K[i] + s->lead_K[i]);
+        }
+    }
+#endif
+    const wc_real_t eta = s->eta_Pa_s * wc__exp_neg(s->eta_beta_per_K * WC_R(0.5) * surface_rise);
+    // The gap closes with the piston's stroke, from drag_gap_m released to drag_gap_min_m at the kiss point.
+    const wc_real_t h0 = p->oil.drag_gap_m;
+    const wc_real_t gap = (s->stroke_m > WC_R(0.0))
+                              ? h0 - (h0 - p->oil.drag_gap_min_m) * s->stroke_m / p->clutch.stroke_m
+                              : h0;
+    return wc__drag_c_Nms(p, s->k.qfull_coef_m, gap, eta, omega_rad_s, film);
 }
 
 // Heat of the step into the thermal model: friction ring_Nm[i] * scale_rad_s (split between separators
@@ -115,7 +148,7 @@ static inline wc_real_t wc__heat(wc_clutch_t *s, const wc_real_t *ring_Nm, wc_re
     const wc_params_t *p = s->params;
     const wc_derived_t *k = &s->k;
     const wc_real_t drag_plates = p->oil.drag_heat_to_plates * drag_W;
-    const wc_real_t ua = wc__cooling_W_K(&p->thermal, k->h_fixed_W_m2K, wc__c_oil_W_K(&p->oil), sliding_m_s);
+    const wc_real_t ua = wc__cooling_W_K(&p->thermal, k->h_fixed_W_m2K, k->c_oil_W_K, sliding_m_s);
 #if WC_RADIAL
     if (p->thermal.rings != 0) {
         wc__heat_rings(p, k, &s->rings, s->dt_s, s->rise_K, &s->core_rise_K, s->lead_K, ring_Nm, scale_rad_s,
@@ -124,7 +157,7 @@ static inline wc_real_t wc__heat(wc_clutch_t *s, const wc_real_t *ring_Nm, wc_re
     }
 #endif
     const wc_real_t fric = ring_Nm[0] * scale_rad_s;
-    wc__thermal_lumped(&p->thermal, k, s->dt_s, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
+    wc__thermal_lumped(p, k, s->dt_s, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
                        (WC_R(1.0) - k->f_sep) * fric, ua, WC_R(0.0));
     s->lead_K[0] += k->lead_alpha * (k->lead_K_W * k->f_sep * fric - s->lead_K[0]);
     t->bulk = s->rise_K[0];
@@ -141,35 +174,35 @@ static inline void wc__account(wc_clutch_t *s, wc_real_t friction_J, wc_real_t d
     if (s->engaged != 0u) {
         s->energy_engagement_J += e;
     }
-    const wc_clutch_params_t *c = &s->params->clutch;
-    s->wear_energy_J_m2 += friction_J / ((wc_real_t)c->faces * wc__area_m2(c->r_inner_m, c->r_outer_m));
+    s->wear_energy_J_m2 += friction_J / ((wc_real_t)s->params->clutch.faces * s->k.area_m2);
 }
 
 // The outputs that follow from the state after the step's heat (the caller has written the speeds,
 // slip, torques, heat and state): t the new temperatures, ua_W_K the cooling conductance of the step,
-// drag_W its drag heat. Keeps the mean surface temperature for the next step's drag film.
-static inline void wc__outputs(wc_clutch_t *s, wc_real_t force_N, wc_real_t omega_rad_s, const wc__torque_t *e,
-                               const wc__temps_t *t, wc_real_t ua_W_K, wc_real_t drag_W, wc_out_t *out) {
+// drag_W its drag heat.
+static inline void wc__outputs(wc_clutch_t *s, wc_real_t force_N, wc_real_t fc_N, wc_real_t omega_rad_s,
+                               const wc__torque_t *e, const wc__temps_t *t, wc_real_t ua_W_K, wc_real_t drag_W,
+                               wc_out_t *out) {
     const wc_params_t *p = s->params;
     const wc_real_t oil_C = s->oil_ref_C;
-    s->surface_rise_K = t->surface;
+    out->stroke_fraction = (p->clutch.stroke_m > WC_R(0.0)) ? s->stroke_m / p->clutch.stroke_m : WC_R(1.0);
+    out->filled = s->filled != 0u;
     out->temp_C = oil_C + t->bulk;
     out->temp_surface_C = oil_C + t->surface;
     out->temp_max_C = oil_C + t->hot;
     out->hot_radius_m = t->hot_radius_m;
     out->temp_core_C = oil_C + s->core_rise_K;
     out->pressure_kPa = s->pressure_kPa;
+    out->pressure_eff_kPa = s->pressure_kPa + fc_N / (p->clutch.piston_area_m2 * WC_R(1000.0));
     out->force_N = force_N;
-    out->contact_pressure_kPa =
-        wc__contact_pressure_kPa(force_N, wc__area_m2(p->clutch.r_inner_m, p->clutch.r_outer_m));
+    out->contact_pressure_kPa = wc__contact_pressure_kPa(force_N, s->k.area_m2);
     out->mu = e->mu_eff;
     out->mu_static = e->mu_static;
     out->capacity_Nm = e->cap_Nm;
     out->oil_temp_C = oil_C;
     // Convection from the separators plus the drag heat they did not take, at the end of the step.
     out->heat_to_oil_W = ua_W_K * t->bulk + (WC_R(1.0) - p->oil.drag_heat_to_plates) * drag_W;
-    const wc_real_t c_oil = wc__c_oil_W_K(&p->oil);
-    out->oil_out_C = (c_oil > WC_R(0.0)) ? oil_C + out->heat_to_oil_W / c_oil : oil_C;
+    out->oil_out_C = (s->k.c_oil_W_K > WC_R(0.0)) ? oil_C + out->heat_to_oil_W / s->k.c_oil_W_K : oil_C;
     out->eta_Pa_s = s->eta_Pa_s;
     out->hersey = wc__hersey(s->eta_Pa_s, omega_rad_s, out->contact_pressure_kPa);
     out->regime = wc__regime(&p->friction, out->hersey);

@@ -108,6 +108,7 @@ static void kv_num(const char *k, double v)
 #define STRUCT_wear "params"
 #define STRUCT_rig "rig"
 #define STRUCT_sim "sim"
+#define STRUCT_adapt "adapt"
 
 static void common(const char *sec, const char *key, const char *kind, const char *ctype, const char *unit,
                    double lo, double hi, const char *cond, int required, const char *doc, const char *scope,

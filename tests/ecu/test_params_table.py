@@ -33,6 +33,8 @@ COMPANIONS = {
     "thermal.warn_C": {"thermal.crit_C": 1000.0},
     "rig.speed_in_rpm": {"clutch.max_speed_rpm": 1.0e5},
     "rig.speed_out_rpm": {"clutch.max_speed_rpm": 1.0e5},
+    "clutch.oil_r0_m": {"clutch.piston_r_inner_m": 0.99},
+    "oil.drag_gap_min_m": {"oil.drag_gap_m": 0.01},
 }
 NUMERIC = [p for p in TABLE.params if p.numeric]
 

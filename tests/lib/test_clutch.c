@@ -81,7 +81,8 @@ static void steady_state_closed_form(void **st) {
 static void pressure_lag_and_kiss_point(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p); // lag 20 ms, kiss point 100 kPa
+    wc_params_default(&p); // lag 20 ms
+    wct_no_fill(&p); // the ideal kiss point of the spring's force, 100 kPa
     const wc_real_t dt = WC_R(0.001);
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, dt, NULL), WC_OK);
@@ -155,7 +156,7 @@ static void ring_torque_matches_independent_sum(void **st) {
         for (int d = 0; d < 3; d++) {
             for (int sp = 0; sp < 3; sp++) {
                 wc_params_t p;
-                wc_params_default(&p);
+                wc_params_default(&p); wct_no_fill(&p);
                 p.clutch.pressure_lag_s = WC_R(0.0);
                 p.clutch.pressure_law = (wc_pressure_law_t)law;
                 p.friction.delta = (wc_real_t)deltas[d];
@@ -236,6 +237,7 @@ static void uniform_wear_constant_mu_gives_uniform_temperature(void **st) {
     // p(r) ~ 1/r and v ~ r: the heat flux per area is the same on every ring.
     wc_params_t p;
     wc_params_default(&p);
+    wct_no_fill(&p); // no drag during a fill (its heat goes ~ r^4)
     p.clutch.pressure_law = WC_LAW_UNIFORM_WEAR;
     p.friction.model = WC_MU_CONSTANT;
     p.thermal.rings = WC_MAX_RINGS;
@@ -250,7 +252,7 @@ static void uniform_wear_constant_mu_gives_uniform_temperature(void **st) {
 static void open_clutch_drag(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
+    wc_params_default(&p); wct_no_fill(&p); // a released piston: the gap of the released pack
     p.thermal.rings = 0;
     p.oil.temp_C = WC_R(40.0);                       // the film starts at the oil's temperature
     p.oil.flow_l_min = (wc_real_t)WC_FLOODED_L_MIN;  // a flooded pack: the full film
@@ -285,7 +287,7 @@ static void open_clutch_drag(void **st) {
 static void slipping_locked_and_regimes(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
+    wc_params_default(&p); wct_no_fill(&p);
     p.clutch.pressure_lag_s = WC_R(0.0);
     p.thermal.rings = 0;
     wc_clutch_t c;
@@ -371,7 +373,7 @@ static void temperature_flags(void **st) {
 static void nonfinite_and_out_of_range_inputs(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
+    wc_params_default(&p); wct_no_fill(&p);
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
     wc_out_t o = run_const(&c, 50, WC_R(600.0), WC_R(2000.0), WC_R(100.0), WC_R(70.0));
@@ -391,7 +393,7 @@ static void nonfinite_and_out_of_range_inputs(void **st) {
         // The last valid values were used.
         assert_close(o.slip_rpm, 1900.0, 0.0, 1e-3);
         assert_close(o.oil_temp_C, 70.0, 0.0, 0.0);
-        assert_close(o.pressure_kPa, p_before + c.k.lag_alpha * (600.0 - p_before), 1e-6, 1e-6);
+        assert_close(o.pressure_kPa, p_before + (1.0 - c.k.lag_decay) * (600.0 - p_before), 1e-6, 1e-6);
     }
     // Out of range: clamped, counted, status RANGE.
     const wc_clutch_in_t rng[] = {
@@ -412,7 +414,7 @@ static void nonfinite_and_out_of_range_inputs(void **st) {
 static void range_clamp_values(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
+    wc_params_default(&p); wct_no_fill(&p);
     p.clutch.pressure_lag_s = WC_R(0.0);
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
@@ -440,7 +442,7 @@ static void reset_restores_init(void **st) {
     assert_true(a.energy_total_J > WC_R(0.0));
     assert_int_equal(wc_clutch_reset(&a), WC_OK);
     // Every byte up to the last field (tail padding excluded).
-    assert_memory_equal(&a, &b, offsetof(wc_clutch_t, reserved_) + 1);
+    assert_memory_equal(&a, &b, offsetof(wc_clutch_t, filled) + 1);
 }
 
 static void steady_solver_linear_temp_closed_form(void **st) {
@@ -551,7 +553,7 @@ static void set_params_between_steps(void **st) {
     wc_params_t lag = b;
     lag.clutch.pressure_lag_s = WC_R(0.01);
     assert_int_equal(wc_clutch_set_params(&c, &lag, NULL), WC_OK);
-    assert_close(c.k.lag_alpha, 1.0 - exp(-0.001 / 0.01), TOL_EXACT, 0.0);
+    assert_close(c.k.lag_decay, exp(-0.001 / 0.01), TOL_EXACT, 0.0);
     // A new ring count: every ring at the old bulk temperature, so the heat content is the same.
     if (WC_MAX_RINGS >= 4) {
         wc_params_t rings = lag;

@@ -217,6 +217,7 @@ static void implicit_drag_is_stable(void **st) {
     wc_params_t p;
     wc_params_default(&p);
     p.oil.drag_gap_m = WC_R(1e-5); // strong drag
+    p.oil.drag_gap_min_m = WC_R(1e-6);
     p.oil.drag_heat_to_plates = WC_R(1.0); // all of its heat into the plates, none leaves
     p.thermal.h_W_m2K = WC_R(0.0);
     p.thermal.h_flow_W_m2K = WC_R(0.0);
@@ -255,6 +256,7 @@ static double speed_at(double dt) {
     wc_params_default(&p);
     p.thermal.rings = 0;
     p.clutch.pressure_lag_s = WC_R(0.01);
+    wct_no_fill(&p);
     p.clutch.spring_force_N = WC_R(0.0); // no kink in the force (a kiss-point crossing inside a step adds
                                          // an O(dt) error with an irregular constant)
     wc_rig_params_t r;

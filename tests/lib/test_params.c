@@ -27,9 +27,11 @@ static void defaults_valid_and_physical(void **st) {
     assert_int_equal(p.friction.model, WC_MU_STRIBECK);
     assert_true(p.friction.mu_static < p.friction.mu_kinetic); // rising (anti-shudder) curve
     assert_true(p.oil.drag_gap_m > WC_R(0.0));                 // drag on
-    assert_close(wc_kiss_point_kPa(p.clutch.piston_area_m2, p.clutch.spring_force_N), 100.0, TOL_EXACT, 0.0);
+    // The spring's force at the kiss point (preload + rate * stroke) balances 100 kPa.
+    const wc_real_t f_kiss = p.clutch.spring_force_N + p.clutch.spring_rate_N_m * p.clutch.stroke_m;
+    assert_close(wc_kiss_point_kPa(p.clutch.piston_area_m2, f_kiss), 100.0, TOL_EXACT, 0.0);
     // Facing pressure at 1000 kPa stays below ~0.6 MPa.
-    const wc_real_t w = wc_axial_force_N(WC_R(1000.0), p.clutch.piston_area_m2, p.clutch.spring_force_N);
+    const wc_real_t w = wc_axial_force_N(WC_R(1000.0), p.clutch.piston_area_m2, f_kiss);
     assert_true(wc_contact_pressure_kPa(w, wc_contact_area_m2(p.clutch.r_inner_m, p.clutch.r_outer_m)) < WC_R(600.0));
     wc_params_paper_example(&p);
     assert_int_equal(wc_params_validate(&p, &bad), WC_OK);
@@ -184,8 +186,10 @@ static void nonfinite_fields_rejected(void **st) {
         for (int b = 0; b < 3; b++) {
             wc_params_t p;
             wc_rig_params_t r;
+            wc_adapt_params_t a;
             wc_params_default(&p);
             wc_rig_params_default(&r);
+            wc_adapt_params_default(&a);
             r.type = WC_RIG_TWO_INERTIA; // every rig field applies
             if (WC_MAX_RINGS >= 2) {
                 p.thermal.rings = 2; // so conductivity/thickness are checked
@@ -195,11 +199,14 @@ static void nonfinite_fields_rejected(void **st) {
             if (strcmp(info.name, "friction.mu0") == 0) {
                 p.friction.model = WC_MU_LINEAR_TEMP; // mu0 only matters for constant/linear_temp
             }
-            unsigned char *base = info.group == WC_GROUP_RIG ? (unsigned char *)&r : (unsigned char *)&p;
+            unsigned char *base = info.group == WC_GROUP_RIG     ? (unsigned char *)&r
+                                : info.group == WC_GROUP_ADAPT ? (unsigned char *)&a
+                                                               : (unsigned char *)&p;
             memcpy(base + info.offset, &bad_vals[b], sizeof(wc_real_t));
             wc_field_t got = WC_FIELD_NONE;
-            const wc_status_t s =
-                info.group == WC_GROUP_RIG ? wc_rig_params_validate(&r, &p, &got) : wc_params_validate(&p, &got);
+            const wc_status_t s = info.group == WC_GROUP_RIG     ? wc_rig_params_validate(&r, &p, &got)
+                                : info.group == WC_GROUP_ADAPT ? wc_adapt_params_validate(&a, &got)
+                                                               : wc_params_validate(&p, &got);
             if (s != WC_ERR_PARAM || got != (wc_field_t)f) {
                 print_error("value %d in %s: status %d, field %s\n", b, info.name, (int)s, wc_field_name(got));
                 fail();
@@ -270,14 +277,19 @@ static void table_rows_are_consistent(void **st) {
     // The defaults of the table are what wc_params_default() gives, field by field.
     wc_params_t p;
     wc_rig_params_t r;
+    wc_adapt_params_t a;
     wc_params_default(&p);
     wc_rig_params_default(&r);
+    wc_adapt_params_default(&a);
+    assert_int_equal(wc_adapt_params_validate(&a, NULL), WC_OK);
     for (int f = 1; f < (int)WC_FIELD_COUNT_; f++) {
         assert_int_equal(wc_param_info((wc_field_t)f, &info), WC_OK);
         if (info.group == WC_GROUP_SIM || info.kind == WC_PARAM_TABLE) {
             continue;
         }
-        const unsigned char *base = info.group == WC_GROUP_RIG ? (const unsigned char *)&r : (const unsigned char *)&p;
+        const unsigned char *base = info.group == WC_GROUP_RIG     ? (const unsigned char *)&r
+                                  : info.group == WC_GROUP_ADAPT ? (const unsigned char *)&a
+                                                                 : (const unsigned char *)&p;
         double v;
         if (info.kind == WC_PARAM_REAL) {
             wc_real_t x;

@@ -66,6 +66,38 @@ static void drag_film_shrinks_above_the_critical_speed(void **st) {
     assert_close(film, 1.0, 0.0, 0.0);
 }
 
+// The gap closes with the stroke: the drag of a pack being filled rises toward the kiss point.
+static void drag_rises_as_the_pack_closes(void **st) {
+    (void)st;
+    wc_params_t p;
+    wc_params_default(&p);
+    p.thermal.rings = 0;
+    p.oil.temp_C = WC_R(40.0);
+    p.clutch.fill_flow_l_min = WC_R(0.6); // a slow fill: ~1 s to the kiss point
+    wc_clutch_t c;
+    assert_int_equal(wc_clutch_init(&c, &p, WC_R(0.001), NULL), WC_OK);
+    double prev = 0.0, surf_prev = 40.0;
+    for (int n = 1; n <= 900; n++) {
+        const wc_clutch_in_t in = {WC_R(700.0), WC_R(1000.0), WC_R(0.0), WC_R(40.0)};
+        wc_out_t o;
+        assert_int_equal(wc_clutch_step(&c, &in, &o), WC_OK);
+        const double surf_start = surf_prev; // the film's temperature comes from the step's start
+        surf_prev = o.temp_surface_C;
+        assert_int_equal(o.state, WC_STATE_OPEN);
+        if (n % 100 == 0) {
+            // the gap of the stroke the drag saw: the actuation comes first in the step
+            const double x = c.stroke_m;
+            const double h = 2e-4 - (2e-4 - 2e-5) * x / 0.0016;
+            double phi;
+            // Walther at the film temperature here; the step's Reynolds correction agrees to ~1e-4.
+            const double t_ref = drag_ref(1000.0, walther_eta(40.0 + 0.5 * (surf_start - 40.0)), h, 2.0, 0.02, &phi);
+            assert_close(o.drag_torque_Nm, t_ref, 2e-4, 1e-4);
+            assert_true(o.drag_torque_Nm > prev);
+            prev = o.drag_torque_Nm;
+        }
+    }
+}
+
 // Drag over 0-6000 rpm for the default pack: it rises, peaks, falls; a narrower gap drags more.
 static void drag_rises_peaks_and_falls(void **st) {
     (void)st;
@@ -140,7 +172,7 @@ static void cooling_by_the_lube_flow(void **st) {
 static void heat_split_by_effusivity(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
+    wc_params_default(&p); wct_no_fill(&p);
     p.thermal.rings = 0;
     p.friction.model = WC_MU_CONSTANT;
     p.thermal.h_W_m2K = WC_R(0.0);
@@ -185,7 +217,7 @@ static void heat_split_by_effusivity(void **st) {
 static void surface_lead_of_a_heated_plate(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
+    wc_params_default(&p); wct_no_fill(&p);
     p.thermal.rings = 0;
     p.friction.model = WC_MU_CONSTANT;
     p.clutch.pressure_lag_s = WC_R(0.0);
@@ -232,6 +264,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(drag_film_shrinks_above_the_critical_speed),
         cmocka_unit_test(drag_rises_peaks_and_falls),
+        cmocka_unit_test(drag_rises_as_the_pack_closes),
         cmocka_unit_test(cooling_by_the_lube_flow),
         cmocka_unit_test(heat_split_by_effusivity),
         cmocka_unit_test(surface_lead_of_a_heated_plate),

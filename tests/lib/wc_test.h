@@ -72,6 +72,15 @@ static inline int wct_int(wct_rng_t *r, int lo, int hi) { // inclusive
     return lo + (int)(wct_next(r) % (uint64_t)(hi - lo + 1));
 }
 
+// The actuation of a model without fill and centrifugal force: the pack always closed at the kiss point
+// of the spring's force there, the pressure only lagged; for the tests whose closed forms predate them.
+static inline void wct_no_fill(wc_params_t *p) {
+    p->clutch.spring_force_N += p->clutch.spring_rate_N_m * p->clutch.stroke_m;
+    p->clutch.spring_rate_N_m = WC_R(0.0);
+    p->clutch.stroke_m = WC_R(0.0);
+    p->clutch.dam_fraction = WC_R(1.0);
+}
+
 #define RPM2RAD (2.0 * 3.14159265358979323846 / 60.0)
 #define PI_D 3.14159265358979323846
 

@@ -119,13 +119,16 @@ def test_lockup_time_and_energy_closed_form_over_inertia(paper_ini, ecu):
 
 def test_word_valued_key(default_ini, ecu):
     """A list of words (pressure law): uniform pressure has the larger mean radius, so more
-    torque at the same force, Rm_up/Rm_uw = 4/3 (Ro^3-Ri^3)/((Ro^2-Ri^2)(Ro+Ri))."""
+    torque at the same force, Rm_up/Rm_uw = 4/3 (Ro^3-Ri^3)/((Ro^2-Ri^2)(Ro+Ri)). The balance dam
+    is made complete (dam_fraction = 1): the centrifugal pressure follows the speed, which the two
+    laws bring down at different rates, so the forces would differ by ~1e-4."""
     cfg = load_config(default_ini)
     ri, ro = get_float(cfg, "clutch.r_inner_m"), get_float(cfg, "clutch.r_outer_m")
     ratio = 4.0 / 3.0 * (ro**3 - ri**3) / ((ro**2 - ri**2) * (ro + ri))
     res = run_sweep(default_ini, [("clutch.pressure_law", "uniform_wear,uniform_pressure")],
                     profile="step:800", duration_s=1.0, every=5, ecu=ecu, progress=False,
-                    overrides=[("friction.model", "constant"), ("thermal.rings", 0)])
+                    overrides=[("friction.model", "constant"), ("thermal.rings", 0),
+                                       ("clutch.dam_fraction", 1)])
     assert [r["clutch.pressure_law"] for r in res.rows] == ["uniform_wear", "uniform_pressure"]
     uw, up = res.rows
     assert up["peak_torque_Nm"] / uw["peak_torque_Nm"] == pytest.approx(ratio, rel=1e-5)
