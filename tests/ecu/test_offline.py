@@ -164,9 +164,18 @@ def test_profile_values_are_held_and_speeds_imposed(tmp_path, run_ecu):
     ("t_s,pressure_kPa\n0,nan\n", 2, "pressure_kPa: bad number 'nan'"),
     ("t_s,pressure_kPa,oil_temp_C\n0,100,80\n1,100,-41\n", 3, "oil_temp_C: -41 is out of range"),
     ("t_s,pressure_kPa\n", 1, "the profile has a header but no data rows"),
+    # plain decimal numbers only, as Python's float() reads them (no hex floats, inf, nan)
+    ("t_s,pressure_kPa\n0,0x1p3\n", 2, "pressure_kPa: bad number '0x1p3'"),
+    ("t_s,pressure_kPa\n0x0,1\n", 2, "t_s: bad number '0x0'"),
+    ("t_s,pressure_kPa\n0,infinity\n", 2, "pressure_kPa: bad number 'infinity'"),
+    ("t_s,pressure_kPa\n0,1e999\n", 2, "pressure_kPa: bad number '1e999'"),
+    ("t_s,pressure_kPa\n0,1.2.3\n", 2, "pressure_kPa: bad number '1.2.3'"),
+    ("t_s,pressure_kPa\n0,1\x00\n", 2, "a NUL byte at column 4 (not a text file?)"),
+    ("t_s,pressure_kPa\n0,1\n" + "#" * 2000 + "\n", 3, "line too long (more than 1022 characters)"),
 ])
 def test_bad_profile_rows_name_file_and_line(tmp_path, run_ecu, text, line, msg):
-    prof = profile(tmp_path, text)
+    prof = tmp_path / "profile.csv"
+    prof.write_bytes(text.encode())
     out = tmp_path / "trace.csv"
     p = run_ecu("--offline", prof, "--out", out, check_rc=3)
     assert f"{prof}:{line}: {msg}" in p.stderr
@@ -188,3 +197,157 @@ def test_unwritable_output_is_an_io_error(tmp_path, run_ecu):
     prof = profile(tmp_path, "t_s,pressure_kPa\n0,1\n0.01,1\n")
     p = run_ecu("--offline", prof, "--out", tmp_path / "no" / "such" / "dir.csv", check_rc=5)
     assert "cannot create the trace" in p.stderr
+
+
+@pytest.mark.parametrize("number", ["1e2", "+100", "100.", ".5e3", "1E+2", "  100  "])
+def test_plain_decimal_forms_are_numbers(tmp_path, run_ecu, number):
+    """What Python's float() reads as a decimal number, the ECU reads the same."""
+    prof = profile(tmp_path, f"t_s,pressure_kPa\n0,{number}\n0.002,{number}\n")
+    out = tmp_path / "trace.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", PAPER, check_rc=0)
+    assert read_trace(out)[-1]["pressure_cmd_kPa"] == float(number)
+
+
+def test_utf8_bom_is_accepted(tmp_path, run_ecu):
+    """A spreadsheet's "CSV UTF-8" starts with a byte-order mark; it is not part of the first column."""
+    prof = tmp_path / "bom.csv"
+    prof.write_bytes(b"\xef\xbb\xbft_s,pressure_kPa\r\n0,100\r\n0.002,100\r\n")
+    out = tmp_path / "trace.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", PAPER, check_rc=0)
+    assert read_trace(out)[-1]["pressure_cmd_kPa"] == 100.0
+
+
+def test_bom_inside_the_file_is_an_error(tmp_path, run_ecu):
+    prof = tmp_path / "bom2.csv"
+    prof.write_bytes(b"t_s,pressure_kPa\n\xef\xbb\xbf0,100\n")
+    p = run_ecu("--offline", prof, "--out", tmp_path / "t.csv", check_rc=3)
+    # bytes that are not printable ASCII are shown escaped, never echoed raw to the terminal
+    assert f"{prof}:2: t_s: bad number '\\xef\\xbb\\xbf0'" in p.stderr, p.stderr
+    assert "\ufeff" not in p.stderr
+
+
+# ---- where the trace goes: only a regular file (or a new path) is replaced by rename ----
+
+SHORT = "t_s,pressure_kPa\n0,100\n0.01,100\n"
+
+
+def test_out_to_a_fifo_writes_into_it(tmp_path, run_ecu):
+    import os
+    import stat
+    import threading
+
+    fifo = tmp_path / "trace.fifo"
+    os.mkfifo(fifo)
+    got = []
+
+    def reader():
+        with open(fifo, "rb") as f:  # blocks until the ECU opens the FIFO for writing
+            got.append(f.read())
+
+    t = threading.Thread(target=reader, daemon=True)
+    t.start()
+    p = run_ecu("--offline", profile(tmp_path, SHORT), "--out", fifo, timeout=20)
+    if t.is_alive():  # the ECU never opened the FIFO: unblock the reader
+        with open(fifo, "wb"):
+            pass
+    t.join(5)
+    assert p.returncode == 0, p.stderr
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode), "the FIFO was replaced"
+    assert got and got[0].startswith(b"t_s,") and got[0].count(b"\n") == 12
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["profile.csv", "trace.fifo"]
+
+
+def test_out_to_a_character_device_writes_into_it(tmp_path, run_ecu):
+    """As root, --out /dev/null must not replace /dev/null: a copy of it (major 1, minor 3) stands
+    in for it here (not root: /dev/null itself, which cannot be replaced then)."""
+    import os
+    import stat
+
+    if os.geteuid() == 0:
+        dev = tmp_path / "null"
+        os.mknod(dev, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+    else:
+        dev = pathlib.Path("/dev/null")
+    before = os.lstat(dev)
+    p = run_ecu("--offline", profile(tmp_path, SHORT), "--out", dev)
+    assert p.returncode == 0, p.stderr
+    after = os.lstat(dev)
+    assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev and after.st_ino == before.st_ino
+    assert not [x for x in tmp_path.iterdir() if ".tmp." in x.name]
+
+
+def test_out_through_a_symlink_replaces_the_target(tmp_path, run_ecu):
+    import os
+
+    target = tmp_path / "real.csv"
+    target.write_text("old\n")
+    link = tmp_path / "link.csv"
+    link.symlink_to(target.name)
+    run_ecu("--offline", profile(tmp_path, SHORT), "--out", link, check_rc=0)
+    assert link.is_symlink() and os.readlink(link) == "real.csv"
+    assert target.read_text().startswith("t_s,")
+
+
+def test_out_is_a_directory(tmp_path, run_ecu):
+    d = tmp_path / "adir"
+    d.mkdir()
+    p = run_ecu("--offline", profile(tmp_path, SHORT), "--out", d, check_rc=5)
+    assert f"{d}: is a directory" in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["adir", "profile.csv"]
+
+
+@pytest.mark.parametrize("opt", ["--out", "--offline"])
+def test_empty_path_is_a_usage_error(tmp_path, run_ecu, opt):
+    args = {"--offline": str(profile(tmp_path, SHORT)), "--out": str(tmp_path / "t.csv")}
+    args[opt] = ""
+    p = run_ecu("--offline", args["--offline"], "--out", args["--out"], check_rc=2)
+    assert f"{opt} '' is an empty path" in p.stderr
+
+
+# ---- run length and interruption ----
+
+def test_run_length_is_bounded(tmp_path, run_ecu):
+    """t_s = 1e7 at dt 1 ms is 1e10 steps: refused before anything is written, with the way out."""
+    p = run_ecu("--offline", profile(tmp_path, "t_s,pressure_kPa\n0,0\n1e7,0\n"), "--out", tmp_path / "t.csv",
+                timeout=20)
+    assert p.returncode == 2, p.stderr
+    assert "10000000000 steps" in p.stderr and "--max-steps" in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["profile.csv"]
+
+
+def test_max_steps_overrides_the_bound(tmp_path, run_ecu):
+    prof = profile(tmp_path, "t_s,pressure_kPa\n0,100\n0.05,100\n")  # 50 steps
+    out = tmp_path / "t.csv"
+    p = run_ecu("--offline", prof, "--out", out, "--max-steps", 49, check_rc=2)
+    assert "50 steps" in p.stderr and "--max-steps 49" in p.stderr
+    run_ecu("--offline", prof, "--out", out, "--max-steps", 50, check_rc=0)
+    assert len(read_trace(out)) == 51
+    p = run_ecu("--offline", prof, "--out", out, "--max-steps", 0, check_rc=2)
+    assert "--max-steps '0' must be" in p.stderr
+
+
+@pytest.mark.parametrize("sig,code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_signal_removes_the_temporary_file(tmp_path, ecu_bin, sig, code):
+    """A long offline run interrupted: exit 128 + signal, no temporary file, the old trace kept."""
+    import signal
+    import subprocess
+    import time
+
+    prof = profile(tmp_path, "t_s,pressure_kPa\n0,100\n9000,100\n")  # 9e6 steps: seconds of work
+    out = tmp_path / "trace.csv"
+    out.write_text("old\n")
+    proc = subprocess.Popen([str(ecu_bin), "--offline", str(prof), "--out", str(out), "--every", "100000"],
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 10
+        while not list(tmp_path.glob("trace.csv.tmp.*")) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert list(tmp_path.glob("trace.csv.tmp.*")), "the run did not start"
+        proc.send_signal(getattr(signal, sig))
+        _, err = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+    assert proc.returncode == code, err
+    assert f"interrupted by {sig}" in err
+    assert out.read_text() == "old\n"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["profile.csv", "trace.csv"]
