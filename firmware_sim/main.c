@@ -25,10 +25,27 @@ static volatile sig_atomic_t stop_signal = 0;
 
 static void on_signal(int sig) { stop_signal = sig; }
 
+/* SIGINT/SIGTERM set stop_signal. No SA_RESTART: a sleep (or a blocked open/write) returns EINTR
+ * and the caller sees the flag at once. SIGPIPE is ignored: a vanished reader is a write error. */
+static void catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+}
+
+static const char *signal_name(int sig) { return sig == SIGINT ? "SIGINT" : "SIGTERM"; }
+
 static void usage(FILE *f)
 {
     fputs("usage: wetclutch-ecu --bus SPEC --config FILE [--step-us N] [--duration S]\n"
           "       wetclutch-ecu --offline PROFILE.csv --out TRACE.csv [--config FILE] [--duration S] [--every N]\n"
+          "                     [--max-steps N]\n"
           "       wetclutch-ecu --help\n"
           "\n"
           "The virtual wet-clutch ECU: the wetclutch model and a test-rig model behind a CAN bus,\n"
@@ -41,8 +58,12 @@ static void usage(FILE *f)
           "  --duration S       stop after S seconds (bus mode: wall time; offline: model time)\n"
           "  --offline PROFILE  run without a bus on a profile with columns t_s,pressure_kPa and any of\n"
           "                     speed_in_rpm,speed_out_rpm,drive_torque_Nm,load_torque_Nm,oil_temp_C\n"
-          "  --out TRACE        offline trace (CSV, header row; written to a temporary file, then renamed)\n"
+          "  --out TRACE        offline trace (CSV, header row). A regular file or a new path: written to a\n"
+          "                     temporary file beside it, then renamed over it; a FIFO or a character\n"
+          "                     device (/dev/null): written directly; anything else is refused\n"
           "  --every N          offline: write every N-th step only (default 1)\n"
+          "  --max-steps N      offline: allow a run of up to N model steps (default 10000000, i.e.\n"
+          "                     2.8 h of model time at dt 1 ms); a longer run is refused before it starts\n"
           "  --help             this text\n"
           "\n"
           "Examples:\n"
@@ -51,8 +72,10 @@ static void usage(FILE *f)
           "  wetclutch-ecu --offline engage.csv --out trace.csv --config firmware_sim/config/paper_example.ini\n"
           "  wetclutch-ecu --offline engage.csv --out trace.csv --duration 2 --every 10\n"
           "\n"
-          "Exit status: 0 ok (also after SIGINT/SIGTERM, with a summary on stderr), 2 usage error,\n"
-          "3 configuration or profile error, 4 bus error, 5 cannot write the trace.\n",
+          "Exit status: 0 ok (bus mode: also after SIGINT/SIGTERM, with a summary on stderr), 2 usage\n"
+          "error (also an offline run longer than --max-steps), 3 configuration or profile error, 4 bus\n"
+          "error, 5 cannot write the trace; offline mode interrupted by SIGINT/SIGTERM: 130/143\n"
+          "(128 + the signal), the temporary file removed, an existing trace left as it was.\n",
           f);
 }
 
@@ -65,6 +88,18 @@ static int parse_u32(const char *s, unsigned long lo, unsigned long hi, uint32_t
         return -1;
     }
     *out = (uint32_t)v;
+    return 0;
+}
+
+static int parse_u64(const char *s, uint64_t *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const unsigned long long v = strtoull(s, &end, 10);
+    if (end == s || *end != '\0' || errno != 0 || s[0] == '-' || s[0] == '+' || v == 0u) {
+        return -1;
+    }
+    *out = (uint64_t)v;
     return 0;
 }
 
@@ -112,7 +147,7 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
             "       net garbage %u, clients now %u, accepted %u, dropped %u\n"
             "  model: state %d, pressure %.1f kPa, speeds %.1f/%.1f rpm, torque %.2f N m, hot spot %.2f C,\n"
             "         energy %.1f J, engagements %u\n",
-            sig ? (sig == SIGINT ? "SIGINT" : "SIGTERM") : "done", wall_s, spec,
+            sig ? signal_name(sig) : "done", wall_s, spec,
             (unsigned long long)e->steps, (double)e->cfg->dt_s * 1e6, (unsigned long long)lc->skipped_steps,
             e->overruns, (double)e->worst_lateness_ns / 1000.0, (unsigned long long)lc->frames_in,
             rx->accepted, rx->ignored_own, (unsigned long long)lc->frames_out, rx->crc_errors, rx->seq_errors,
@@ -140,14 +175,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
         fprintf(stderr, "wetclutch-ecu: %s\n", err);
         return rc == ECU_BUS_BADSPEC ? EXIT_USAGE : EXIT_BUS;
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0;   /* no SA_RESTART: the sleep returns EINTR and the loop ends at once */
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    catch_stop_signals();
 #if defined(__linux__) && defined(PR_SET_TIMERSLACK)
     /* The default 50 us timer slack is added to every absolute-deadline wake-up. */
     (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
@@ -236,11 +264,13 @@ int main(int argc, char **argv)
         {"bus", required_argument, NULL, 'b'},      {"config", required_argument, NULL, 'c'},
         {"step-us", required_argument, NULL, 's'},  {"duration", required_argument, NULL, 'd'},
         {"offline", required_argument, NULL, 'o'},  {"out", required_argument, NULL, 'O'},
-        {"every", required_argument, NULL, 'e'},    {"help", no_argument, NULL, 'h'},
+        {"every", required_argument, NULL, 'e'},    {"max-steps", required_argument, NULL, 'm'},
+        {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
     const char *bus = NULL, *config = NULL, *offline = NULL, *out = NULL;
     uint32_t step_us = 0, every = 1;
+    uint64_t max_steps = 0;
     double duration_s = 0.0;
     int c;
     opterr = 0;
@@ -259,6 +289,12 @@ int main(int argc, char **argv)
         case 'e':
             if (parse_u32(optarg, 1, 100000000, &every) != 0) {
                 fprintf(stderr, "wetclutch-ecu: --every '%s' must be a positive integer\n", optarg);
+                return EXIT_USAGE;
+            }
+            break;
+        case 'm':
+            if (parse_u64(optarg, &max_steps) != 0) {
+                fprintf(stderr, "wetclutch-ecu: --max-steps '%s' must be a positive integer\n", optarg);
                 return EXIT_USAGE;
             }
             break;
@@ -284,12 +320,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "wetclutch-ecu: give either --bus SPEC or --offline PROFILE (try --help)\n");
         return EXIT_USAGE;
     }
-    if (bus != NULL && (config == NULL || out != NULL || every != 1u)) {
-        fprintf(stderr, "wetclutch-ecu: --bus needs --config FILE and takes no --out/--every (try --help)\n");
+    if (bus != NULL && (config == NULL || out != NULL || every != 1u || max_steps != 0u)) {
+        fprintf(stderr, "wetclutch-ecu: --bus needs --config FILE and takes no --out/--every/--max-steps "
+                        "(try --help)\n");
         return EXIT_USAGE;
     }
     if (offline != NULL && (out == NULL || step_us != 0u)) {
         fprintf(stderr, "wetclutch-ecu: --offline needs --out TRACE.csv and takes no --step-us (set [sim] dt_s)\n");
+        return EXIT_USAGE;
+    }
+    if (offline != NULL && (offline[0] == '\0' || out[0] == '\0')) {
+        fprintf(stderr, "wetclutch-ecu: %s '' is an empty path (try --help)\n", offline[0] == '\0' ? "--offline" : "--out");
         return EXIT_USAGE;
     }
 
@@ -313,14 +354,20 @@ int main(int argc, char **argv)
     if (bus != NULL) {
         return run_bus(&cfg, bus, duration_s);
     }
-    const ecu_offline_opts_t oo = {offline, out, duration_s, every};
+    catch_stop_signals();
+    const ecu_offline_opts_t oo = {offline, out, duration_s, every, max_steps, &stop_signal};
     ecu_offline_result_t res;
     const int rc = ecu_offline_run(&cfg, &oo, &res, stderr);
+    if (rc == ECU_OFFLINE_INTERRUPTED) {
+        fprintf(stderr, "wetclutch-ecu: offline run interrupted by %s after %llu steps: no complete trace written\n",
+                signal_name((int)stop_signal), (unsigned long long)res.steps);
+        return 128 + (int)stop_signal;
+    }
     if (rc == ECU_OFFLINE_OK) {
         fprintf(stderr, "wetclutch-ecu: offline %llu steps, %llu rows, %u model faults, %.3f s (%.0f steps/s)\n",
                 (unsigned long long)res.steps, (unsigned long long)res.rows, res.model_faults, res.wall_s,
                 res.wall_s > 0.0 ? (double)res.steps / res.wall_s : 0.0);
         return EXIT_OK;
     }
-    return rc == ECU_OFFLINE_INPUT ? EXIT_CONFIG : EXIT_IO;
+    return rc == ECU_OFFLINE_TOO_LONG ? EXIT_USAGE : rc == ECU_OFFLINE_INPUT ? EXIT_CONFIG : EXIT_IO;
 }

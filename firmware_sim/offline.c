@@ -2,6 +2,8 @@
 #include "offline.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
@@ -10,197 +12,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "profile.h"
 #include "rig.h"
-#include "wcf_meta.h"
-
-enum { C_T, C_P, C_NIN, C_NOUT, C_TDRIVE, C_TLOAD, C_OIL, C_COUNT };
-
-static const char *const col_names[C_COUNT] = {"t_s", "pressure_kPa", "speed_in_rpm", "speed_out_rpm",
-                                               "drive_torque_Nm", "load_torque_Nm", "oil_temp_C"};
-/* Ranges of the matching DBC command signals (t_s: any non-negative time). */
-static const double col_min[C_COUNT] = {0.0,
-                                        (double)WCF_META_PRESSURE_CMD_PRESSURE_K_PA_MIN,
-                                        (double)WCF_META_RIG_CMD_RIG_SPEED_IN_RPM_MIN,
-                                        (double)WCF_META_RIG_CMD_RIG_SPEED_OUT_RPM_MIN,
-                                        (double)WCF_META_RIG_LOAD_CMD_DRIVE_TORQUE_NM_MIN,
-                                        (double)WCF_META_RIG_LOAD_CMD_LOAD_TORQUE_NM_MIN,
-                                        (double)WCF_META_RIG_LOAD_CMD_OIL_TEMP_CMD_C_MIN};
-static const double col_max[C_COUNT] = {1e7,
-                                        (double)WCF_META_PRESSURE_CMD_PRESSURE_K_PA_MAX,
-                                        (double)WCF_META_RIG_CMD_RIG_SPEED_IN_RPM_MAX,
-                                        (double)WCF_META_RIG_CMD_RIG_SPEED_OUT_RPM_MAX,
-                                        (double)WCF_META_RIG_LOAD_CMD_DRIVE_TORQUE_NM_MAX,
-                                        (double)WCF_META_RIG_LOAD_CMD_LOAD_TORQUE_NM_MAX,
-                                        (double)WCF_META_RIG_LOAD_CMD_OIL_TEMP_CMD_C_MAX};
-
-typedef struct {
-    double v[C_COUNT];
-} row_t;
-
-typedef struct {
-    row_t *rows;
-    size_t n, cap;
-    bool has[C_COUNT];
-} profile_t;
-
-static char *trim(char *s)
-{
-    while (*s == ' ' || *s == '\t') {
-        ++s;
-    }
-    char *z = s + strlen(s);
-    while (z > s && (z[-1] == ' ' || z[-1] == '\t' || z[-1] == '\r' || z[-1] == '\n')) {
-        *--z = '\0';
-    }
-    return s;
-}
-
-/* Splits line at commas in place; returns the number of fields (at most max). */
-static size_t split(char *line, char **fields, size_t max)
-{
-    size_t n = 0;
-    char *s = line;
-    for (;;) {
-        char *comma = strchr(s, ',');
-        if (comma != NULL) {
-            *comma = '\0';
-        }
-        if (n < max) {
-            fields[n] = trim(s);
-        }
-        ++n;
-        if (comma == NULL) {
-            return n;
-        }
-        s = comma + 1;
-    }
-}
-
-static int load_profile(const char *path, profile_t *pr, FILE *err)
-{
-    memset(pr, 0, sizeof *pr);
-    FILE *f = fopen(path, "r");
-    if (f == NULL) {
-        fprintf(err, "%s: cannot open profile: %s\n", path, strerror(errno));
-        return -1;
-    }
-    char line[1024];
-    int lineno = 0;
-    int map[C_COUNT + 8];   /* file column -> C_* */
-    size_t ncols = 0;
-    int rc = 0;
-    while (fgets(line, sizeof line, f) != NULL) {
-        ++lineno;
-        if (strchr(line, '\n') == NULL && !feof(f)) {
-            fprintf(err, "%s:%d: line too long (more than %zu characters)\n", path, lineno, sizeof line - 2u);
-            rc = -1;
-            break;
-        }
-        char *s = trim(line);
-        if (*s == '\0' || *s == '#') {
-            continue;
-        }
-        char *fields[C_COUNT + 8];
-        const size_t nf = split(s, fields, C_COUNT + 8);
-        if (ncols == 0) {   /* header */
-            if (nf > C_COUNT) {
-                fprintf(err, "%s:%d: %zu columns in the header; at most %d are known\n", path, lineno, nf, C_COUNT);
-                rc = -1;
-                break;
-            }
-            for (size_t i = 0; i < nf && rc == 0; ++i) {
-                int c = -1;
-                for (int k = 0; k < C_COUNT; ++k) {
-                    if (strcmp(fields[i], col_names[k]) == 0) {
-                        c = k;
-                    }
-                }
-                if (c < 0) {
-                    fprintf(err, "%s:%d: unknown column '%s' (known: t_s, pressure_kPa, speed_in_rpm, "
-                                 "speed_out_rpm, drive_torque_Nm, load_torque_Nm, oil_temp_C)\n",
-                            path, lineno, fields[i]);
-                    rc = -1;
-                } else if (pr->has[c]) {
-                    fprintf(err, "%s:%d: column '%s' appears twice\n", path, lineno, fields[i]);
-                    rc = -1;
-                } else {
-                    pr->has[c] = true;
-                    map[i] = c;
-                }
-            }
-            if (rc == 0 && (!pr->has[C_T] || !pr->has[C_P])) {
-                fprintf(err, "%s:%d: the header needs the columns t_s and pressure_kPa\n", path, lineno);
-                rc = -1;
-            }
-            if (rc != 0) {
-                break;
-            }
-            ncols = nf;
-            continue;
-        }
-        if (nf != ncols) {
-            fprintf(err, "%s:%d: %zu fields, the header has %zu\n", path, lineno, nf, ncols);
-            rc = -1;
-            break;
-        }
-        row_t r;
-        memset(&r, 0, sizeof r);
-        for (size_t i = 0; i < nf && rc == 0; ++i) {
-            const int c = map[i];
-            char *end = NULL;
-            errno = 0;
-            const double d = strtod(fields[i], &end);
-            if (end == fields[i] || *end != '\0' || errno == ERANGE || !isfinite(d)) {
-                fprintf(err, "%s:%d: %s: bad number '%s'\n", path, lineno, col_names[c], fields[i]);
-                rc = -1;
-            } else if (d < col_min[c] || d > col_max[c]) {
-                fprintf(err, "%s:%d: %s: %s is out of range [%g, %g]\n", path, lineno, col_names[c], fields[i],
-                        col_min[c], col_max[c]);
-                rc = -1;
-            } else {
-                r.v[c] = d;
-            }
-        }
-        if (rc == 0 && pr->n > 0 && !(r.v[C_T] > pr->rows[pr->n - 1u].v[C_T])) {
-            fprintf(err, "%s:%d: t_s %s does not increase (previous row: %g)\n", path, lineno, fields[0],
-                    pr->rows[pr->n - 1u].v[C_T]);
-            rc = -1;
-        }
-        if (rc != 0) {
-            break;
-        }
-        if (pr->n == pr->cap) {
-            const size_t cap = pr->cap ? pr->cap * 2u : 256u;
-            row_t *nr = realloc(pr->rows, cap * sizeof *nr);
-            if (nr == NULL) {
-                fprintf(err, "%s:%d: out of memory\n", path, lineno);
-                rc = -1;
-                break;
-            }
-            pr->rows = nr;
-            pr->cap = cap;
-        }
-        pr->rows[pr->n++] = r;
-    }
-    if (rc == 0 && ferror(f)) {
-        fprintf(err, "%s: read error\n", path);
-        rc = -1;
-    }
-    if (rc == 0 && ncols == 0) {
-        fprintf(err, "%s:%d: empty profile (no header row)\n", path, lineno);
-        rc = -1;
-    }
-    if (rc == 0 && pr->n == 0) {
-        fprintf(err, "%s:%d: the profile has a header but no data rows\n", path, lineno);
-        rc = -1;
-    }
-    fclose(f);
-    if (rc != 0) {
-        free(pr->rows);
-        pr->rows = NULL;
-    }
-    return rc;
-}
 
 /* Fixed-point formatting: much faster than printf and byte-for-byte deterministic. */
 static char *put_u64(char *p, uint64_t v)
@@ -294,25 +107,25 @@ static size_t format_row(char *buf, double t_s, double cmd_kPa, const wc_out_t *
     return (size_t)(p - buf);
 }
 
-static void apply_row(ecu_rig_t *rig, const profile_t *pr, const row_t *r, wc_real_t *cmd_kPa)
+static void apply_row(ecu_rig_t *rig, const ecu_profile_t *pr, const ecu_profile_row_t *r, wc_real_t *cmd_kPa)
 {
-    *cmd_kPa = (wc_real_t)r->v[C_P];
-    if (pr->has[C_NIN]) {
+    *cmd_kPa = (wc_real_t)r->v[ECU_PCOL_PRESSURE_KPA];
+    if (pr->has[ECU_PCOL_SPEED_IN_RPM]) {
         rig->profile_in = true;
-        rig->profile_in_rpm = (wc_real_t)r->v[C_NIN];
+        rig->profile_in_rpm = (wc_real_t)r->v[ECU_PCOL_SPEED_IN_RPM];
     }
-    if (pr->has[C_NOUT]) {
+    if (pr->has[ECU_PCOL_SPEED_OUT_RPM]) {
         rig->profile_out = true;
-        rig->profile_out_rpm = (wc_real_t)r->v[C_NOUT];
+        rig->profile_out_rpm = (wc_real_t)r->v[ECU_PCOL_SPEED_OUT_RPM];
     }
-    if (pr->has[C_TDRIVE]) {
-        rig->drive_torque_Nm = (wc_real_t)r->v[C_TDRIVE];
+    if (pr->has[ECU_PCOL_DRIVE_TORQUE_NM]) {
+        rig->drive_torque_Nm = (wc_real_t)r->v[ECU_PCOL_DRIVE_TORQUE_NM];
     }
-    if (pr->has[C_TLOAD]) {
-        rig->load_torque_Nm = (wc_real_t)r->v[C_TLOAD];
+    if (pr->has[ECU_PCOL_LOAD_TORQUE_NM]) {
+        rig->load_torque_Nm = (wc_real_t)r->v[ECU_PCOL_LOAD_TORQUE_NM];
     }
-    if (pr->has[C_OIL]) {
-        rig->oil_temp_C = (wc_real_t)r->v[C_OIL];
+    if (pr->has[ECU_PCOL_OIL_TEMP_C]) {
+        rig->oil_temp_C = (wc_real_t)r->v[ECU_PCOL_OIL_TEMP_C];
     }
 }
 
@@ -323,24 +136,175 @@ static double mono_s(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+
+/* ---- the trace file ---- */
+
+typedef struct {
+    FILE *f;
+    char *path;   /* where the trace ends up (out, or the target of a symbolic link out names) */
+    char *tmp;    /* the temporary file renamed onto path at the end; NULL: written directly */
+} trace_t;
+
+enum { TRACE_OK = 0, TRACE_ERROR = -1, TRACE_INTERRUPTED = -2 };
+
+static const char *file_kind(mode_t m)
+{
+    return S_ISDIR(m) ? "a directory" : S_ISBLK(m) ? "a block device" : S_ISSOCK(m) ? "a socket" : "not a file";
+}
+
+/* Opens the trace as offline.h describes. Errors are reported; an open interrupted by a signal
+ * (a FIFO without a reader blocks in open) is not. */
+static int trace_open(trace_t *t, const char *out, FILE *err)
+{
+    memset(t, 0, sizeof *t);
+    struct stat st;
+    bool exists = lstat(out, &st) == 0;
+    if (exists && S_ISLNK(st.st_mode)) {
+        t->path = realpath(out, NULL);
+        if (t->path == NULL || stat(t->path, &st) != 0) {
+            fprintf(err, "%s: a symbolic link to nothing usable: %s\n", out, strerror(errno));
+            free(t->path);
+            t->path = NULL;
+            return TRACE_ERROR;
+        }
+    } else {
+        t->path = strdup(out);
+        if (t->path == NULL) {
+            fprintf(err, "wetclutch-ecu: out of memory\n");
+            return TRACE_ERROR;
+        }
+    }
+    if (exists && S_ISDIR(st.st_mode)) {
+        fprintf(err, "%s: is a directory\n", out);
+        return TRACE_ERROR;
+    }
+    if (exists && (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode))) {
+        const int fd = open(t->path, O_WRONLY | O_NOCTTY | O_CLOEXEC);
+        if (fd < 0) {
+            if (errno == EINTR) {
+                return TRACE_INTERRUPTED;
+            }
+            fprintf(err, "%s: cannot open for writing: %s\n", out, strerror(errno));
+            return TRACE_ERROR;
+        }
+        t->f = fdopen(fd, "w");
+        if (t->f == NULL) {
+            fprintf(err, "%s: cannot open for writing: %s\n", out, strerror(errno));
+            close(fd);
+            return TRACE_ERROR;
+        }
+        return TRACE_OK;
+    }
+    if (exists && !S_ISREG(st.st_mode)) {
+        fprintf(err, "%s: is %s; the trace goes to a regular file, a FIFO or a character device\n", out,
+                file_kind(st.st_mode));
+        return TRACE_ERROR;
+    }
+    /* A new path or a regular file: a temporary file beside it, renamed when complete. */
+    const size_t plen = strlen(t->path);
+    t->tmp = malloc(plen + 16u);
+    if (t->tmp == NULL) {
+        fprintf(err, "wetclutch-ecu: out of memory\n");
+        return TRACE_ERROR;
+    }
+    memcpy(t->tmp, t->path, plen);
+    memcpy(t->tmp + plen, ".tmp.XXXXXX", 12);
+    const int fd = mkstemp(t->tmp);
+    if (fd >= 0) {
+        const mode_t um = umask(0);   /* mkstemp makes 0600; give the trace the usual 0666 & ~umask */
+        umask(um);
+        (void)fchmod(fd, (mode_t)(0666 & ~um));
+    }
+    t->f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (t->f == NULL) {
+        fprintf(err, "%s: cannot create the trace: %s\n", out, strerror(errno));
+        if (fd >= 0) {
+            close(fd);
+            unlink(t->tmp);
+        }
+        free(t->tmp);
+        t->tmp = NULL;
+        return TRACE_ERROR;
+    }
+    return TRACE_OK;
+}
+
+/* Closes the trace; complete: flushed and (temporary file) renamed into place, else the
+ * temporary file is removed. Returns TRACE_OK or TRACE_ERROR (reported). */
+static int trace_close(trace_t *t, bool complete, FILE *err)
+{
+    int rc = TRACE_OK;
+    const char *shown = t->tmp != NULL ? t->tmp : t->path;
+    if (t->f != NULL) {
+        if (complete && (fflush(t->f) != 0 || ferror(t->f))) {
+            fprintf(err, "%s: write error: %s\n", shown, strerror(errno));
+            rc = TRACE_ERROR;
+        }
+        if (fclose(t->f) != 0 && complete && rc == TRACE_OK) {
+            fprintf(err, "%s: write error: %s\n", shown, strerror(errno));
+            rc = TRACE_ERROR;
+        }
+        t->f = NULL;
+    }
+    if (t->tmp != NULL) {
+        if (complete && rc == TRACE_OK && rename(t->tmp, t->path) != 0) {
+            fprintf(err, "%s: cannot rename %s to it: %s\n", t->path, t->tmp, strerror(errno));
+            rc = TRACE_ERROR;
+        }
+        if (!complete || rc != TRACE_OK) {
+            unlink(t->tmp);
+        }
+    }
+    free(t->tmp);
+    free(t->path);
+    t->tmp = NULL;
+    t->path = NULL;
+    return rc;
+}
+
+/* ---- the run ---- */
+
+static bool stopped(const ecu_offline_opts_t *o) { return o->stop != NULL && *o->stop != 0; }
+
+/* The step count of the run into *n; false after reporting a run longer than the bound. */
+static bool run_steps(const ecu_offline_opts_t *opts, const ecu_profile_t *pr, double dt, uint64_t *n, FILE *err)
+{
+    const double end_s =
+        opts->duration_s > 0.0 ? opts->duration_s : pr->rows[pr->n - 1u].v[ECU_PCOL_T_S];
+    const uint64_t max_steps = opts->max_steps > 0u ? opts->max_steps : ECU_OFFLINE_MAX_STEPS;
+    const double steps = round(end_s / dt);   /* a double here: it may exceed 2^64 */
+    if (!(steps <= (double)max_steps)) {
+        fprintf(err,
+                "wetclutch-ecu: the run is %.0f steps (%g s at dt %g s), more than --max-steps %llu; "
+                "give --max-steps N for a longer run, or --duration S for a shorter one\n",
+                steps, end_s, dt, (unsigned long long)max_steps);
+        return false;
+    }
+    *n = (uint64_t)steps;
+    return true;
+}
+
 int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu_offline_result_t *res,
                     FILE *err)
 {
     memset(res, 0, sizeof *res);
     const double t_start = mono_s();
-    profile_t pr;
-    if (load_profile(opts->profile_path, &pr, err) != 0) {
+    ecu_profile_t pr;
+    if (ecu_profile_load(opts->profile_path, &pr, err) != 0) {
         return ECU_OFFLINE_INPUT;
     }
     const double dt = (double)cfg->dt_s;
-    const double end_s = opts->duration_s > 0.0 ? opts->duration_s : pr.rows[pr.n - 1u].v[C_T];
-    const uint64_t n_steps = (uint64_t)llround(end_s / dt);
+    uint64_t n_steps = 0;
+    if (!run_steps(opts, &pr, dt, &n_steps, err)) {
+        ecu_profile_free(&pr);
+        return ECU_OFFLINE_TOO_LONG;
+    }
     const uint32_t every = opts->every > 0u ? opts->every : 1u;
 
     ecu_rig_t *rig = malloc(sizeof *rig);
     if (rig == NULL) {
         fprintf(err, "wetclutch-ecu: out of memory\n");
-        free(pr.rows);
+        ecu_profile_free(&pr);
         return ECU_OFFLINE_IO;
     }
     wc_field_t bad = WC_FIELD_NONE;
@@ -348,38 +312,19 @@ int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu
     if (st != WC_OK) {
         fprintf(err, "%s: %s: %s\n", cfg->path, wc_field_name(bad), wc_status_str(st));
         free(rig);
-        free(pr.rows);
+        ecu_profile_free(&pr);
         return ECU_OFFLINE_INPUT;
     }
 
-    /* Temporary file beside the output, renamed when complete. */
-    const size_t plen = strlen(opts->out_path);
-    char *tmp = malloc(plen + 16u);
-    if (tmp == NULL) {
+    trace_t trace;
+    const int to = trace_open(&trace, opts->out_path, err);
+    if (to != TRACE_OK) {
+        (void)trace_close(&trace, false, err);
         free(rig);
-        free(pr.rows);
-        return ECU_OFFLINE_IO;
+        ecu_profile_free(&pr);
+        return to == TRACE_INTERRUPTED || stopped(opts) ? ECU_OFFLINE_INTERRUPTED : ECU_OFFLINE_IO;
     }
-    memcpy(tmp, opts->out_path, plen);
-    memcpy(tmp + plen, ".tmp.XXXXXX", 12);
-    const int fd = mkstemp(tmp);
-    if (fd >= 0) {
-        const mode_t um = umask(0);   /* mkstemp makes 0600; give the trace the usual 0666 & ~umask */
-        umask(um);
-        (void)fchmod(fd, (mode_t)(0666 & ~um));
-    }
-    FILE *out = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (out == NULL) {
-        fprintf(err, "%s: cannot create the trace: %s\n", opts->out_path, strerror(errno));
-        if (fd >= 0) {
-            close(fd);
-            unlink(tmp);
-        }
-        free(tmp);
-        free(rig);
-        free(pr.rows);
-        return ECU_OFFLINE_IO;
-    }
+    FILE *out = trace.f;
     static char iobuf[1u << 20];
     setvbuf(out, iobuf, _IOFBF, sizeof iobuf);
     fputs(trace_header, out);
@@ -398,7 +343,7 @@ int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu
     size_t next_row = 0;
     wc_real_t cmd_kPa = WC_R(0.0);
     /* Rows that apply at t = 0. */
-    while (next_row < pr.n && pr.rows[next_row].v[C_T] <= 1e-9 * dt) {
+    while (next_row < pr.n && pr.rows[next_row].v[ECU_PCOL_T_S] <= 1e-9 * dt) {
         apply_row(rig, &pr, &pr.rows[next_row], &cmd_kPa);
         ++next_row;
     }
@@ -407,10 +352,10 @@ int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu
     fwrite(line, 1, len, out);
     res->rows = 1;
     uint32_t until_row = every;
-    for (uint64_t k = 1; k <= n_steps; ++k) {
+    for (uint64_t k = 1; k <= n_steps && !stopped(opts); ++k) {
         /* Inputs held over the step from t_{k-1}; rows at t <= t_{k-1} apply. */
         const double t_prev = (double)(k - 1u) * dt;
-        while (next_row < pr.n && pr.rows[next_row].v[C_T] <= t_prev + 1e-9 * dt) {
+        while (next_row < pr.n && pr.rows[next_row].v[ECU_PCOL_T_S] <= t_prev + 1e-9 * dt) {
             apply_row(rig, &pr, &pr.rows[next_row], &cmd_kPa);
             ++next_row;
         }
@@ -424,27 +369,15 @@ int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu
             fwrite(line, 1, len, out);
             ++res->rows;
         }
+        res->steps = k;
     }
-    res->steps = n_steps;
-    int rc = ECU_OFFLINE_OK;
-    if (fflush(out) != 0 || ferror(out)) {
-        fprintf(err, "%s: write error: %s\n", tmp, strerror(errno));
-        rc = ECU_OFFLINE_IO;
-    }
-    if (fclose(out) != 0 && rc == ECU_OFFLINE_OK) {
-        fprintf(err, "%s: write error: %s\n", tmp, strerror(errno));
-        rc = ECU_OFFLINE_IO;
-    }
-    if (rc == ECU_OFFLINE_OK && rename(tmp, opts->out_path) != 0) {
-        fprintf(err, "%s: cannot rename %s to it: %s\n", opts->out_path, tmp, strerror(errno));
-        rc = ECU_OFFLINE_IO;
-    }
-    if (rc != ECU_OFFLINE_OK) {
-        unlink(tmp);
-    }
-    free(tmp);
+    const bool interrupted = stopped(opts);
+    const int tc = trace_close(&trace, !interrupted, err);
     free(rig);
-    free(pr.rows);
+    ecu_profile_free(&pr);
     res->wall_s = mono_s() - t_start;
-    return rc;
+    if (interrupted) {
+        return ECU_OFFLINE_INTERRUPTED;
+    }
+    return tc == TRACE_OK ? ECU_OFFLINE_OK : ECU_OFFLINE_IO;
 }

@@ -23,7 +23,7 @@ $(GEN_WCF) &: $(DBC) $(ROOT)/firmware_sim/gen_meta.py | venv
 	cd $(GEN_DIR) && $(VENV)/bin/cantools generate_c_source --use-float --use-round --database-name wcf $(DBC) >/dev/null
 	$(PY) $(ROOT)/firmware_sim/gen_meta.py $(DBC) $(GEN_DIR)/wcf_meta.h ECU
 
-ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c offline.c bus.c bus_socketcan.c
+ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c textnum.c profile.c offline.c bus.c bus_socketcan.c
 ECU_CORE_OBJS := $(addprefix $(ECU_OBJ)/,$(ECU_CORE_SRCS:.c=.o)) $(ECU_OBJ)/wcf.o
 ECU_SCD_OBJ   := $(if $(ECU_SCD_SRC),$(ECU_OBJ)/bus_socketcand.o)
 
@@ -44,7 +44,7 @@ TEST_TARGETS += test-ecu
 
 # ---- tests ----
 ECU_TEST_DIR := $(ROOT)/tests/ecu
-ECU_TESTS    := test_e2e test_rx test_supervisor test_config test_ecu_core
+ECU_TESTS    := test_e2e test_rx test_supervisor test_config test_ecu_core test_textnum
 ECU_TEST_BINS := $(addprefix $(ECU_BUILD)/,$(ECU_TESTS))
 ECU_PACK     := $(ECU_BUILD)/pack_stdin
 
@@ -52,7 +52,11 @@ $(ECU_BUILD)/gen/e2e_vectors.h: $(ECU_TEST_DIR)/gen_e2e_vectors.py $(DBC) | venv
 	@mkdir -p $(@D)
 	$(PY) $< $(DBC) $@
 
-$(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h
+$(ECU_BUILD)/gen/textnum_vectors.h: $(ECU_TEST_DIR)/gen_textnum_vectors.py | venv
+	@mkdir -p $(@D)
+	$(PY) $< $@
+
+$(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h $(ECU_BUILD)/gen/textnum_vectors.h
 	@mkdir -p $(@D)
 	$(CC) $(ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -DECU_ROOT_DIR='"$(ROOT)"' -c -o $@ $<
 

@@ -311,7 +311,10 @@ def test_run_length_is_bounded(tmp_path, run_ecu):
     p = run_ecu("--offline", profile(tmp_path, "t_s,pressure_kPa\n0,0\n1e7,0\n"), "--out", tmp_path / "t.csv",
                 timeout=20)
     assert p.returncode == 2, p.stderr
-    assert "10000000000 steps" in p.stderr and "--max-steps" in p.stderr
+    import struct
+
+    dt = struct.unpack("f", struct.pack("f", 0.001))[0]  # the ECU's step is a float, like the firmware's
+    assert f"{round(1e7 / dt)} steps" in p.stderr and "--max-steps" in p.stderr
     assert sorted(x.name for x in tmp_path.iterdir()) == ["profile.csv"]
 
 
