@@ -6,7 +6,8 @@
  *                                 (binds to HOST; 127.0.0.1 unless told otherwise)
  * Every call is non-blocking and does bounded work, so the fixed-step loop never waits
  * on the bus. Faults are counted in ecu_bus_stats_t, never printed from the hot path;
- * backends may log state changes (interface lost / back, client connect / leave) to stderr.
+ * backends may log state changes (interface lost / back, client connect / leave) through
+ * log.h, which never blocks (a line stderr cannot take is dropped and counted).
  */
 #ifndef WETCLUTCH_ECU_BUS_H
 #define WETCLUTCH_ECU_BUS_H

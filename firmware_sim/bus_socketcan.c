@@ -16,6 +16,7 @@
  *   the monitor socket's filter excludes them. */
 #define _DEFAULT_SOURCE
 #include "bus.h"
+#include "log.h"
 #include "wcf_meta.h"
 
 #include <errno.h>
@@ -180,7 +181,7 @@ static void lose(struct ecu_bus *b, const char *why)
 {
     close_sockets(b);
     if (b->st.up) {
-        fprintf(stderr, "wetclutch-ecu: socketcan %s lost (%s); retrying every %llu ms\n", b->ifname, why,
+        ecu_log("wetclutch-ecu: socketcan %s lost (%s); retrying every %llu ms", b->ifname, why,
                 (unsigned long long)(RETRY_NS / 1000000ull));
     }
     b->st.up = false;
@@ -211,7 +212,7 @@ static int sc_open(ecu_bus_t **bus, const char *arg, char *err, size_t err_len)
     unsigned idx = 0;
     b->st.up = if_state(b->ifname, &idx) == 1;
     if (!b->st.up) {
-        fprintf(stderr, "wetclutch-ecu: socketcan %s is down; waiting for it\n", b->ifname);
+        ecu_log("wetclutch-ecu: socketcan %s is down; waiting for it", b->ifname);
         close_sockets(b);
     }
     *bus = b;
@@ -387,9 +388,9 @@ static void sc_service(ecu_bus_t *b, uint64_t now_ns)
     b->next_check_ns = now_ns + CHECK_NS;
     if (b->was_lost) {
         inc(&b->st.recoveries);
-        fprintf(stderr, "wetclutch-ecu: socketcan %s back; socket reopened\n", b->ifname);
+        ecu_log("wetclutch-ecu: socketcan %s back; socket reopened", b->ifname);
     } else {
-        fprintf(stderr, "wetclutch-ecu: socketcan %s is up\n", b->ifname);
+        ecu_log("wetclutch-ecu: socketcan %s is up", b->ifname);
     }
 }
 

@@ -1,7 +1,7 @@
 /* socketcand raw-mode server: the ECU itself is the socketcand endpoint.
  *
  * Spec "socketcand:HOST:PORT" (HOST empty -> 127.0.0.1, "[::1]:PORT" for IPv6, PORT 0 -> a free
- * port). On open one line "socketcand: listening on HOST:PORT" goes to stderr with the bound port.
+ * port). On open one line "socketcand: listening on HOST:PORT" is logged (log.h) with the bound port.
  *
  * Protocol served (linux-can/socketcand doc/protocol.md), per client:
  *   server "< hi >"; client "< open NAME >" -> "< ok >" (any NAME of 1..16 [A-Za-z0-9_.-]; the ECU
@@ -37,6 +37,7 @@
  */
 /* Needs POSIX.1-2008 (build with -D_POSIX_C_SOURCE=200809L, as mk/ecu.mk does). */
 #include "bus.h"
+#include "log.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -259,7 +260,7 @@ static int scd_open(ecu_bus_t **bus, const char *arg, char *err, size_t err_len)
         return ECU_BUS_OPENFAIL;
     }
     b->st.up = true;
-    fprintf(stderr, "socketcand: listening on %s\n", b->where);
+    ecu_log("socketcand: listening on %s", b->where);
     *bus = b;
     return ECU_BUS_OK;
 }
@@ -268,7 +269,7 @@ static int scd_open(ecu_bus_t **bus, const char *arg, char *err, size_t err_len)
 
 static void client_close(ecu_bus_t *b, scd_client_t *c, bool abnormal, const char *why)
 {
-    fprintf(stderr, "socketcand: client %s %s: %s (frames in %u, garbage %u, frames dropped %u)\n", c->peer,
+    ecu_log("socketcand: client %s %s: %s (frames in %u, garbage %u, frames dropped %u)", c->peer,
             abnormal ? "dropped" : "left", why, c->frames_in, c->garbage, c->dropped_out);
     close(c->fd);
     c->fd = -1;
@@ -549,7 +550,7 @@ static bool handle_element(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
     if (c->mode == MODE_NOBUS) {
         if (strcmp(cmd, "open") == 0 && ntok == 2 && valid_bus_name(tok[1])) {
             c->mode = MODE_BCM;
-            fprintf(stderr, "socketcand: client %s opened bus '%s'\n", c->peer, tok[1]);
+            ecu_log("socketcand: client %s opened bus '%s'", c->peer, tok[1]);
             return client_reply(b, c, "< ok >", now_ns);
         }
         count_garbage(b, c);
@@ -676,7 +677,7 @@ static void accept_clients(ecu_bus_t *b, uint64_t now_ns)
                 e == EMFILE || e == ENFILE || e == ENOBUFS || e == ENOMEM) {
                 return;  /* nothing pending, or a transient shortage: try again next step */
             }
-            fprintf(stderr, "socketcand: accept on %s failed: %s; reopening\n", b->where, strerror(e));
+            ecu_log("socketcand: accept on %s failed: %s; reopening", b->where, strerror(e));
             close(b->listen_fd);
             b->listen_fd = -1;
             b->st.up = false;
@@ -696,10 +697,10 @@ static void accept_clients(ecu_bus_t *b, uint64_t now_ns)
         const int sndbuf = SCD_SNDBUF;
         if (c == NULL || !set_nonblock(fd) || setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0) {
             if (c == NULL) {
-                fprintf(stderr, "socketcand: client %s refused: all %d client slots in use\n", peer,
+                ecu_log("socketcand: client %s refused: all %d client slots in use", peer,
                         SCD_MAX_CLIENTS);
             } else {
-                fprintf(stderr, "socketcand: client %s refused: %s\n", peer, strerror(errno));
+                ecu_log("socketcand: client %s refused: %s", peer, strerror(errno));
             }
             inc(&b->st.net_dropped);
             close(fd);
@@ -713,7 +714,7 @@ static void accept_clients(ecu_bus_t *b, uint64_t now_ns)
         c->accepted_ns = now_ns;
         snprintf(c->peer, sizeof c->peer, "%s", peer);
         inc(&b->st.net_clients);
-        fprintf(stderr, "socketcand: client %s connected (%u connected)\n", c->peer, b->st.net_clients);
+        ecu_log("socketcand: client %s connected (%u connected)", c->peer, b->st.net_clients);
         (void)client_reply(b, c, "< hi >", now_ns);
     }
 }
@@ -731,7 +732,7 @@ static void scd_service(ecu_bus_t *b, uint64_t now_ns_unused)
         if (b->listen_fd >= 0) {
             b->st.up = true;
             inc(&b->st.recoveries);
-            fprintf(stderr, "socketcand: listening on %s again\n", b->where);
+            ecu_log("socketcand: listening on %s again", b->where);
         } else {
             b->relisten_at_ns = now_ns + SCD_RELISTEN_NS;
         }

@@ -14,12 +14,14 @@
 #include "bus.h"
 #include "config.h"
 #include "ecu.h"
+#include "log.h"
 #include "offline.h"
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_CONFIG = 3, EXIT_BUS = 4, EXIT_IO = 5 };
 
 #define RX_PER_STEP 128         /* bounded work per step; the rest waits for the next step */
 #define MAX_BEHIND_STEPS 100u   /* model steps caught up at once after a stall; beyond: skipped */
+#define SUMMARY_WAIT_MS 2000    /* the most the exit waits for stderr to take the summary */
 
 static volatile sig_atomic_t stop_signal = 0;
 
@@ -134,10 +136,15 @@ typedef struct {
     uint64_t frames_in, frames_out, send_dropped, send_down, skipped_steps;
 } loop_counts_t;
 
+/* The exit summary, written like every other line of bus mode: stderr may be a pipe nobody
+ * reads, so it gets a bounded time and is otherwise lost (the exit is never held up). */
 static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, const char *spec, int sig)
 {
     const ecu_rx_t *rx = &e->rx;
-    fprintf(stderr,
+    static char text[2048];
+    uint64_t log_written = 0, log_dropped = 0;
+    ecu_log_counts(&log_written, &log_dropped);
+    snprintf(text, sizeof text,
             "wetclutch-ecu: %s after %.3f s on %s\n"
             "  steps %llu (step %.0f us), skipped %llu, overruns %u, worst lateness %.1f us\n"
             "  frames in %llu (accepted %u, own ignored %u), frames out %llu\n"
@@ -146,7 +153,8 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
             "  bus: tx dropped %u (send refused while down %llu), rx overflow %u, recoveries %u, up %s\n"
             "       net garbage %u, clients now %u, accepted %u, dropped %u\n"
             "  model: state %d, pressure %.1f kPa, speeds %.1f/%.1f rpm, torque %.2f N m, hot spot %.2f C,\n"
-            "         energy %.1f J, engagements %u\n",
+            "         energy %.1f J, engagements %u\n"
+            "  log: lines written %llu, dropped %llu\n",
             sig ? signal_name(sig) : "done", wall_s, spec,
             (unsigned long long)e->steps, (double)e->cfg->dt_s * 1e6, (unsigned long long)lc->skipped_steps,
             e->overruns, (double)e->worst_lateness_ns / 1000.0, (unsigned long long)lc->frames_in,
@@ -156,7 +164,9 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
             e->bus.up ? "yes" : "no", e->bus.net_garbage, e->bus.net_clients, e->bus.net_accepted,
             e->bus.net_dropped, (int)e->out.state, (double)e->out.pressure_kPa, (double)e->out.speed_in_rpm,
             (double)e->out.speed_out_rpm, (double)e->out.torque_Nm, (double)e->out.temp_max_C,
-            (double)e->out.energy_total_J, e->out.engagements);
+            (double)e->out.energy_total_J, e->out.engagements, (unsigned long long)log_written,
+            (unsigned long long)log_dropped);
+    ecu_log_finish(text, SUMMARY_WAIT_MS);
 }
 
 static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
@@ -185,8 +195,8 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
     const uint64_t end_ns = duration_s > 0.0 ? (uint64_t)(duration_s * 1e9) : UINT64_MAX;
     loop_counts_t lc;
     memset(&lc, 0, sizeof lc);
-    fprintf(stderr, "wetclutch-ecu: running on %s, step %llu us, config %s\n", spec,
-            (unsigned long long)(step_ns / 1000u), cfg->path);
+    ecu_log("wetclutch-ecu: running on %s, step %llu us, config %s", spec, (unsigned long long)(step_ns / 1000u),
+            cfg->path);
     const uint64_t t0 = mono_ns();
     uint64_t deadline = t0;   /* absolute wake-up time of the next step */
     uint64_t model_ns = 0;    /* time (since t0) of the next model step */
@@ -241,6 +251,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
         ecu_bus_stats_t bst;
         ecu_bus_stats(&bus, &bst);
         ecu_note_bus(&ecu, &bst, now);
+        ecu_log_flush();
         const uint64_t done = mono_ns();
         deadline += step_ns;
         ecu_note_overrun(&ecu, lateness, done > deadline, now);

@@ -11,9 +11,11 @@ TEST_TARGETS += test-socketcand
 
 socketcand-driver: $(SCD_ECHO)
 
-$(SCD_ECHO): $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(ROOT)/firmware_sim/bus.h
+SCD_LOG   := $(ROOT)/firmware_sim/log.c
+
+$(SCD_ECHO): $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(SCD_LOG) $(ROOT)/firmware_sim/bus.h $(ROOT)/firmware_sim/log.h
 	@mkdir -p $(@D)
-	$(CC) $(STRICT_CFLAGS) -O2 -g -D_POSIX_C_SOURCE=200809L -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC)
+	$(CC) $(STRICT_CFLAGS) -O2 -g -D_POSIX_C_SOURCE=200809L -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(SCD_LOG)
 
 # The backend must stay clean under both compilers (and a few more warnings than the strict set).
 $(SCD_BUILD)/bus_socketcand.%.o: $(SCD_SRC) $(ROOT)/firmware_sim/bus.h
