@@ -118,3 +118,159 @@ def test_stderr_pipe_nobody_reads_never_stops_the_loop():
         assert re.search(r"clients now 0, accepted 1001,", err), err[-2000:]
     finally:
         kill(proc)
+
+
+class GoodClient:
+    """python-can's own socketcand client, reading Status and DiagRt."""
+
+    def __init__(self, port: int) -> None:
+        import logging
+
+        import can
+
+        logging.getLogger("can").setLevel(logging.ERROR)
+        self.bus = can.Bus(interface="socketcand", host="127.0.0.1", port=port, channel="vcan0")
+        self.status: list[tuple[float, int]] = []     # (ECU send time, E2E counter)
+        self.diag_rt: list[tuple[float, dict]] = []   # (ECU send time, signals)
+
+    def collect(self, seconds: float) -> None:
+        from traffic import DBC, MSG, STATUS_ID
+
+        rt = MSG["DiagRt"].frame_id
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            m = self.bus.recv(0.1)
+            if m is None:
+                continue
+            if m.arbitration_id == STATUS_ID:
+                self.status.append((m.timestamp, m.data[1] & 0x0F))
+            elif m.arbitration_id == rt:
+                self.diag_rt.append((m.timestamp, DBC.decode_message(rt, m.data, decode_choices=False)))
+
+    def overrun_fraction(self, t0: float, t1: float) -> float:
+        """Overruns per step between the first and the last DiagRt sent in [t0, t1] (1 ms steps)."""
+        d = [(ts, s) for ts, s in self.diag_rt if t0 <= ts <= t1]
+        assert len(d) >= 2, self.diag_rt
+        (ta, a), (tb, b) = d[0], d[-1]
+        return (b["Overruns"] - a["Overruns"]) / ((tb - ta) / 0.001)
+
+    def close(self) -> None:
+        self.bus.shutdown()
+
+
+def test_flooding_clients_do_not_starve_the_loop_or_a_good_client(ecu):
+    """14 clients flood as fast as the endpoint takes frames (and read everything they get, so none
+    is dropped for not reading); a 15th, python-can's own client, must still receive Status.
+
+    Overruns: each step the endpoint handles a bounded number of client elements (a fair share
+    each), so a flood adds a bounded amount of work per step, far below the 1 ms step. What this
+    shared machine adds (other processes, the flooders themselves) is measured in a quiet phase
+    just before; the flood may add at most 3 % of the steps on top of it. (Unbounded, the
+    14 flooders made 19 % of the steps overrun and the good client got 40 % of Status.)"""
+    from traffic import Flooders, status_counter_losses
+
+    good = GoodClient(ecu.port)
+    flood = None
+    try:
+        t_quiet = time.time()
+        good.collect(4.0)
+        flood = Flooders(ecu.port, 14, b"< send 123 8 11 22 33 44 55 66 77 88 >")
+        flood.start()
+        time.sleep(0.5)  # flooding in full swing
+        t0 = time.time()
+        good.collect(8.0)
+        t1 = time.time()
+        sent = flood.elements_sent()
+    finally:
+        if flood is not None:
+            flood.stop()
+        good.close()
+    assert ecu.stop() == 0
+    # Every flooder was served (a fair share is no starvation of the flooders either).
+    assert flood.closed == 0 and min(sent) > 1000, sent
+    # Status sent in the window (ECU timestamps; the last second may still be in flight).
+    window = [c for ts, c in good.status if t0 <= ts <= t1 - 1.0]
+    expected = (t1 - 1.0 - t0) / STATUS_PERIOD_S
+    assert len(window) >= 0.95 * expected, (len(window), expected)
+    assert status_counter_losses(window) <= 0.05 * len(window)
+    quiet = good.overrun_fraction(t_quiet, t0 - 0.5)
+    flooded = good.overrun_fraction(t0, t1)
+    assert flooded <= quiet + 0.03, (quiet, flooded)
+
+
+SLOTS = 16
+REFUSAL = b"< error all 16 client slots in use >"
+
+
+def test_idle_clients_are_closed_and_free_their_slots(ecu, raw_clients):
+    """16 clients open the bus and go quiet without entering raw mode: each is closed 5 s after its
+    last element, and the slots serve new clients again."""
+    idle = []
+    for _ in range(SLOTS):
+        c = raw_clients(ecu.port)
+        assert c.recv_once() == b"< hi >"
+        c.send("< open vcan0 >")
+        assert c.recv_once() == b"< ok >"
+        idle.append(c)
+    t0 = time.monotonic()
+    for c in idle:
+        assert c.read_until_eof(max(0.1, 8.0 - (time.monotonic() - t0))), "an idle client kept its slot"
+    assert 4.5 < time.monotonic() - t0 < 8.0
+    fresh = raw_clients(ecu.port)
+    fresh.handshake()
+    assert frames_in(fresh.read_for(0.3))
+    assert ecu.log().count("idle for 5 s outside raw mode") == SLOTS
+
+
+def test_a_client_beyond_the_slots_is_refused_clearly(ecu, raw_clients):
+    import can
+
+    held = [raw_clients(ecu.port) for _ in range(SLOTS)]
+    for h in held:
+        h.handshake()
+    t0 = time.monotonic()
+    extra = raw_clients(ecu.port)
+    data = extra.read_for(1.0)
+    assert data == REFUSAL, data
+    assert extra.read_until_eof(1.0)
+    assert time.monotonic() - t0 < 1.5
+    # python-can's own client reports it as it is, instead of hanging or a bare reset
+    with pytest.raises(can.CanError, match=re.escape(REFUSAL.decode())):
+        can.Bus(interface="socketcand", host="127.0.0.1", port=ecu.port, channel="vcan0")
+
+
+def test_a_connect_burst_is_answered_at_once(ecu):
+    """100 connects at once: every one is answered ('< hi >' for a free slot, the refusal for the
+    rest) within 0.9 s, i.e. none waits for a TCP SYN retransmission (1 s) behind a short accept
+    backlog."""
+    import selectors
+
+    sel = selectors.DefaultSelector()
+    socks = []
+    t0 = time.monotonic()
+    for _ in range(100):
+        s = socket.socket()
+        s.setblocking(False)
+        s.connect_ex(("127.0.0.1", ecu.port))
+        sel.register(s, selectors.EVENT_READ)
+        socks.append(s)
+    answered: dict[socket.socket, tuple[float, bytes]] = {}
+    try:
+        while len(answered) < len(socks) and time.monotonic() - t0 < 5.0:
+            for key, _ in sel.select(0.05):
+                s = key.fileobj
+                try:
+                    data = s.recv(256)
+                except (BlockingIOError, ConnectionResetError):
+                    data = b""
+                answered[s] = (time.monotonic() - t0, data)
+                sel.unregister(s)
+        times = sorted(t for t, _ in answered.values())
+        replies = [d for _, d in answered.values()]
+        assert len(answered) == 100, f"{100 - len(answered)} connects not answered within 5 s"
+        assert times[-1] < 0.9, times[-10:]
+        assert replies.count(b"< hi >") == SLOTS
+        assert replies.count(REFUSAL) == 100 - SLOTS, set(replies)
+    finally:
+        for s in socks:
+            s.close()
