@@ -132,9 +132,58 @@ static struct timespec to_ts(uint64_t ns)
     return ts;
 }
 
+/* Step work histograms: 10 us bins up to 10 ms, then one overflow bin. Two of them: the wall
+ * time from wake-up to done (what an overrun adds to the lateness), and the CPU time the loop
+ * used in that step (its own work, without the time the scheduler gave to other processes). */
+#define WORK_BIN_NS 10000u
+#define WORK_BINS 1001u
+
+typedef struct {
+    uint64_t max_ns;
+    uint32_t hist[WORK_BINS];   /* steps by their work (saturating) */
+} work_hist_t;
+
 typedef struct {
     uint64_t frames_in, frames_out, send_dropped, send_down, skipped_steps;
+    work_hist_t wall, cpu;
 } loop_counts_t;
+
+static void note_work(work_hist_t *w, uint64_t work_ns)
+{
+    const uint64_t bin = work_ns / WORK_BIN_NS;
+    uint32_t *h = &w->hist[bin < WORK_BINS ? bin : WORK_BINS - 1u];
+    if (*h != UINT32_MAX) {
+        ++*h;
+    }
+    if (work_ns > w->max_ns) {
+        w->max_ns = work_ns;
+    }
+}
+
+/* The upper edge of the bin holding the q-quantile, us. */
+static unsigned work_quantile_us(const work_hist_t *w, double q)
+{
+    uint64_t total = 0;
+    for (size_t i = 0; i < WORK_BINS; ++i) {
+        total += w->hist[i];
+    }
+    const double want = q * (double)total;
+    uint64_t seen = 0;
+    for (size_t i = 0; i < WORK_BINS; ++i) {
+        seen += w->hist[i];
+        if ((double)seen >= want && seen > 0u) {
+            return (unsigned)((i + 1u) * (WORK_BIN_NS / 1000u));
+        }
+    }
+    return 0;
+}
+
+static uint64_t thread_cpu_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
 
 /* The exit summary, written like every other line of bus mode: stderr may be a pipe nobody
  * reads, so it gets a bounded time and is otherwise lost (the exit is never held up). */
@@ -147,6 +196,8 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
     snprintf(text, sizeof text,
             "wetclutch-ecu: %s after %.3f s on %s\n"
             "  steps %llu (step %.0f us), skipped %llu, overruns %u, worst lateness %.1f us\n"
+            "  step work: wall (wake-up to done) p50 <= %u us, p99 <= %u us, max %.1f us;\n"
+            "             CPU p50 <= %u us, p99 <= %u us, max %.1f us\n"
             "  frames in %llu (accepted %u, own ignored %u), frames out %llu\n"
             "  rx: crc errors %u, sequence errors %u, malformed %u, lost frames %u\n"
             "  command timeouts %u, safe state now %s, model faults %u\n"
@@ -157,7 +208,9 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
             "  log: lines written %llu, dropped %llu\n",
             sig ? signal_name(sig) : "done", wall_s, spec,
             (unsigned long long)e->steps, (double)e->cfg->dt_s * 1e6, (unsigned long long)lc->skipped_steps,
-            e->overruns, (double)e->worst_lateness_ns / 1000.0, (unsigned long long)lc->frames_in,
+            e->overruns, (double)e->worst_lateness_ns / 1000.0, work_quantile_us(&lc->wall, 0.5),
+            work_quantile_us(&lc->wall, 0.99), (double)lc->wall.max_ns / 1000.0, work_quantile_us(&lc->cpu, 0.5),
+            work_quantile_us(&lc->cpu, 0.99), (double)lc->cpu.max_ns / 1000.0, (unsigned long long)lc->frames_in,
             rx->accepted, rx->ignored_own, (unsigned long long)lc->frames_out, rx->crc_errors, rx->seq_errors,
             rx->malformed, rx->lost_frames, e->sup.timeouts, e->sup.safe ? "yes" : "no", e->model_faults,
             e->bus.tx_dropped, (unsigned long long)lc->send_down, e->bus.rx_overflow, e->bus.recoveries,
@@ -193,7 +246,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
 
     const uint64_t step_ns = (uint64_t)((double)cfg->dt_s * 1e9 + 0.5);
     const uint64_t end_ns = duration_s > 0.0 ? (uint64_t)(duration_s * 1e9) : UINT64_MAX;
-    loop_counts_t lc;
+    static loop_counts_t lc;   /* static: the histogram stays off the stack */
     memset(&lc, 0, sizeof lc);
     ecu_log("wetclutch-ecu: running on %s, step %llu us, config %s", spec, (unsigned long long)(step_ns / 1000u),
             cfg->path);
@@ -207,6 +260,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
             continue;   /* the loop condition sees the signal */
         }
         const uint64_t wake = mono_ns();
+        const uint64_t cpu_at_wake = thread_cpu_ns();
         const uint64_t lateness = wake > deadline ? wake - deadline : 0u;
         /* Wall time since start: frames are stamped, supervised and sent by it, so a stalled
          * loop neither fakes a command timeout nor sends frames late in bursts. */
@@ -253,6 +307,8 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
         ecu_note_bus(&ecu, &bst, now);
         ecu_log_flush();
         const uint64_t done = mono_ns();
+        note_work(&lc.wall, done - wake);
+        note_work(&lc.cpu, thread_cpu_ns() - cpu_at_wake);
         deadline += step_ns;
         ecu_note_overrun(&ecu, lateness, done > deadline, now);
         if (done > deadline) {
