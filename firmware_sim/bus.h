@@ -59,7 +59,8 @@ typedef struct {
     int  (*open)(ecu_bus_t **bus, const char *arg, char *err, size_t err_len);
     int  (*recv)(ecu_bus_t *bus, ecu_frame_t *frame);
     int  (*send)(ecu_bus_t *bus, const ecu_frame_t *frame);
-    /* Housekeeping once per step: accept clients, detect a lost interface, reopen it. */
+    /* Housekeeping once per step, after the step's sends: accept clients, detect a lost
+     * interface, reopen it; socketcand writes the step's frames to its clients here. */
     void (*service)(ecu_bus_t *bus, uint64_t now_ns);
     void (*stats)(const ecu_bus_t *bus, ecu_bus_stats_t *stats);
     void (*close)(ecu_bus_t *bus);

@@ -11,8 +11,28 @@
  *   mode they get "< error ... >", in raw mode they are only counted (python-can parses any
  *   "< error" element as an error frame and fails on text).
  *
+ * The protocol text (lexer, element parser, frame text) is scd_proto.c; this file is the server.
+ *
  * The bus semantics: every ECU frame goes to every raw-mode client; a frame sent by one client
  * goes to the ECU (recv) and to every other raw-mode client, as on a CAN bus without loopback.
+ *
+ * Bounded work per service() call (one per ECU step), whatever the clients do:
+ *   - fair share: at most SCD_RX_PER_SERVICE client elements per call, split evenly over the
+ *     connected clients (at least SCD_RX_MIN_SHARE each), the first client served rotating; a
+ *     client's bytes beyond its share wait in its read buffer and then in the kernel, so TCP
+ *     flow control slows a flooding sender instead of the loop or the other clients;
+ *   - at most SCD_READ_CHUNK bytes read and one write per client: the ECU's frames in the
+ *     same call, frames relayed from other clients in batches (SCD_RELAY_BATCH bytes or
+ *     SCD_RELAY_DELAY_NS);
+ *   - relayed frames may fill a client's output buffer only up to SCD_OUT_CAP - SCD_OUT_RESERVE,
+ *     so a client too slow for the others' traffic still gets every ECU frame (those that do
+ *     not fit are dropped for that client and counted in tx_dropped);
+ *   - at most SCD_ACCEPT_PER_CALL connects accepted; the kernel holds SCD_BACKLOG more.
+ * Slot policy (SCD_MAX_CLIENTS slots): a client must `open` a bus within SCD_HANDSHAKE_NS of
+ * connecting; outside raw mode (bus opened, BCM mode) it is closed after SCD_IDLE_NS without a
+ * complete element; in raw mode it is served as long as it reads (no write progress for
+ * SCD_STALL_NS: closed). A connect while every slot is taken gets
+ * "< error all 16 client slots in use >" and is closed at once.
  *
  * Counting (ecu_bus_stats_t):
  *   rx_frames    frames handed to the ECU by recv()
@@ -24,7 +44,8 @@
  *                elements, an element cut by the client's disconnect
  *   net_accepted clients accepted since start; net_clients clients connected now
  *   net_dropped  clients the server closed or lost abnormally: slots full, bad open, handshake
- *                not done in SCD_HANDSHAKE_NS, no write progress for SCD_STALL_NS, a read/write
+ *                not done in SCD_HANDSHAKE_NS, idle outside raw mode for SCD_IDLE_NS, no write
+ *                progress for SCD_STALL_NS, a read/write
  *                error, or EOF/reset before `open` or in the middle of an element. A client that
  *                closes (or resets) between elements after `open` has left the bus: not counted.
  *   recoveries   the listening socket failed and was reopened
@@ -38,6 +59,7 @@
 /* Needs POSIX.1-2008 (build with -D_POSIX_C_SOURCE=200809L, as mk/ecu.mk does). */
 #include "bus.h"
 #include "log.h"
+#include "scd_proto.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -55,37 +77,45 @@
 
 #define SCD_DEFAULT_HOST      "127.0.0.1"
 #define SCD_MAX_CLIENTS       16
-#define SCD_ELEM_MAX          128                   /* bytes of one element, '<' to '>' */
+#define SCD_BACKLOG           128                   /* connects the kernel holds until accepted */
+#define SCD_ACCEPT_PER_CALL   16                    /* accepted (or refused) per service() */
 #define SCD_READ_CHUNK        4096                  /* bytes read per client per service() */
+#define SCD_RX_PER_SERVICE    16                    /* client elements handled per service(), shared */
+#define SCD_RX_MIN_SHARE      1                     /* ... at least this many per client */
 #define SCD_OUT_CAP           32768                 /* per-client output buffer */
+#define SCD_OUT_RESERVE       8192                  /* ... of it only for the ECU's own frames */
 #define SCD_SNDBUF            32768                 /* kernel send buffer asked per client */
+#define SCD_RELAY_BATCH       2048                  /* relayed frames are written once this much ... */
+#define SCD_RELAY_DELAY_NS    (2ULL * 1000000ULL)   /* ... or this long is queued (own frames: at once) */
 #define SCD_RXQ_LEN           256                   /* client -> ECU frames */
-#define SCD_ACCEPT_PER_CALL   4
-#define SCD_MAX_TOKENS        12
 #define SCD_HANDSHAKE_NS      (5ULL * 1000000000ULL)
+#define SCD_IDLE_NS           (5ULL * 1000000000ULL)
 #define SCD_STALL_NS          (3ULL * 1000000000ULL)
 #define SCD_RAW_GRACE_NS      (100ULL * 1000000ULL)
 #define SCD_RELISTEN_NS       (1ULL * 1000000000ULL)
-#define SCD_FRAME_TEXT_MAX    64                    /* "< frame 1FFFFFFF 4294967295.999999 16 hex >" */
+
+#define SCD_STR_(x) #x
+#define SCD_STR(x) SCD_STR_(x)
+#define SCD_SLOTS_TEXT SCD_STR(SCD_MAX_CLIENTS)
 
 #if SCD_RXQ_LEN & (SCD_RXQ_LEN - 1)
 #error "SCD_RXQ_LEN must be a power of two"
 #endif
 
 typedef enum { MODE_NOBUS, MODE_BCM, MODE_RAW } scd_mode_t;
-typedef enum { LEX_IDLE, LEX_IN, LEX_SKIP, LEX_JUNK } scd_lex_t;
 
 typedef struct {
     int fd;                      /* -1: free slot */
     scd_mode_t mode;
-    scd_lex_t lex;
+    scd_lexer_t lx;
     char peer[64];
     uint64_t accepted_ns;
+    uint64_t last_elem_ns;       /* the last complete element (or the accept) */
     uint64_t raw_from_ns;        /* frames go out from this time on (MODE_RAW) */
     uint64_t last_progress_ns;   /* last write that moved bytes, or when the buffer became non-empty */
+    uint64_t queued_since_ns;    /* when the output buffer last became non-empty */
+    bool own_pending;            /* an ECU frame is queued: write in this service() */
     bool closing;                /* close once the output buffer is flushed (after an error reply) */
-    char elem[SCD_ELEM_MAX + 1];
-    size_t elem_len;
     char rbuf[SCD_READ_CHUNK];
     size_t rpos, rlen;
     char out[SCD_OUT_CAP];
@@ -102,6 +132,7 @@ struct ecu_bus {
     ecu_frame_t rxq[SCD_RXQ_LEN];
     uint32_t rxq_head, rxq_tail;  /* free-running; count = tail - head */
     ecu_bus_stats_t st;
+    size_t next_first;            /* the client served first in the next service() (round robin) */
     scd_client_t cl[SCD_MAX_CLIENTS];
 };
 
@@ -160,7 +191,7 @@ static int listen_on(ecu_bus_t *b, char *err, size_t err_len)
         close(fd);
         return -1;
     }
-    if (listen(fd, SCD_MAX_CLIENTS) != 0 || !set_nonblock(fd)) {
+    if (listen(fd, SCD_BACKLOG) != 0 || !set_nonblock(fd)) {
         snprintf(err, err_len, "socketcand: cannot listen on %s: %s", b->where, strerror(errno));
         close(fd);
         return -1;
@@ -284,7 +315,7 @@ static void client_close(ecu_bus_t *b, scd_client_t *c, bool abnormal, const cha
 /* The peer went away (EOF or reset): a fault only if it was mid-element or never opened a bus. */
 static void client_gone(ecu_bus_t *b, scd_client_t *c)
 {
-    if (c->lex == LEX_IN || c->lex == LEX_SKIP) {
+    if (scd_lex_inside(&c->lx)) {
         inc(&b->st.net_garbage);
         inc(&c->garbage);
         client_close(b, c, true, "disconnected in the middle of an element");
@@ -332,10 +363,12 @@ static bool client_flush(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
     return true;
 }
 
-/* Queues text whole or not at all. */
-static bool client_queue(scd_client_t *c, const char *text, size_t len, uint64_t now_ns)
+/* Queues text whole or not at all. Frames relayed from other clients may fill the buffer only up
+ * to SCD_OUT_CAP - SCD_OUT_RESERVE: the rest is kept for the ECU's own frames and replies, so a
+ * client that cannot keep up with the relayed traffic of others still gets every Status. */
+static bool client_queue(scd_client_t *c, const char *text, size_t len, bool relayed, uint64_t now_ns)
 {
-    if (c->out_len + len > SCD_OUT_CAP) {
+    if (c->out_len + len > (relayed ? SCD_OUT_CAP - SCD_OUT_RESERVE : SCD_OUT_CAP)) {
         return false;
     }
     if (c->out_head + c->out_len + len > SCD_OUT_CAP) {
@@ -344,6 +377,7 @@ static bool client_queue(scd_client_t *c, const char *text, size_t len, uint64_t
     }
     if (c->out_len == 0) {
         c->last_progress_ns = now_ns;
+        c->queued_since_ns = now_ns;
     }
     memcpy(c->out + c->out_head + c->out_len, text, len);
     c->out_len += len;
@@ -353,144 +387,47 @@ static bool client_queue(scd_client_t *c, const char *text, size_t len, uint64_t
 /* A reply is always written by itself (see the pitfall at the top). */
 static bool client_reply(ecu_bus_t *b, scd_client_t *c, const char *text, uint64_t now_ns)
 {
-    (void)client_queue(c, text, strlen(text), now_ns);
+    (void)client_queue(c, text, strlen(text), false, now_ns);
     return client_flush(b, c, now_ns);
 }
 
-static size_t format_frame(char *buf, size_t len, const ecu_frame_t *f)
-{
-    static const char hex[] = "0123456789ABCDEF";
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    int n;
-    if (f->extended) {
-        n = snprintf(buf, len, "< frame %08lX %lld.%06ld ", (unsigned long)(f->id & 0x1FFFFFFFUL),
-                     (long long)ts.tv_sec, (long)(ts.tv_nsec / 1000L));
-    } else {
-        n = snprintf(buf, len, "< frame %03lX %lld.%06ld ", (unsigned long)(f->id & 0x7FFUL), (long long)ts.tv_sec,
-                     (long)(ts.tv_nsec / 1000L));
-    }
-    if (n < 0 || (size_t)n + 2U * (size_t)f->dlc + 3U > len) {
-        return 0;
-    }
-    size_t k = (size_t)n;
-    for (size_t i = 0; i < f->dlc; ++i) {
-        buf[k++] = hex[f->data[i] >> 4];
-        buf[k++] = hex[f->data[i] & 0x0F];
-    }
-    /* socketcand writes " >" after the data even for DLC 0; python-can needs that space. */
-    buf[k++] = ' ';
-    buf[k++] = '>';
-    buf[k] = '\0';
-    return k;
-}
-
-/* Queues a frame for every raw-mode client except `from`, writing at once if flush (ECU frames:
- * low latency); client echoes are written once per client at the end of service(), so a burst
+/* Queues a frame for every raw-mode client except `from` (NULL: an ECU frame). Everything is
+ * written at the end of service(), once per client: the ECU's frames in the same step (the loop
+ * calls service() right after its sends), frames relayed from clients in batches. So a burst
  * of N frames costs one send() per client, not N. Returns the number of clients for which the
  * frame was dropped (buffer full). */
-static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t *from, bool flush,
-                          uint64_t now_ns)
+static uint32_t broadcast(ecu_bus_t *b, const ecu_frame_t *f, const scd_client_t *from, uint64_t now_ns)
 {
     char text[SCD_FRAME_TEXT_MAX];
     size_t len = 0;
     uint32_t dropped = 0;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
     for (size_t i = 0; i < SCD_MAX_CLIENTS; ++i) {
         scd_client_t *c = &b->cl[i];
         if (c == from || c->fd < 0 || c->mode != MODE_RAW) {
             continue;
         }
         if (len == 0) {
-            len = format_frame(text, sizeof text, f);
+            len = scd_format_frame(text, sizeof text, f, &ts);
             if (len == 0) {
                 return 0;
             }
         }
-        if (!client_queue(c, text, len, now_ns)) {
+        if (!client_queue(c, text, len, from != NULL, now_ns)) {
             inc(&c->dropped_out);
             inc(&b->st.tx_dropped);
             ++dropped;
             continue;
         }
-        if (flush) {
-            (void)client_flush(b, c, now_ns);
+        if (from == NULL) {
+            c->own_pending = true;
         }
     }
     return dropped;
 }
 
 /* ---- parsing ---- */
-
-static bool parse_hex(const char *t, size_t max_digits, uint32_t *v)
-{
-    const size_t n = strlen(t);
-    if (n == 0 || n > max_digits) {
-        return false;
-    }
-    uint32_t acc = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const char ch = t[i];
-        uint32_t d;
-        if (ch >= '0' && ch <= '9') {
-            d = (uint32_t)(ch - '0');
-        } else if (ch >= 'a' && ch <= 'f') {
-            d = (uint32_t)(ch - 'a' + 10);
-        } else if (ch >= 'A' && ch <= 'F') {
-            d = (uint32_t)(ch - 'A' + 10);
-        } else {
-            return false;
-        }
-        acc = (acc << 4) | d;
-    }
-    *v = acc;
-    return true;
-}
-
-/* "send ID DLC B.." -> frame. ID: 8 hex digits = extended (socketcand's rule), 1..7 = standard. */
-static bool parse_send(char *const tok[], size_t ntok, ecu_frame_t *f)
-{
-    uint32_t id;
-    uint32_t dlc;
-    if (ntok < 3 || !parse_hex(tok[1], 8, &id)) {
-        return false;
-    }
-    memset(f, 0, sizeof *f);
-    f->extended = strlen(tok[1]) == 8;
-    if ((f->extended && id > 0x1FFFFFFFUL) || (!f->extended && id > 0x7FFUL)) {
-        return false;
-    }
-    /* The DLC is decimal in socketcand and hex in python-can: both agree on 0..8. */
-    if (!parse_hex(tok[2], 1, &dlc) || dlc > 8 || ntok != 3 + dlc) {
-        return false;
-    }
-    for (size_t i = 0; i < dlc; ++i) {
-        uint32_t byte;
-        if (!parse_hex(tok[3 + i], 2, &byte)) {
-            return false;
-        }
-        f->data[i] = (uint8_t)byte;
-    }
-    f->id = id;
-    f->dlc = (uint8_t)dlc;
-    return true;
-}
-
-static bool valid_bus_name(const char *s)
-{
-    const size_t n = strlen(s);
-    if (n == 0 || n > 16) {
-        return false;
-    }
-    for (size_t i = 0; i < n; ++i) {
-        const char ch = s[i];
-        const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-                        ch == '_' || ch == '.' || ch == '-';
-        if (!ok) {
-            return false;
-        }
-    }
-    return true;
-}
 
 static void count_garbage(ecu_bus_t *b, scd_client_t *c)
 {
@@ -507,129 +444,84 @@ static void client_frame_in(ecu_bus_t *b, scd_client_t *c, const ecu_frame_t *f,
     } else {
         inc(&b->st.rx_overflow);
     }
-    (void)broadcast(b, f, c, false, now_ns);
+    (void)broadcast(b, f, c, now_ns);
 }
 
-/* Handles one complete element in c->elem. Returns false if the client was closed. */
+/* Handles the element the lexer completed. Returns false if the client was closed. */
 static bool handle_element(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
 {
-    char *tok[SCD_MAX_TOKENS];
-    size_t ntok = 0;
-    /* elem is "<...>"; tokenize what is between. */
-    c->elem[c->elem_len - 1] = '\0';
-    char *p = c->elem + 1;
-    for (;;) {
-        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n') {
-            ++p;
-        }
-        if (*p == '\0') {
-            break;
-        }
-        if (ntok == SCD_MAX_TOKENS) {
-            count_garbage(b, c);
-            return true;
-        }
-        tok[ntok++] = p;
-        while (*p != '\0' && *p != ' ' && *p != '\t' && *p != '\r' && *p != '\n') {
-            ++p;
-        }
-        if (*p != '\0') {
-            *p++ = '\0';
-        }
-    }
-    if (ntok == 0) {
+    scd_cmd_t cmd;
+    scd_parse_element(c->lx.elem, &cmd);
+    c->last_elem_ns = now_ns;
+    const bool raw = c->mode == MODE_RAW;
+    if (cmd.kind == SCD_CMD_EMPTY || cmd.kind == SCD_CMD_TOO_MANY) {
         count_garbage(b, c);
         return true;
     }
-    const char *cmd = tok[0];
-    const bool raw = c->mode == MODE_RAW;
-
-    if (strcmp(cmd, "echo") == 0 && ntok == 1) {
+    if (cmd.kind == SCD_CMD_ECHO) {
         return client_reply(b, c, "< echo >", now_ns);
     }
     if (c->mode == MODE_NOBUS) {
-        if (strcmp(cmd, "open") == 0 && ntok == 2 && valid_bus_name(tok[1])) {
+        if (cmd.kind == SCD_CMD_OPEN) {
             c->mode = MODE_BCM;
-            ecu_log("socketcand: client %s opened bus '%s'", c->peer, tok[1]);
+            ecu_log("socketcand: client %s opened bus '%s'", c->peer, cmd.bus);
             return client_reply(b, c, "< ok >", now_ns);
         }
         count_garbage(b, c);
-        if (strcmp(cmd, "open") == 0) {
+        if (cmd.kind == SCD_CMD_OPEN_BAD) {
             c->closing = true;  /* socketcand ends the connection when open fails */
             return client_reply(b, c, "< error could not open bus >", now_ns);
         }
         return client_reply(b, c, "< error unknown command >", now_ns);
     }
-    if (strcmp(cmd, "send") == 0) {
-        ecu_frame_t f;
-        if (parse_send(tok, ntok, &f)) {
-            client_frame_in(b, c, &f, now_ns);
-        } else {
-            count_garbage(b, c);
-        }
+    switch (cmd.kind) {
+    case SCD_CMD_SEND:
+        client_frame_in(b, c, &cmd.frame, now_ns);
         return true;
-    }
-    if (strcmp(cmd, "rawmode") == 0 && ntok == 1) {
+    case SCD_CMD_SEND_BAD:
+        count_garbage(b, c);
+        return true;
+    case SCD_CMD_RAWMODE: {
         c->mode = MODE_RAW;
         c->raw_from_ns = 0;
         const bool alive = client_reply(b, c, "< ok >", now_ns);
         c->raw_from_ns = now_ns + SCD_RAW_GRACE_NS;
         return alive;
     }
-    if (strcmp(cmd, "bcmmode") == 0 && ntok == 1) {
+    case SCD_CMD_BCMMODE:
         c->mode = MODE_BCM;
         return client_reply(b, c, "< ok >", now_ns);
+    case SCD_CMD_EMPTY:
+    case SCD_CMD_TOO_MANY:
+    case SCD_CMD_ECHO:
+    case SCD_CMD_OPEN:
+    case SCD_CMD_OPEN_BAD:
+    case SCD_CMD_UNKNOWN:
+        break;
     }
     count_garbage(b, c);
     return raw ? true : client_reply(b, c, "< error unknown command >", now_ns);
 }
 
-/* Feeds bytes from rbuf to the element lexer. Stops early after a reply outside raw mode so
- * that the next handshake reply is never written behind another one. */
-static bool client_parse(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
+/* Feeds bytes from rbuf to the element lexer, handling at most *budget elements (decremented).
+ * Stops early after a reply outside raw mode so that the next handshake reply is never written
+ * behind another one. Returns false if the client was closed. */
+static bool client_parse(ecu_bus_t *b, scd_client_t *c, unsigned *budget, uint64_t now_ns)
 {
-    while (c->rpos < c->rlen) {
+    while (c->rpos < c->rlen && *budget > 0u) {
         if (c->mode != MODE_RAW && c->out_len > 0) {
             return true;
         }
-        const char ch = c->rbuf[c->rpos++];
-        const bool space = ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n';
-        switch (c->lex) {
-        case LEX_IDLE:
-        case LEX_JUNK:
-            if (ch == '<') {
-                c->lex = LEX_IN;
-                c->elem[0] = '<';
-                c->elem_len = 1;
-            } else if (!space && c->lex == LEX_IDLE) {
-                count_garbage(b, c);  /* one count per run of junk between elements */
-                c->lex = LEX_JUNK;
-            }
+        switch (scd_lex_push(&c->lx, c->rbuf[c->rpos++])) {
+        case SCD_LEX_NOTHING:
             break;
-        case LEX_IN:
-            if (ch == '>') {
-                c->elem[c->elem_len++] = '>';
-                c->lex = LEX_IDLE;
-                if (!handle_element(b, c, now_ns)) {
-                    return false;
-                }
-            } else if (ch == '<') {
-                count_garbage(b, c);  /* unterminated element; resynchronise here */
-                c->elem_len = 1;
-            } else if ((!space && (ch < 0x21 || ch > 0x7E)) || c->elem_len >= SCD_ELEM_MAX - 1) {
-                count_garbage(b, c);
-                c->lex = LEX_SKIP;
-            } else {
-                c->elem[c->elem_len++] = ch;
-            }
+        case SCD_LEX_GARBAGE:
+            count_garbage(b, c);
             break;
-        case LEX_SKIP:
-            if (ch == '>') {
-                c->lex = LEX_IDLE;
-            } else if (ch == '<') {
-                c->lex = LEX_IN;
-                c->elem[0] = '<';
-                c->elem_len = 1;
+        case SCD_LEX_ELEMENT:
+            --*budget;
+            if (!handle_element(b, c, now_ns)) {
+                return false;
             }
             break;
         }
@@ -637,18 +529,20 @@ static bool client_parse(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
     return true;
 }
 
-/* Reads at most one chunk and parses it. */
-static void client_read(ecu_bus_t *b, scd_client_t *c, uint64_t now_ns)
+/* Handles at most budget elements: first what is left of the last chunk read; only when that is
+ * used up, one more chunk. What the budget leaves waits in rbuf, and the rest in the kernel:
+ * TCP flow control then slows a flooding sender down, instead of the loop. */
+static void client_read(ecu_bus_t *b, scd_client_t *c, unsigned budget, uint64_t now_ns)
 {
     if (c->rpos < c->rlen) {
-        (void)client_parse(b, c, now_ns);
+        (void)client_parse(b, c, &budget, now_ns);
         return;
     }
     const ssize_t n = recv(c->fd, c->rbuf, sizeof c->rbuf, MSG_DONTWAIT);
     if (n > 0) {
         c->rpos = 0;
         c->rlen = (size_t)n;
-        (void)client_parse(b, c, now_ns);
+        (void)client_parse(b, c, &budget, now_ns);
         return;
     }
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) {
@@ -695,13 +589,18 @@ static void accept_clients(ecu_bus_t *b, uint64_t now_ns)
         }
         const int one = 1;
         const int sndbuf = SCD_SNDBUF;
-        if (c == NULL || !set_nonblock(fd) || setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0) {
-            if (c == NULL) {
-                ecu_log("socketcand: client %s refused: all %d client slots in use", peer,
-                        SCD_MAX_CLIENTS);
-            } else {
-                ecu_log("socketcand: client %s refused: %s", peer, strerror(errno));
-            }
+        if (c == NULL) {
+            /* Told at once, in the protocol's words, instead of waiting in the backlog: python-can
+             * reports "Expected '< hi >' got: '< error all 16 client slots in use >'". */
+            static const char full[] = "< error all " SCD_SLOTS_TEXT " client slots in use >";
+            (void)send(fd, full, sizeof full - 1u, MSG_DONTWAIT | MSG_NOSIGNAL);
+            ecu_log("socketcand: client %s refused: all %d client slots in use", peer, SCD_MAX_CLIENTS);
+            inc(&b->st.net_dropped);
+            close(fd);
+            continue;
+        }
+        if (!set_nonblock(fd) || setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) != 0) {
+            ecu_log("socketcand: client %s refused: %s", peer, strerror(errno));
             inc(&b->st.net_dropped);
             close(fd);
             continue;
@@ -710,8 +609,9 @@ static void accept_clients(ecu_bus_t *b, uint64_t now_ns)
         memset(c, 0, sizeof *c);
         c->fd = fd;
         c->mode = MODE_NOBUS;
-        c->lex = LEX_IDLE;
+        scd_lex_init(&c->lx);
         c->accepted_ns = now_ns;
+        c->last_elem_ns = now_ns;
         snprintf(c->peer, sizeof c->peer, "%s", peer);
         inc(&b->st.net_clients);
         ecu_log("socketcand: client %s connected (%u connected)", c->peer, b->st.net_clients);
@@ -738,24 +638,43 @@ static void scd_service(ecu_bus_t *b, uint64_t now_ns_unused)
         }
     }
     accept_clients(b, now_ns);
-    for (size_t i = 0; i < SCD_MAX_CLIENTS; ++i) {
-        scd_client_t *c = &b->cl[i];
-        if (c->fd < 0 || !client_flush(b, c, now_ns)) {
+    /* Fair share: every client may hand in the same number of elements per call, whatever the
+     * others send, and the total stays bounded (SCD_MAX_CLIENTS * share at worst); the first
+     * client served rotates, so none is always first to the RX queue. */
+    const uint32_t n = b->st.net_clients > 0u ? b->st.net_clients : 1u;
+    const unsigned share = SCD_RX_PER_SERVICE / n > SCD_RX_MIN_SHARE ? SCD_RX_PER_SERVICE / n : SCD_RX_MIN_SHARE;
+    const size_t first = b->next_first;
+    b->next_first = (first + 1u) % SCD_MAX_CLIENTS;
+    for (size_t k = 0; k < SCD_MAX_CLIENTS; ++k) {
+        scd_client_t *c = &b->cl[(first + k) % SCD_MAX_CLIENTS];
+        /* Raw-mode output is written once per call, after the reads below (one send() per
+         * client and step); a handshake reply still pending goes out first. */
+        if (c->fd < 0 || (c->mode != MODE_RAW && !client_flush(b, c, now_ns))) {
             continue;
         }
         if (c->mode == MODE_NOBUS && now_ns - c->accepted_ns > SCD_HANDSHAKE_NS) {
             client_close(b, c, true, "no '< open >' within 5 s");
             continue;
         }
+        if (c->mode == MODE_BCM && now_ns - c->last_elem_ns > SCD_IDLE_NS) {
+            client_close(b, c, true, "idle for 5 s outside raw mode");
+            continue;
+        }
         if (c->out_len > 0 && now_ns - c->last_progress_ns > SCD_STALL_NS) {
             client_close(b, c, true, "not reading (no write progress for 3 s)");
             continue;
         }
-        client_read(b, c, now_ns);
+        client_read(b, c, share, now_ns);
     }
+    /* One write per client: at once if an ECU frame waits (it takes the relayed frames along),
+     * else relayed frames in batches; a send() per client and step would cost more than
+     * everything else in the loop under a flood. */
     for (size_t i = 0; i < SCD_MAX_CLIENTS; ++i) {
-        if (b->cl[i].fd >= 0 && b->cl[i].out_len > 0) {
-            (void)client_flush(b, &b->cl[i], now_ns);  /* the echoes queued above */
+        scd_client_t *c = &b->cl[i];
+        if (c->fd >= 0 && (c->closing || c->own_pending || c->out_len >= SCD_RELAY_BATCH ||
+                           (c->out_len > 0 && now_ns - c->queued_since_ns >= SCD_RELAY_DELAY_NS))) {
+            c->own_pending = false;
+            (void)client_flush(b, c, now_ns);
         }
     }
 }
@@ -786,7 +705,7 @@ static int scd_send(ecu_bus_t *b, const ecu_frame_t *frame)
         return ECU_BUS_DROPPED;
     }
     inc(&b->st.tx_frames);
-    return broadcast(b, frame, NULL, true, mono_ns()) > 0 ? ECU_BUS_DROPPED : ECU_BUS_OK;
+    return broadcast(b, frame, NULL, mono_ns()) > 0 ? ECU_BUS_DROPPED : ECU_BUS_OK;
 }
 
 static void scd_stats(const ecu_bus_t *b, ecu_bus_stats_t *stats)

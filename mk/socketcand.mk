@@ -11,14 +11,15 @@ TEST_TARGETS += test-socketcand
 
 socketcand-driver: $(SCD_ECHO)
 
-SCD_LOG   := $(ROOT)/firmware_sim/log.c
+# the backend's own modules: protocol text and the non-blocking log
+SCD_DEPS  := $(ROOT)/firmware_sim/scd_proto.c $(ROOT)/firmware_sim/log.c
 
-$(SCD_ECHO): $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(SCD_LOG) $(ROOT)/firmware_sim/bus.h $(ROOT)/firmware_sim/log.h
+$(SCD_ECHO): $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(SCD_DEPS) $(wildcard $(ROOT)/firmware_sim/*.h)
 	@mkdir -p $(@D)
-	$(CC) $(STRICT_CFLAGS) -O2 -g -D_POSIX_C_SOURCE=200809L -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(SCD_LOG)
+	$(CC) $(STRICT_CFLAGS) -O2 -g -D_POSIX_C_SOURCE=200809L -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/socketcand/scd_echo.c $(SCD_SRC) $(SCD_DEPS)
 
 # The backend must stay clean under both compilers (and a few more warnings than the strict set).
-$(SCD_BUILD)/bus_socketcand.%.o: $(SCD_SRC) $(ROOT)/firmware_sim/bus.h
+$(SCD_BUILD)/bus_socketcand.%.o: $(SCD_SRC) $(ROOT)/firmware_sim/bus.h $(ROOT)/firmware_sim/scd_proto.h
 	@mkdir -p $(@D)
 	$* $(STRICT_CFLAGS) -Wswitch-enum -Wcast-align -Wmissing-declarations -O2 -D_POSIX_C_SOURCE=200809L -c -o $@ $<
 

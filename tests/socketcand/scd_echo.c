@@ -3,10 +3,10 @@
  *
  *   scd_echo SPEC [--period-us N] [--burst N] [--rx-budget N] [--seconds S]
  *
- * Every period: service(), then up to --rx-budget frames are taken with recv() (default: all)
- * and each is sent back unchanged with the ID + 1 (so a client can tell the "ECU" reply from
- * the bus echo of another client), then --burst heartbeat frames go out on ID 0x7F0 with an
- * 8-byte big-endian sequence number (default 1 per period). SIGINT/SIGTERM or --seconds end the
+ * Every period, in the ECU loop's order: up to --rx-budget frames are taken with recv() (default:
+ * all) and each is sent back unchanged with the ID + 1 (so a client can tell the "ECU" reply
+ * from the bus echo of another client), then --burst heartbeat frames go out on ID 0x7F0 with
+ * an 8-byte big-endian sequence number (default 1 per period), then service(). SIGINT/SIGTERM or --seconds end the
  * loop; the stats are printed as one "scd_echo: stats k=v ..." line on stderr.
  */
 #include "bus.h"
@@ -96,7 +96,6 @@ int main(int argc, char **argv)
         if (seconds > 0 && now - start_ns >= (uint64_t)seconds * 1000000000ULL) {
             break;
         }
-        ops->service(bus, now);
         ecu_frame_t f;
         for (long n = 0; rx_budget < 0 || n < rx_budget; ++n) {
             if (ops->recv(bus, &f) != ECU_BUS_FRAME) {
@@ -120,6 +119,7 @@ int main(int argc, char **argv)
                 ++send_dropped;
             }
         }
+        ops->service(bus, now);
         next.tv_nsec += period_us * 1000L;
         while (next.tv_nsec >= 1000000000L) {
             next.tv_nsec -= 1000000000L;

@@ -179,3 +179,61 @@ def mixed_elements(rng: random.Random, n: int) -> bytes:
 
 def now() -> float:
     return time.time()
+
+
+def listen_python_can(port: int, seconds: float) -> dict:
+    """python-can's socketcand client for `seconds`: Status (ECU send time, E2E counter) and
+    DiagRt (ECU send time, Overruns) of everything it receives."""
+    import logging
+
+    import can
+
+    logging.getLogger("can").setLevel(logging.ERROR)
+    rt = MSG["DiagRt"].frame_id
+    status, diag_rt = [], []
+    bus = can.Bus(interface="socketcand", host="127.0.0.1", port=port, channel="vcan0")
+    try:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            m = bus.recv(0.1)
+            if m is None:
+                continue
+            if m.arbitration_id == STATUS_ID:
+                status.append((m.timestamp, m.data[1] & 0x0F))
+            elif m.arbitration_id == rt:
+                diag_rt.append((m.timestamp, DBC.decode_message(rt, m.data, decode_choices=False)["Overruns"]))
+    finally:
+        bus.shutdown()
+    return {"status": status, "diag_rt": diag_rt}
+
+
+def main() -> int:
+    """`traffic.py flood PORT N SECONDS [ELEMENT]`: Flooders for SECONDS, then one JSON line
+    {"sent": [...], "closed": k, "recv_bytes": b} on stdout.
+    `traffic.py listen PORT SECONDS`: python-can's client for SECONDS, then one JSON line
+    {"status": [[t, counter], ...], "diag_rt": [[t, overruns], ...]}.
+    Both print {"ready": true} first, once connected. Run them under `nice`, so the load
+    generators take as little CPU as possible from what they measure."""
+    import json
+    import sys
+
+    if len(sys.argv) < 5 and not (len(sys.argv) == 4 and sys.argv[1] == "listen"):
+        print(main.__doc__, file=sys.stderr)
+        return 2
+    if sys.argv[1] == "listen":
+        print(json.dumps({"ready": True}), flush=True)
+        print(json.dumps(listen_python_can(int(sys.argv[2]), float(sys.argv[3]))), flush=True)
+        return 0
+    port, n, seconds = int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
+    element = sys.argv[5].encode() if len(sys.argv) > 5 else b"< send 123 8 11 22 33 44 55 66 77 88 >"
+    f = Flooders(port, n, element)
+    f.start()
+    print(json.dumps({"ready": True}), flush=True)
+    time.sleep(seconds)
+    f.stop()
+    print(json.dumps({"sent": f.elements_sent(), "closed": f.closed, "recv_bytes": f.recv_bytes}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
