@@ -10,7 +10,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#if ECU_LOG_LINE_MAX > PIPE_BUF
+/* A line must fit one atomic pipe write (POSIX: PIPE_BUF >= 512). */
+#if defined(PIPE_BUF) && ECU_LOG_LINE_MAX > PIPE_BUF
 #error "a log line must fit one atomic pipe write"
 #endif
 
