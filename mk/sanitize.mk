@@ -1,0 +1,77 @@
+# Sanitizer tier: every cmocka suite (tests/lib, float and double; tests/ecu) and the ECU's pytest
+# (tests/ecu, against the ECU itself) built with clang -fsanitize=address,undefined and
+# -fno-sanitize-recover=all, so a memory error, a leak or any undefined behaviour fails the test.
+# Needs Debian's libclang-rt-14-dev (tools/apt-packages.txt).
+#   make test-sanitize
+SAN_DIR    := $(BUILD)/sanitize
+SAN_CC     := clang
+SAN_FLAGS  := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g
+# halt_on_error: UBSan stops at the first report; detect_leaks: LeakSanitizer at every exit.
+SAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 \
+              UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+TEST_TARGETS += test-sanitize
+.PHONY: test-sanitize sanitize-build test-sanitize-lib test-sanitize-ecu-unit test-sanitize-ecu-py
+
+# ---- the library: float (as the firmware) and double; test_precision's double run writes the
+# reference trace the float run compares against, as in test-lib ----
+SAN_LIB_VARIANTS := float double
+san_def = $(if $(filter double,$(1)),-DWC_REAL_DOUBLE,)
+
+define SAN_LIB_RULES
+$(SAN_DIR)/lib-$(1)/obj/%.o: $(ROOT)/lib/%.c $(LIB_HDRS)
+	@mkdir -p $$(@D)
+	$(SAN_CC) $(LIB_CFLAGS) $(SAN_FLAGS) $(call san_def,$(1)) -c $$< -o $$@
+$(SAN_DIR)/lib-$(1)/libwetclutch.a: $(patsubst $(ROOT)/lib/%.c,$(SAN_DIR)/lib-$(1)/obj/%.o,$(LIB_SRCS))
+	rm -f $$@ && ar rcs $$@ $$^
+$(SAN_DIR)/lib-$(1)/tests/%: $(ROOT)/tests/lib/%.c $(LIB_TEST_HLP) $(LIB_TEST_HDRS) $(SAN_DIR)/lib-$(1)/libwetclutch.a
+	@mkdir -p $$(@D)
+	$(SAN_CC) $(LIB_TEST_CFLAGS) $(SAN_FLAGS) $(call san_def,$(1)) $$< $(LIB_TEST_HLP) \
+	    $(SAN_DIR)/lib-$(1)/libwetclutch.a -lcmocka -lm -o $$@
+endef
+$(foreach v,$(SAN_LIB_VARIANTS),$(eval $(call SAN_LIB_RULES,$(v))))
+SAN_LIB_TESTS := $(notdir $(basename $(LIB_TEST_SRCS)))
+SAN_LIB_BINS  := $(foreach v,$(SAN_LIB_VARIANTS),$(addprefix $(SAN_DIR)/lib-$(v)/tests/,$(SAN_LIB_TESTS)))
+
+# ---- the ECU: the same sources as mk/ecu.mk, the float library ----
+SAN_ECU_OBJ    := $(SAN_DIR)/ecu/obj
+SAN_ECU_BIN    := $(SAN_DIR)/ecu/wetclutch-ecu
+SAN_ECU_CFLAGS := $(filter-out -MMD -MP -O2,$(ECU_CFLAGS)) $(SAN_FLAGS)
+SAN_ECU_OBJS   := $(addprefix $(SAN_ECU_OBJ)/,$(ECU_CORE_SRCS:.c=.o)) $(SAN_ECU_OBJ)/wcf.o \
+                  $(if $(ECU_SCD_SRC),$(SAN_ECU_OBJ)/bus_socketcand.o)
+SAN_ECU_LDLIBS := $(SAN_DIR)/lib-float/libwetclutch.a -linih -lm
+
+$(SAN_ECU_OBJ)/%.o: $(ROOT)/firmware_sim/%.c $(GEN_WCF) $(wildcard $(ROOT)/firmware_sim/*.h) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(SAN_CC) $(SAN_ECU_CFLAGS) -c -o $@ $<
+# (cantools' generated code passes floats to a double parameter; clang warns about it, gcc not)
+$(SAN_ECU_OBJ)/wcf.o: $(GEN_DIR)/wcf.c $(GEN_DIR)/wcf.h
+	@mkdir -p $(@D)
+	$(SAN_CC) $(SAN_ECU_CFLAGS) -Wno-double-promotion -c -o $@ $<
+$(SAN_ECU_BIN): $(SAN_ECU_OBJ)/main.o $(SAN_ECU_OBJS) $(SAN_DIR)/lib-float/libwetclutch.a
+	$(SAN_CC) $(SAN_FLAGS) -o $@ $(filter %.o,$^) $(SAN_ECU_LDLIBS)
+
+SAN_ECU_TEST_BINS := $(addprefix $(SAN_DIR)/ecu/,$(ECU_TESTS))
+$(SAN_ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h $(ECU_BUILD)/gen/textnum_vectors.h
+	@mkdir -p $(@D)
+	$(SAN_CC) $(SAN_ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -DECU_ROOT_DIR='"$(ROOT)"' -c -o $@ $<
+$(SAN_DIR)/ecu/test_%: $(SAN_ECU_OBJ)/tests/test_%.o $(SAN_ECU_OBJS) $(SAN_DIR)/lib-float/libwetclutch.a
+	$(SAN_CC) $(SAN_FLAGS) -o $@ $(filter %.o,$^) -lcmocka $(SAN_ECU_LDLIBS)
+
+sanitize-build: $(SAN_LIB_BINS) $(SAN_ECU_BIN) $(SAN_ECU_TEST_BINS) $(ECU_PACK)
+
+test-sanitize-lib: $(SAN_LIB_BINS)
+	@set -e; for v in double float; do for t in $(SAN_LIB_TESTS); do \
+	  echo "--- [sanitize $$v] $$t"; \
+	  $(SAN_ENV) WC_PRECISION_TRACE=$(SAN_DIR)/precision.trace $(SAN_DIR)/lib-$$v/tests/$$t; \
+	done; done
+
+test-sanitize-ecu-unit: $(SAN_ECU_TEST_BINS)
+	@set -e; for t in $(SAN_ECU_TEST_BINS); do echo "--- [sanitize] $$t"; (cd $(SAN_DIR)/ecu && $(SAN_ENV) $$t); done
+
+test-sanitize-ecu-py: $(SAN_ECU_BIN) $(ECU_PACK) | venv
+	cd $(ROOT) && $(SAN_ENV) WETCLUTCH_ECU=$(SAN_ECU_BIN) WETCLUTCH_PACK=$(ECU_PACK) \
+	  $(PY) -m pytest -q -p no:cacheprovider $(ECU_TEST_DIR)
+
+test-sanitize: test-sanitize-lib test-sanitize-ecu-unit test-sanitize-ecu-py
+	@echo "test-sanitize: cmocka suites (lib float+double, ecu) and the ECU's pytest clean under ASan+UBSan"
