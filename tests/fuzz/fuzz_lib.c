@@ -8,8 +8,9 @@
  *   lib.finite          every output of every step (any status but NULL/NOT_INIT) and of an
  *                       OK/NOT_CONVERGED steady solve is finite ("every output stays finite,
  *                       always, or the call returns an error"); reported as lib.finite.tiny_dt
- *                       for a dt below 1e-30 s, lib.finite.hersey when only the Hersey number
- *                       is not finite, lib.finite.steady for the steady-state solver
+ *                       for a dt below 1e-30 s, as lib.viscosity when the viscosity is outside
+ *                       its range below, lib.finite.hersey when only the Hersey number is not
+ *                       finite, lib.finite.steady for the steady-state solver
  *   lib.energy          energies and the heat rate are >= 0
  *   lib.lining          lining_remaining is within [0, 1]
  *   lib.release         after the command has been 0 for 120 pressure-lag time constants (and
@@ -122,11 +123,15 @@ typedef struct {
 } release_t;
 
 /* lib.finite, named by the input's kind where a known defect has one (open.txt): a step dt
- * below 1e-30 s, or the Hersey number the only output that is not finite. */
+ * below 1e-30 s, a viscosity outside lib.viscosity's range (then the non-finite output is its
+ * consequence), or the Hersey number the only output that is not finite. */
 static const char *finite_property(double dt, const wc_out_t *o)
 {
     if (dt < 1e-30) {
         return "lib.finite.tiny_dt";
+    }
+    if (!(o->eta_Pa_s >= WC_R(1e-5) && o->eta_Pa_s <= WC_R(1e3))) {
+        return "lib.viscosity";   /* what follows from a viscosity no oil has */
     }
     wc_out_t h = *o;
     h.hersey = WC_R(0.0);

@@ -30,7 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from scd_helpers import DEFAULT_INI, Proc, RawClient  # noqa: E402
-from traffic import (MSG, STATUS_ID, Watcher, mixed_elements, protected_bytes,  # noqa: E402
+from traffic import (MSG, Watcher, mixed_elements, protected_bytes,  # noqa: E402
                      send_element, status_counter_losses)
 
 

@@ -11,30 +11,13 @@ import time
 from collections.abc import Callable
 
 import can
-import cantools
 import e2e.p01
 import pytest
-from scd_helpers import ROOT
-
-DBC = cantools.database.load_file(str(ROOT / "dbc" / "wetclutch.dbc"))
-MSG = {m.name: m for m in DBC.messages}
-
-
-def data_id(name: str) -> int:
-    return int(MSG[name].dbc.attributes["E2E_DataID"].value)
-
+from traffic import DBC, MSG, data_id, protected_bytes
 
 def protected(name: str, counter: int, corrupt: bool = False, **signals: float) -> can.Message:
-    msg = MSG[name]
-    values = {s.name: 0 for s in msg.signals}
-    values.update(signals)
-    values[f"{name}_CRC"] = 0
-    values[f"{name}_Counter"] = counter % 15
-    data = bytearray(msg.encode(values))
-    e2e.p01.e2e_p01_protect(data, data_id(name), increment_counter=False)
-    if corrupt:
-        data[0] ^= 0xFF
-    return can.Message(arbitration_id=msg.frame_id, data=data, is_extended_id=False)
+    return can.Message(arbitration_id=MSG[name].frame_id, data=protected_bytes(name, counter, corrupt, **signals),
+                       is_extended_id=False)
 
 
 def connect(port: int) -> can.BusABC:

@@ -106,18 +106,22 @@ class Flooders(threading.Thread):
 
 
 class Watcher(threading.Thread):
-    """One raw-mode client reading everything: frames with the ECU's send timestamps."""
+    """One raw-mode client reading everything, keeping the frames of the given IDs (default: the
+    ECU's own) with the ECU's send timestamps; the rest (relayed floods) is parsed and dropped as
+    it comes, so a long run holds little."""
 
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, ids: set[int] | None = None) -> None:
         super().__init__(daemon=True)
         self.c = RawClient(port)
         self.c.handshake()
-        self.chunks: list[bytes] = []
+        self.ids = ids if ids is not None else {m.frame_id for m in DBC.messages if "ECU" in m.senders}
+        self.kept: list[tuple[int, float, bytes]] = []
         self.eof = False
         self._halt = threading.Event()
 
     def run(self) -> None:
         self.c.s.settimeout(0.1)
+        pending = b""
         while not self._halt.is_set():
             try:
                 chunk = self.c.s.recv(262144)
@@ -127,15 +131,21 @@ class Watcher(threading.Thread):
                 break
             if not chunk:
                 break
-            self.chunks.append(chunk)
+            pending += chunk
+            cut = pending.rfind(b">") + 1
+            self.kept += [f for f in frames_in(pending[:cut]) if f[0] in self.ids]
+            pending = pending[cut:]
         self.eof = not self._halt.is_set()
 
     def frames(self) -> list[tuple[int, float, bytes]]:
-        return frames_in(b"".join(self.chunks))
+        return list(self.kept)
 
     def status(self, t0: float = 0.0, t1: float = float("inf")) -> list[tuple[float, int]]:
-        """(ECU send time, E2E counter) of every Status frame sent in [t0, t1]."""
-        return [(ts, p[1] & 0x0F) for i, ts, p in self.frames() if i == STATUS_ID and t0 <= ts <= t1]
+        """(ECU send time, E2E counter) of every Status frame sent in [t0, t1]: 8 bytes that pass
+        the E2E check (autosar-e2e), so a client's frame with the same ID is not taken for one."""
+        did = data_id("Status")
+        return [(ts, p[1] & 0x0F) for i, ts, p in self.kept
+                if i == STATUS_ID and t0 <= ts <= t1 and len(p) == 8 and e2e.p01.e2e_p01_check(bytearray(p), did)]
 
     def stop(self) -> None:
         self._halt.set()

@@ -1,0 +1,36 @@
+#!/usr/bin/env python3
+"""Puts the reports of `make fuzz` and `make soak` into docs/robustness.md, between its
+<!-- fuzz-report:begin/end --> and <!-- soak-report:begin/end --> markers, as they are.
+
+usage: update_doc.py DOC [--fuzz build/fuzz/report.txt] [--soak build/soak/report.txt]"""
+import argparse
+import re
+from pathlib import Path
+
+
+def put(doc: str, name: str, report: Path) -> str:
+    body = report.read_text().rstrip("\n")
+    block = f"<!-- {name}:begin -->\n```\n{body}\n```\n<!-- {name}:end -->"
+    new, n = re.subn(rf"<!-- {name}:begin -->.*?<!-- {name}:end -->", lambda _: block, doc, flags=re.S)
+    if n != 1:
+        raise SystemExit(f"update_doc.py: no {name} markers in the document")
+    return new
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("doc", type=Path)
+    ap.add_argument("--fuzz", type=Path)
+    ap.add_argument("--soak", type=Path)
+    args = ap.parse_args()
+    doc = args.doc.read_text()
+    if args.fuzz:
+        doc = put(doc, "fuzz-report", args.fuzz)
+    if args.soak:
+        doc = put(doc, "soak-report", args.soak)
+    args.doc.write_text(doc)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
