@@ -4,7 +4,7 @@
  * FZ_CHECK(property, condition, fmt, ...) states one property of the code under test. A
  * violation aborts (libFuzzer saves the input as a crash artifact), unless the property is
  * listed in the file named by $FUZZ_OPEN (tests/fuzz/open.txt: known open defects, each with
- * the issue item that will fix it): then it is counted, the first input that shows it is saved
+ * what it is): then it is counted, the first input that shows it is saved
  * to $FUZZ_OPEN_DIR/PROPERTY (if set) and the run goes on. At exit every open property seen
  * is reported as "fuzz: OPEN PROPERTY: N inputs". Removing a line from open.txt
  * turns its property into a hard check again. */
