@@ -6,7 +6,8 @@
  *                                 (binds to HOST; 127.0.0.1 unless told otherwise)
  * Every call is non-blocking and does bounded work, so the fixed-step loop never waits
  * on the bus. Faults are counted in ecu_bus_stats_t, never printed from the hot path;
- * backends may log state changes (interface lost / back, client connect / leave) to stderr.
+ * backends may log state changes (interface lost / back, client connect / leave) through
+ * log.h, which never blocks (a line stderr cannot take is dropped and counted).
  */
 #ifndef WETCLUTCH_ECU_BUS_H
 #define WETCLUTCH_ECU_BUS_H
@@ -58,7 +59,8 @@ typedef struct {
     int  (*open)(ecu_bus_t **bus, const char *arg, char *err, size_t err_len);
     int  (*recv)(ecu_bus_t *bus, ecu_frame_t *frame);
     int  (*send)(ecu_bus_t *bus, const ecu_frame_t *frame);
-    /* Housekeeping once per step: accept clients, detect a lost interface, reopen it. */
+    /* Housekeeping once per step, after the step's sends: accept clients, detect a lost
+     * interface, reopen it; socketcand writes the step's frames to its clients here. */
     void (*service)(ecu_bus_t *bus, uint64_t now_ns);
     void (*stats)(const ecu_bus_t *bus, ecu_bus_stats_t *stats);
     void (*close)(ecu_bus_t *bus);

@@ -13,6 +13,7 @@
 
 #include <ini.h>
 
+#include "textnum.h"
 #include "wcf_meta.h"
 
 typedef enum { K_REAL, K_INT, K_ENUM, K_TABLE, K_LIST } kind_t;
@@ -47,7 +48,6 @@ typedef char enums_are_int_[(sizeof(wc_pressure_law_t) == sizeof(int) && sizeof(
 
 #define MAX_ERRORS 32
 #define MAX_SECTIONS 16
-#define SHOW_MAX 48   /* characters of a value quoted in a message */
 
 typedef struct {
     ecu_config_t *c;
@@ -90,34 +90,8 @@ static int section_index(const char *s)
     return -1;
 }
 
-/* Copies a text for a message: control and non-ASCII bytes as \xNN, at most max characters. */
-static const char *show_n(const char *s, char *buf, size_t len, size_t max)
-{
-    size_t o = 0;
-    size_t shown = 0;
-    for (; *s != '\0' && o + 5u < len; ++s) {
-        const unsigned char ch = (unsigned char)*s;
-        if (shown == max) {
-            memcpy(buf + o, "...", 3);
-            o += 3;
-            break;
-        }
-        if (ch < 0x20u || ch >= 0x7fu) {
-            o += (size_t)snprintf(buf + o, len - o, "\\x%02x", ch);
-        } else {
-            buf[o++] = (char)ch;
-        }
-        ++shown;
-    }
-    buf[o] = '\0';
-    return buf;
-}
-
-/* A value or key as quoted in a message. */
-static const char *show(const char *s, char *buf, size_t len) { return show_n(s, buf, len, SHOW_MAX); }
-
-/* A path as named in a message: escaped, never shortened (up to the buffer). */
-static const char *show_path(const char *s, char *buf, size_t len) { return show_n(s, buf, len, len); }
+/* A value or key as quoted in a message: non-printable bytes as \xHH, cut with "..." past the buffer. */
+static const char *show(const char *s, char *buf, size_t len) { return ecu_text_escape(buf, len, s, strlen(s)); }
 
 static void report(parse_t *ps, int line, const char *section, const char *key, const char *fmt, ...)
     __attribute__((format(printf, 5, 6)));
@@ -129,7 +103,7 @@ static void report(parse_t *ps, int line, const char *section, const char *key, 
         return;
     }
     char a[128], b[128], cpath[4 * ECU_CONFIG_PATH_MAX];
-    show_path(ps->c->path, cpath, sizeof cpath);
+    show(ps->c->path, cpath, sizeof cpath);
     if (line > 0) {
         fprintf(ps->err, "%s:%d: ", cpath, line);
     } else {
@@ -192,7 +166,12 @@ static void note_section_header(parse_t *ps, const char *line)
 static char *reader(char *buf, int size, void *stream)
 {
     parse_t *ps = stream;
-    if (ps->stop) {
+    /* inih reads a chunk of a long line after the first with strlen even when the reader returns NULL:
+     * the buffer is a string on every return. */
+    if (size > 0) {
+        buf[0] = '\0';
+    }
+    if (ps->stop || size < 2) {
         return NULL;
     }
     const bool line_start = ps->cur_len == 0u;
@@ -203,6 +182,7 @@ static char *reader(char *buf, int size, void *stream)
             break;
         }
         if (ch == '\0') {
+            buf[n] = '\0';
             report(ps, ps->line + 1, NULL, NULL, "NUL byte in the line (not a text file?)");
             ps->stop = true;
             return NULL;
@@ -232,21 +212,8 @@ static char *reader(char *buf, int size, void *stream)
     return buf;
 }
 
-/* A plain decimal number (digits, sign, point, exponent): no hex, inf or nan, whatever strtod takes. */
-static int parse_real(const char *v, double *out)
-{
-    if (v[0] == '\0' || strspn(v, "0123456789+-.eE") != strlen(v)) {
-        return -1;
-    }
-    char *end = NULL;
-    errno = 0;
-    const double d = strtod(v, &end);
-    if (end == v || *end != '\0' || errno == ERANGE || !isfinite(d)) {
-        return -1;
-    }
-    *out = d;
-    return 0;
-}
+/* A plain decimal number, as Python's float() reads one: no hex, inf or nan (textnum.h). */
+static int parse_real(const char *v, double *out) { return ecu_parse_decimal(v, out) == ECU_NUM_OK ? 0 : -1; }
 
 static int parse_int(const char *v, long *out)
 {
@@ -573,7 +540,7 @@ int ecu_config_load(ecu_config_t *c, const char *path, FILE *err)
     }
     if (ps.errors > MAX_ERRORS && err != NULL) {
         char cpath[4 * ECU_CONFIG_PATH_MAX];
-        fprintf(err, "%s: %d more problems not shown\n", show_path(path, cpath, sizeof cpath), ps.errors - MAX_ERRORS);
+        fprintf(err, "%s: %d more problems not shown\n", show(path, cpath, sizeof cpath), ps.errors - MAX_ERRORS);
     }
     return ps.errors;
 }
@@ -600,9 +567,9 @@ int ecu_config_check_loop(const ecu_config_t *c, FILE *err)
         const int ki = (int)WC_FIELD_sim_dt_s - 1;
         const int line = c->key_line[ki];
         if (line > 0) {
-            fprintf(err, "%s:%d: ", show_path(c->path, cpath, sizeof cpath), line);
+            fprintf(err, "%s:%d: ", show(c->path, cpath, sizeof cpath), line);
         } else {
-            fprintf(err, "%s: ", show_path(c->path, cpath, sizeof cpath));
+            fprintf(err, "%s: ", show(c->path, cpath, sizeof cpath));
         }
         fprintf(err, "[sim] dt_s: %g s is longer than the %g s Status cycle: on a bus the step must be <= %g s "
                      "(offline runs take up to %g s)\n",

@@ -14,21 +14,40 @@
 #include "bus.h"
 #include "config.h"
 #include "ecu.h"
+#include "log.h"
 #include "offline.h"
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_CONFIG = 3, EXIT_BUS = 4, EXIT_IO = 5 };
 
 #define RX_PER_STEP 128         /* bounded work per step; the rest waits for the next step */
 #define MAX_BEHIND_STEPS 100u   /* model steps caught up at once after a stall; beyond: skipped */
+#define SUMMARY_WAIT_MS 2000    /* the most the exit waits for stderr to take the summary */
 
 static volatile sig_atomic_t stop_signal = 0;
 
 static void on_signal(int sig) { stop_signal = sig; }
 
+/* SIGINT/SIGTERM set stop_signal. No SA_RESTART: a sleep (or a blocked open/write) returns EINTR
+ * and the caller sees the flag at once. SIGPIPE is ignored: a vanished reader is a write error. */
+static void catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+}
+
+static const char *signal_name(int sig) { return sig == SIGINT ? "SIGINT" : "SIGTERM"; }
+
 static void usage(FILE *f)
 {
     fputs("usage: wetclutch-ecu --bus SPEC --config FILE [--step-us N] [--duration S]\n"
           "       wetclutch-ecu --offline PROFILE.csv --out TRACE.csv [--config FILE] [--duration S] [--every N]\n"
+          "                     [--max-steps N]\n"
           "       wetclutch-ecu --help\n"
           "\n"
           "The virtual wet-clutch ECU: the wetclutch model and a test-rig model behind a CAN bus,\n"
@@ -41,8 +60,12 @@ static void usage(FILE *f)
           "  --duration S       stop after S seconds (bus mode: wall time; offline: model time)\n"
           "  --offline PROFILE  run without a bus on a profile with columns t_s,pressure_kPa and any of\n"
           "                     speed_in_rpm,speed_out_rpm,drive_torque_Nm,load_torque_Nm,oil_temp_C\n"
-          "  --out TRACE        offline trace (CSV, header row; written to a temporary file, then renamed)\n"
+          "  --out TRACE        offline trace (CSV, header row). A regular file or a new path: written to a\n"
+          "                     temporary file beside it, then renamed over it; a FIFO or a character\n"
+          "                     device (/dev/null): written directly; anything else is refused\n"
           "  --every N          offline: write every N-th step only (default 1)\n"
+          "  --max-steps N      offline: allow a run of up to N model steps (default 10000000, i.e.\n"
+          "                     2.8 h of model time at dt 1 ms); a longer run is refused before it starts\n"
           "  --help             this text\n"
           "\n"
           "Examples:\n"
@@ -51,8 +74,10 @@ static void usage(FILE *f)
           "  wetclutch-ecu --offline engage.csv --out trace.csv --config firmware_sim/config/paper_example.ini\n"
           "  wetclutch-ecu --offline engage.csv --out trace.csv --duration 2 --every 10\n"
           "\n"
-          "Exit status: 0 ok (also after SIGINT/SIGTERM, with a summary on stderr), 2 usage error,\n"
-          "3 configuration or profile error, 4 bus error, 5 cannot write the trace.\n",
+          "Exit status: 0 ok (bus mode: also after SIGINT/SIGTERM, with a summary on stderr), 2 usage\n"
+          "error (also an offline run longer than --max-steps), 3 configuration or profile error, 4 bus\n"
+          "error, 5 cannot write the trace; offline mode interrupted by SIGINT/SIGTERM: 130/143\n"
+          "(128 + the signal), the temporary file removed, an existing trace left as it was.\n",
           f);
 }
 
@@ -65,6 +90,18 @@ static int parse_u32(const char *s, unsigned long lo, unsigned long hi, uint32_t
         return -1;
     }
     *out = (uint32_t)v;
+    return 0;
+}
+
+static int parse_u64(const char *s, uint64_t *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const unsigned long long v = strtoull(s, &end, 10);
+    if (end == s || *end != '\0' || errno != 0 || s[0] == '-' || s[0] == '+' || v == 0u) {
+        return -1;
+    }
+    *out = (uint64_t)v;
     return 0;
 }
 
@@ -95,33 +132,94 @@ static struct timespec to_ts(uint64_t ns)
     return ts;
 }
 
+/* Step work histograms: 10 us bins up to 10 ms, then one overflow bin. Two of them: the wall
+ * time from wake-up to done (what an overrun adds to the lateness), and the CPU time the loop
+ * used in that step (its own work, without the time the scheduler gave to other processes). */
+#define WORK_BIN_NS 10000u
+#define WORK_BINS 1001u
+
+typedef struct {
+    uint64_t max_ns;
+    uint32_t hist[WORK_BINS];   /* steps by their work (saturating) */
+} work_hist_t;
+
 typedef struct {
     uint64_t frames_in, frames_out, send_dropped, send_down, skipped_steps;
+    work_hist_t wall, cpu;
 } loop_counts_t;
 
+static void note_work(work_hist_t *w, uint64_t work_ns)
+{
+    const uint64_t bin = work_ns / WORK_BIN_NS;
+    uint32_t *h = &w->hist[bin < WORK_BINS ? bin : WORK_BINS - 1u];
+    if (*h != UINT32_MAX) {
+        ++*h;
+    }
+    if (work_ns > w->max_ns) {
+        w->max_ns = work_ns;
+    }
+}
+
+/* The upper edge of the bin holding the q-quantile, us. */
+static unsigned work_quantile_us(const work_hist_t *w, double q)
+{
+    uint64_t total = 0;
+    for (size_t i = 0; i < WORK_BINS; ++i) {
+        total += w->hist[i];
+    }
+    const double want = q * (double)total;
+    uint64_t seen = 0;
+    for (size_t i = 0; i < WORK_BINS; ++i) {
+        seen += w->hist[i];
+        if ((double)seen >= want && seen > 0u) {
+            return (unsigned)((i + 1u) * (WORK_BIN_NS / 1000u));
+        }
+    }
+    return 0;
+}
+
+static uint64_t thread_cpu_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
+
+/* The exit summary, written like every other line of bus mode: stderr may be a pipe nobody
+ * reads, so it gets a bounded time and is otherwise lost (the exit is never held up). */
 static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, const char *spec, int sig)
 {
     const ecu_rx_t *rx = &e->rx;
-    fprintf(stderr,
+    static char text[2048];
+    uint64_t log_written = 0, log_dropped = 0;
+    ecu_log_counts(&log_written, &log_dropped);
+    snprintf(text, sizeof text,
             "wetclutch-ecu: %s after %.3f s on %s\n"
             "  steps %llu (step %.0f us), skipped %llu, overruns %u, worst lateness %.1f us\n"
+            "  step work: wall (wake-up to done) p50 <= %u us, p99 <= %u us, max %.1f us;\n"
+            "             CPU p50 <= %u us, p99 <= %u us, max %.1f us\n"
             "  frames in %llu (accepted %u, own ignored %u), frames out %llu\n"
             "  rx: crc errors %u, sequence errors %u, malformed %u, lost frames %u\n"
             "  command timeouts %u, safe state now %s, model faults %u\n"
             "  bus: tx dropped %u (send refused while down %llu), rx overflow %u, recoveries %u, up %s\n"
             "       net garbage %u, clients now %u, accepted %u, dropped %u\n"
             "  model: state %d, pressure %.1f kPa, speeds %.1f/%.1f rpm, torque %.2f N m, hot spot %.2f C,\n"
-            "         energy %.1f J, engagements %u\n",
-            sig ? (sig == SIGINT ? "SIGINT" : "SIGTERM") : "done", wall_s, spec,
+            "         energy %.1f J, engagements %u\n"
+            "  log: lines written %llu, dropped %llu\n",
+            sig ? signal_name(sig) : "done", wall_s, spec,
             (unsigned long long)e->steps, (double)e->cfg->sim.dt_s * 1e6, (unsigned long long)lc->skipped_steps,
-            e->overruns, (double)e->worst_lateness_ns / 1000.0, (unsigned long long)lc->frames_in,
+            e->overruns, (double)e->worst_lateness_ns / 1000.0, work_quantile_us(&lc->wall, 0.5),
+            work_quantile_us(&lc->wall, 0.99), (double)lc->wall.max_ns / 1000.0, work_quantile_us(&lc->cpu, 0.5),
+            work_quantile_us(&lc->cpu, 0.99), (double)lc->cpu.max_ns / 1000.0, (unsigned long long)lc->frames_in,
             rx->accepted, rx->ignored_own, (unsigned long long)lc->frames_out, rx->crc_errors, rx->seq_errors,
             rx->malformed, rx->lost_frames, e->sup.timeouts, e->sup.safe ? "yes" : "no", e->model_faults,
             e->bus.tx_dropped, (unsigned long long)lc->send_down, e->bus.rx_overflow, e->bus.recoveries,
             e->bus.up ? "yes" : "no", e->bus.net_garbage, e->bus.net_clients, e->bus.net_accepted,
             e->bus.net_dropped, (int)e->out.state, (double)e->out.pressure_kPa, (double)e->out.speed_in_rpm,
             (double)e->out.speed_out_rpm, (double)e->out.torque_Nm, (double)e->out.temp_max_C,
-            (double)e->out.energy_total_J, e->out.engagements);
+            (double)e->out.energy_total_J, e->out.engagements, (unsigned long long)log_written,
+            (unsigned long long)log_dropped);
+    ecu_log_finish(text, SUMMARY_WAIT_MS);
 }
 
 static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
@@ -140,14 +238,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
         fprintf(stderr, "wetclutch-ecu: %s\n", err);
         return rc == ECU_BUS_BADSPEC ? EXIT_USAGE : EXIT_BUS;
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0;   /* no SA_RESTART: the sleep returns EINTR and the loop ends at once */
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    catch_stop_signals();
 #if defined(__linux__) && defined(PR_SET_TIMERSLACK)
     /* The default 50 us timer slack is added to every absolute-deadline wake-up. */
     (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
@@ -155,10 +246,10 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
 
     const uint64_t step_ns = (uint64_t)((double)cfg->sim.dt_s * 1e9 + 0.5);
     const uint64_t end_ns = duration_s > 0.0 ? (uint64_t)(duration_s * 1e9) : UINT64_MAX;
-    loop_counts_t lc;
+    static loop_counts_t lc;   /* static: the histogram stays off the stack */
     memset(&lc, 0, sizeof lc);
-    fprintf(stderr, "wetclutch-ecu: running on %s, step %llu us, config %s\n", spec,
-            (unsigned long long)(step_ns / 1000u), cfg->path);
+    ecu_log("wetclutch-ecu: running on %s, step %llu us, config %s", spec, (unsigned long long)(step_ns / 1000u),
+            cfg->path);
     const uint64_t t0 = mono_ns();
     uint64_t deadline = t0;   /* absolute wake-up time of the next step */
     uint64_t model_ns = 0;    /* time (since t0) of the next model step */
@@ -169,6 +260,7 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
             continue;   /* the loop condition sees the signal */
         }
         const uint64_t wake = mono_ns();
+        const uint64_t cpu_at_wake = thread_cpu_ns();
         const uint64_t lateness = wake > deadline ? wake - deadline : 0u;
         /* Wall time since start: frames are stamped, supervised and sent by it, so a stalled
          * loop neither fakes a command timeout nor sends frames late in bursts. */
@@ -213,7 +305,10 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
         ecu_bus_stats_t bst;
         ecu_bus_stats(&bus, &bst);
         ecu_note_bus(&ecu, &bst, now);
+        ecu_log_flush();
         const uint64_t done = mono_ns();
+        note_work(&lc.wall, done - wake);
+        note_work(&lc.cpu, thread_cpu_ns() - cpu_at_wake);
         deadline += step_ns;
         ecu_note_overrun(&ecu, lateness, done > deadline, now);
         if (done > deadline) {
@@ -236,11 +331,13 @@ int main(int argc, char **argv)
         {"bus", required_argument, NULL, 'b'},      {"config", required_argument, NULL, 'c'},
         {"step-us", required_argument, NULL, 's'},  {"duration", required_argument, NULL, 'd'},
         {"offline", required_argument, NULL, 'o'},  {"out", required_argument, NULL, 'O'},
-        {"every", required_argument, NULL, 'e'},    {"help", no_argument, NULL, 'h'},
+        {"every", required_argument, NULL, 'e'},    {"max-steps", required_argument, NULL, 'm'},
+        {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
     const char *bus = NULL, *config = NULL, *offline = NULL, *out = NULL;
     uint32_t step_us = 0, every = 1;
+    uint64_t max_steps = 0;
     double duration_s = 0.0;
     int c;
     opterr = 0;
@@ -259,6 +356,12 @@ int main(int argc, char **argv)
         case 'e':
             if (parse_u32(optarg, 1, 100000000, &every) != 0) {
                 fprintf(stderr, "wetclutch-ecu: --every '%s' must be a positive integer\n", optarg);
+                return EXIT_USAGE;
+            }
+            break;
+        case 'm':
+            if (parse_u64(optarg, &max_steps) != 0) {
+                fprintf(stderr, "wetclutch-ecu: --max-steps '%s' must be a positive integer\n", optarg);
                 return EXIT_USAGE;
             }
             break;
@@ -284,12 +387,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "wetclutch-ecu: give either --bus SPEC or --offline PROFILE (try --help)\n");
         return EXIT_USAGE;
     }
-    if (bus != NULL && (config == NULL || out != NULL || every != 1u)) {
-        fprintf(stderr, "wetclutch-ecu: --bus needs --config FILE and takes no --out/--every (try --help)\n");
+    if (bus != NULL && (config == NULL || out != NULL || every != 1u || max_steps != 0u)) {
+        fprintf(stderr, "wetclutch-ecu: --bus needs --config FILE and takes no --out/--every/--max-steps "
+                        "(try --help)\n");
         return EXIT_USAGE;
     }
     if (offline != NULL && (out == NULL || step_us != 0u)) {
         fprintf(stderr, "wetclutch-ecu: --offline needs --out TRACE.csv and takes no --step-us (set [sim] dt_s)\n");
+        return EXIT_USAGE;
+    }
+    if (offline != NULL && (offline[0] == '\0' || out[0] == '\0')) {
+        fprintf(stderr, "wetclutch-ecu: %s '' is an empty path (try --help)\n", offline[0] == '\0' ? "--offline" : "--out");
         return EXIT_USAGE;
     }
 
@@ -316,14 +424,20 @@ int main(int argc, char **argv)
         }
         return run_bus(&cfg, bus, duration_s);
     }
-    const ecu_offline_opts_t oo = {offline, out, duration_s, every};
+    catch_stop_signals();
+    const ecu_offline_opts_t oo = {offline, out, duration_s, every, max_steps, &stop_signal};
     ecu_offline_result_t res;
     const int rc = ecu_offline_run(&cfg, &oo, &res, stderr);
+    if (rc == ECU_OFFLINE_INTERRUPTED) {
+        fprintf(stderr, "wetclutch-ecu: offline run interrupted by %s after %llu steps: no complete trace written\n",
+                signal_name((int)stop_signal), (unsigned long long)res.steps);
+        return 128 + (int)stop_signal;
+    }
     if (rc == ECU_OFFLINE_OK) {
         fprintf(stderr, "wetclutch-ecu: offline %llu steps, %llu rows, %u model faults, %.3f s (%.0f steps/s)\n",
                 (unsigned long long)res.steps, (unsigned long long)res.rows, res.model_faults, res.wall_s,
                 res.wall_s > 0.0 ? (double)res.steps / res.wall_s : 0.0);
         return EXIT_OK;
     }
-    return rc == ECU_OFFLINE_INPUT ? EXIT_CONFIG : EXIT_IO;
+    return rc == ECU_OFFLINE_TOO_LONG ? EXIT_USAGE : rc == ECU_OFFLINE_INPUT ? EXIT_CONFIG : EXIT_IO;
 }

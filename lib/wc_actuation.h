@@ -8,7 +8,7 @@
 //        F_c = pi rho omega^2 / 4 [(r1^4 - ri^4) - 2 r0^2 (r1^2 - ri^2)] = rho omega^2 A / 4 (A/pi + 2 (ri^2 - r0^2)),
 //    of which the balance dam leaves (1 - dam_fraction).
 //  - Fill (stroke_m > 0, piston below the kiss point): the chamber holds the pressure the spring sets,
-//    p_ch = (F_s(x) - F_c) / A; the valve drives the flow Q = fill_flow * sqrt(min(1, |p_cmd - p_ch| /
+//    p_ch = (F_s(x) - F_c) / A (at rest on the released stop: the valve's pressure, up to p_ch); the valve drives the flow Q = fill_flow * sqrt(min(1, |p_cmd - p_ch| /
 //    fill_dp)) in the direction of the difference, and the piston moves Q dt / A. No force on the pack.
 //  - Closed (at the kiss point): the pressure follows the command through the first-order lag (the exact
 //    discrete pole); the pack's axial force is W = p A + F_c - F_s(stroke). When W falls to 0 with the
@@ -72,7 +72,8 @@ static inline wc_real_t wc__actuate(const wc_clutch_params_t *c, wc_real_t decay
     const wc_real_t p_ch = wc__max(WC_R(0.0), (c->spring_force_N + c->spring_rate_N_m * *x_m - fc_N) / a_kPa);
     const wc_real_t dp = cmd_kPa - p_ch;
     if (!(*x_m > WC_R(0.0)) && !(dp > WC_R(0.0))) {
-        *p_kPa = p_ch; // released and held there: nothing moves
+        // Released and held there against the stop: nothing moves, the chamber is at the valve's pressure.
+        *p_kPa = wc__clamp(cmd_kPa, WC_R(0.0), p_ch);
         return WC_R(0.0);
     }
     const wc_real_t q = c->fill_flow_l_min * (WC_R(1.0) / WC_R(60000.0)) *

@@ -7,6 +7,7 @@
 #define WC_ADAPT_P11_0 WC_R(0.1)
 #define WC_ADAPT_P22_0 WC_R(1.0e4)
 #define WC_ADAPT_RESID0 WC_R(100.0)
+#define WC_ADAPT_RESID_MAX WC_R(1.0e12)
 
 // What the present state gives per newton of axial force at the slip of n_in - n_out: kinetic torque, or
 // the static capacity where the slip is within lock_slip_rpm; and the force the spring and the oil put on
@@ -94,7 +95,7 @@ wc_status_t wc_adapt_check(const wc_adapt_t *a, const wc_adapt_params_t *ap) {
                     wc__in(a->kiss_offset_kPa, -ap->kiss_max_kPa, ap->kiss_max_kPa) &&
                     wc__in(a->theta2_kPa, -WC_R(1.0e6), WC_R(1.0e6)) && wc__in(a->p11, WC_R(0.0), WC_ADAPT_P11_0) &&
                     wc__in(a->p22, WC_R(0.0), WC_ADAPT_P22_0) && wc__fin(a->p12) &&
-                    a->p12 * a->p12 <= a->p11 * a->p22 * WC_R(1.0001) && wc__in(a->resid_var, WC_R(0.0), WC_R(1.0e12));
+                    a->p12 * a->p12 <= a->p11 * a->p22 * WC_R(1.0001) && wc__in(a->resid_var, WC_R(0.0), WC_ADAPT_RESID_MAX);
     return ok ? WC_OK : WC_ERR_PARAM;
 }
 
@@ -125,6 +126,14 @@ wc_status_t wc_adapt_update(wc_adapt_t *a, const wc_adapt_params_t *ap, const wc
         return WC_ERR_NONFINITE;
     }
     const wc_clutch_params_t *c = &s->params->clutch;
+    // A sample outside what the model describes (a sensor fault, a scaling error) teaches nothing.
+    if (!(pressure_kPa <= c->max_pressure_kPa) || !(WC_FABS(speed_in_rpm) <= c->max_speed_rpm) ||
+        !(WC_FABS(speed_out_rpm) <= c->max_speed_rpm) || !(WC_FABS(torque_Nm) <= WC_TORQUE_MAX_NM)) {
+        if (a->skipped < UINT32_MAX) {
+            a->skipped++;
+        }
+        return WC_ERR_RANGE;
+    }
     wc__gain_t g;
     wc__gain(s, speed_in_rpm, speed_out_rpm, &g);
     const wc_real_t a_kPa = c->piston_area_m2 * WC_R(1000.0);
@@ -152,7 +161,7 @@ wc_status_t wc_adapt_update(wc_adapt_t *a, const wc_adapt_params_t *ap, const wc
     const wc_real_t p12 = (a->p12 - k1 * pf2) / lam;
     const wc_real_t p12_max = WC_SQRT(a->p11 * a->p22);
     a->p12 = wc__clamp(p12, -p12_max, p12_max);
-    a->resid_var = lam * a->resid_var + (WC_R(1.0) - lam) * err * err;
+    a->resid_var = wc__min(WC_ADAPT_RESID_MAX, lam * a->resid_var + (WC_R(1.0) - lam) * err * err);
     // Bounded, rate-limited values: a sensor glitch moves them by one step at most.
     const wc_real_t f0 = a->mu_scale, d0 = a->kiss_offset_kPa;
     const wc_real_t f1 = wc__clamp(wc__clamp(f_rls, f0 - ap->max_step_mu, f0 + ap->max_step_mu), ap->mu_scale_min,

@@ -76,6 +76,12 @@ static void orifice_flow_and_release(void **st) {
     assert_true(released > 0);
     assert_close(o.stroke_fraction, 0.0, 0.0, 0.0);
     assert_int_equal(o.state, WC_STATE_OPEN);
+    // Back on its stop the piston holds the spring; the chamber is vented to the valve's 0 kPa.
+    assert_true(o.pressure_kPa == WC_R(0.0));
+    // A command below the preload's pressure is what the chamber holds; the piston stays on its stop.
+    o = step(&c, 30.0, 0.0, 0.0);
+    assert_close(o.pressure_kPa, 30.0, TOL_EXACT, 0.0);
+    assert_close(o.stroke_fraction, 0.0, 0.0, 0.0);
     // The next apply is a new engagement.
     for (int n = 0; n < 400; n++) {
         o = step(&c, 1000.0, 0.0, 0.0);

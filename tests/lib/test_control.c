@@ -226,6 +226,21 @@ static void adaptation_steps_are_rate_limited(void **st) {
     assert_int_equal(a.skipped, 1);
     assert_int_equal(wc_adapt_update(&a, &ap, &c, (wc_real_t)NAN, WC_R(100.0), WC_R(2500.0), WC_R(500.0)),
                      WC_ERR_NONFINITE);
+    // A sample beyond what the model describes (pressure, speed, torque) is a sensor fault, not a lesson.
+    const wc_real_t pmax = p.clutch.max_pressure_kPa, vmax = p.clutch.max_speed_rpm;
+    assert_int_equal(wc_adapt_update(&a, &ap, &c, pmax * WC_R(1.01), WC_R(100.0), WC_R(2500.0), WC_R(500.0)),
+                     WC_ERR_RANGE);
+    assert_int_equal(wc_adapt_update(&a, &ap, &c, WC_R(600.0), WC_R(100.0), vmax * WC_R(1.01), WC_R(500.0)),
+                     WC_ERR_RANGE);
+    assert_int_equal(wc_adapt_update(&a, &ap, &c, WC_R(600.0), WC_R(2.0e5), WC_R(2500.0), WC_R(500.0)), WC_ERR_RANGE);
+    assert_int_equal(a.skipped, 4);
+    // The most extreme samples within those limits, many of them: the state stays one wc_adapt_check takes.
+    for (int k = 0; k < 20000; k++) {
+        const wc_real_t pk = (k % 2) ? pmax : WC_R(0.5) * pmax;
+        const wc_real_t tk = (k % 3) ? WC_R(1.0e5) : WC_R(0.0);
+        (void)wc_adapt_update(&a, &ap, &c, pk, tk, vmax, -vmax);
+        assert_int_equal(wc_adapt_check(&a, &ap), WC_OK);
+    }
 }
 
 // The estimator with a torque estimate: slip power T * omega into an adiabatic paper-example pack.
