@@ -54,18 +54,7 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
         return st;
     }
     /* A zero-pressure step is not taken here: out starts as the initial state. */
-    e->out.state = WC_STATE_OPEN;
-    e->out.regime = WC_REGIME_HYDRODYNAMIC;
-    e->out.speed_in_rpm = cfg->rig.speed_in_rpm;
-    e->out.speed_out_rpm = cfg->rig.speed_out_rpm;
-    e->out.slip_rpm = cfg->rig.speed_in_rpm - cfg->rig.speed_out_rpm;
-    e->out.temp_C = cfg->p.oil.temp_C;
-    e->out.temp_surface_C = cfg->p.oil.temp_C;
-    e->out.temp_max_C = cfg->p.oil.temp_C;
-    e->out.temp_core_C = cfg->p.oil.temp_C;
-    e->out.oil_temp_C = cfg->p.oil.temp_C;
-    e->out.oil_out_C = cfg->p.oil.temp_C;
-    e->out.lining_remaining = WC_R(1.0);
+    ecu_rig_initial_out(&e->rig, &e->out);
     return WC_OK;
 }
 

@@ -63,47 +63,51 @@ static char *put_fixed(char *p, double v, int decimals)
     return p;
 }
 
-static const char trace_header[] =
-    "t_s,pressure_kPa,force_N,state,speed_in_rpm,speed_out_rpm,slip_rpm,mu,torque_Nm,heat_W,energy_J,"
-    "temp_C,temp_max_C,pressure_cmd_kPa,regime,energy_engagement_J,oil_temp_C\n";
+/* The trace's columns, described once: X(name, value, decimals), the value an expression of t_s, cmd_kPa
+ * and the step's outputs o. The first columns keep their historic order; new ones go at the end. */
+#define TRACE_COLUMNS(X)                                                                                   \
+    X(t_s, t_s, 6)                                                                                         \
+    X(pressure_kPa, o->pressure_kPa, 3)                                                                    \
+    X(force_N, o->force_N, 3)                                                                              \
+    X(state, (int)o->state, 0)                                                                             \
+    X(speed_in_rpm, o->speed_in_rpm, 4)                                                                    \
+    X(speed_out_rpm, o->speed_out_rpm, 4)                                                                  \
+    X(slip_rpm, o->slip_rpm, 4)                                                                            \
+    X(mu, o->mu, 6)                                                                                        \
+    X(torque_Nm, o->torque_Nm, 4)                                                                          \
+    X(heat_W, o->heat_W, 3)                                                                                \
+    X(energy_J, o->energy_total_J, 4)                                                                      \
+    X(temp_C, o->temp_C, 5)                                                                                \
+    X(temp_max_C, o->temp_max_C, 5)                                                                        \
+    X(pressure_cmd_kPa, cmd_kPa, 3)                                                                        \
+    X(regime, (int)o->regime, 0)                                                                           \
+    X(energy_engagement_J, o->energy_engagement_J, 4)                                                      \
+    X(oil_temp_C, o->oil_temp_C, 3)                                                                        \
+    X(pressure_eff_kPa, o->pressure_eff_kPa, 3)                                                            \
+    X(stroke_fraction, o->stroke_fraction, 6)                                                              \
+    X(friction_torque_Nm, o->friction_torque_Nm, 4)                                                        \
+    X(drag_torque_Nm, o->drag_torque_Nm, 5)                                                                \
+    X(film_fraction, o->film_fraction, 5)                                                                  \
+    X(capacity_Nm, o->capacity_Nm, 4)                                                                      \
+    X(temp_surface_C, o->temp_surface_C, 5)                                                                \
+    X(temp_core_C, o->temp_core_C, 5)                                                                      \
+    X(oil_out_C, o->oil_out_C, 5)                                                                          \
+    X(heat_to_oil_W, o->heat_to_oil_W, 3)
+
+#define TRACE_NAME_(name, value, decimals) "," #name
+/* (the leading comma of the first name is skipped) */
+static const char *const trace_header = &(TRACE_COLUMNS(TRACE_NAME_) "\n")[1];
+#undef TRACE_NAME_
 
 static size_t format_row(char *buf, double t_s, double cmd_kPa, const wc_out_t *o)
 {
     char *p = buf;
-    p = put_fixed(p, t_s, 6);
+#define TRACE_VALUE_(name, value, decimals)                                                                \
+    p = put_fixed(p, (double)(value), decimals);                                                           \
     *p++ = ',';
-    p = put_fixed(p, (double)o->pressure_kPa, 3);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->force_N, 3);
-    *p++ = ',';
-    *p++ = (char)('0' + (int)o->state);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->speed_in_rpm, 4);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->speed_out_rpm, 4);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->slip_rpm, 4);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->mu, 6);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->torque_Nm, 4);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->heat_W, 3);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->energy_total_J, 4);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->temp_C, 5);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->temp_max_C, 5);
-    *p++ = ',';
-    p = put_fixed(p, cmd_kPa, 3);
-    *p++ = ',';
-    *p++ = (char)('0' + (int)o->regime);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->energy_engagement_J, 4);
-    *p++ = ',';
-    p = put_fixed(p, (double)o->oil_temp_C, 3);
-    *p++ = '\n';
+    TRACE_COLUMNS(TRACE_VALUE_)
+#undef TRACE_VALUE_
+    p[-1] = '\n';   /* the last separator ends the row */
     return (size_t)(p - buf);
 }
 
@@ -330,15 +334,7 @@ int ecu_offline_run(const ecu_config_t *cfg, const ecu_offline_opts_t *opts, ecu
     fputs(trace_header, out);
 
     wc_out_t o;
-    memset(&o, 0, sizeof o);
-    o.state = WC_STATE_OPEN;
-    o.regime = WC_REGIME_HYDRODYNAMIC;
-    o.speed_in_rpm = ecu_rig_speed_in_rpm(rig);
-    o.speed_out_rpm = ecu_rig_speed_out_rpm(rig);
-    o.slip_rpm = o.speed_in_rpm - o.speed_out_rpm;
-    o.temp_C = cfg->p.oil.temp_C;
-    o.temp_max_C = cfg->p.oil.temp_C;
-    o.oil_temp_C = rig->oil_temp_C;
+    ecu_rig_initial_out(rig, &o);
 
     size_t next_row = 0;
     wc_real_t cmd_kPa = WC_R(0.0);

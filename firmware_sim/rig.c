@@ -16,6 +16,25 @@ wc_status_t ecu_rig_init(ecu_rig_t *r, const ecu_config_t *cfg, wc_field_t *bad)
     return wc_engage_init(&r->eng, &cfg->p, &cfg->rig, cfg->sim.dt_s, bad);
 }
 
+void ecu_rig_initial_out(const ecu_rig_t *r, wc_out_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->state = WC_STATE_OPEN;
+    out->regime = WC_REGIME_HYDRODYNAMIC;
+    out->speed_in_rpm = ecu_rig_speed_in_rpm(r);
+    out->speed_out_rpm = ecu_rig_speed_out_rpm(r);
+    out->slip_rpm = out->speed_in_rpm - out->speed_out_rpm;
+    out->slip_rad_s = wc_rpm_to_rad_s(out->slip_rpm);
+    const wc_real_t oil = r->oil_temp_C;   /* the pack starts at the oil's temperature */
+    out->temp_C = oil;
+    out->temp_surface_C = oil;
+    out->temp_max_C = oil;
+    out->temp_core_C = oil;
+    out->oil_temp_C = oil;
+    out->oil_out_C = oil;
+    out->lining_remaining = WC_R(1.0);
+}
+
 wc_real_t ecu_rig_speed_in_rpm(const ecu_rig_t *r) { return wc_rad_s_to_rpm(r->eng.omega_in_rad_s); }
 wc_real_t ecu_rig_speed_out_rpm(const ecu_rig_t *r) { return wc_rad_s_to_rpm(r->eng.omega_out_rad_s); }
 

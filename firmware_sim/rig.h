@@ -46,6 +46,9 @@ void ecu_rig_load(ecu_rig_t *r, const ecu_rig_load_cmd_t *cmd);
 /// One step with the applied pressure command; returns wc_engage_step's status.
 wc_status_t ecu_rig_step(ecu_rig_t *r, wc_real_t pressure_kPa, wc_out_t *out);
 
+/// The outputs before the first step: open, at the start speeds, every temperature at the oil's.
+void ecu_rig_initial_out(const ecu_rig_t *r, wc_out_t *out);
+
 wc_real_t ecu_rig_speed_in_rpm(const ecu_rig_t *r);
 wc_real_t ecu_rig_speed_out_rpm(const ecu_rig_t *r);
 

@@ -30,12 +30,15 @@ def profile(tmp_path: pathlib.Path, text: str, name="profile.csv") -> pathlib.Pa
     return p
 
 
-def test_trace_has_the_issue_columns(tmp_path, run_ecu):
+def test_trace_starts_with_the_documented_columns(tmp_path, run_ecu):
     prof = profile(tmp_path, "t_s,pressure_kPa\n0,0\n0.01,100\n")
     out = tmp_path / "trace.csv"
     run_ecu("--offline", prof, "--out", out, "--config", PAPER, check_rc=0)
     header = out.read_text().splitlines()[0].split(",")
     assert header[: len(REQUIRED)] == REQUIRED
+    # firmware_sim/README.md lists the columns the ECU writes, all of them
+    readme = (CONFIG_DIR.parent / "README.md").read_text()
+    assert "    " + ",".join(header) + "\n" in readme
     rows = read_trace(out)
     assert len(rows) == 11  # t = 0 plus 10 steps of 1 ms
     assert rows[0]["t_s"] == 0.0 and rows[-1]["t_s"] == pytest.approx(0.01)
@@ -118,6 +121,29 @@ def test_adiabatic_rise_is_E_over_m_cp(tmp_path, run_ecu, config):
     assert end["state"] == LOCKED
     assert end["temp_C"] - t_oil > 5.0  # a real rise, not a trivial pass
     assert end["temp_max_C"] >= end["temp_C"] - 1e-4
+
+
+def test_open_clutch_heat_leaves_with_the_oil(tmp_path, run_ecu):
+    """An open pack at 3000 rpm slip for 600 s: the oil's energy balance holds in every row,
+    T_out - T_in = Q_oil / (rho c_p V_dot), and once warm all the drag heat leaves with the oil
+    (nothing else cools the pack), with the plates a few kelvin above the oil, not hundreds."""
+    cp = read_ini(DEFAULT)
+    rho, c_oil = float(cp["oil"]["density_kg_m3"]), float(cp["oil"]["cp_J_kgK"])
+    flow = float(cp["oil"]["flow_l_min"]) / 60000.0
+    oil = float(cp["oil"]["temp_C"])
+    prof = profile(tmp_path, "t_s,pressure_kPa,speed_in_rpm,speed_out_rpm\n0,0,3000,0\n600,0,3000,0\n")
+    out = tmp_path / "t.csv"
+    run_ecu("--offline", prof, "--out", out, "--config", DEFAULT, "--every", 1000, check_rc=0, timeout=120)
+    rows = read_trace(out)
+    assert len(rows) == 601
+    for r in rows[1:]:
+        assert r["state"] == 0 and r["drag_torque_Nm"] > 0 and 0 < r["film_fraction"] <= 1
+        assert r["oil_out_C"] - r["oil_temp_C"] == pytest.approx(r["heat_to_oil_W"] / (rho * c_oil * flow),
+                                                                 rel=1e-3, abs=2e-5)
+    end = rows[-1]
+    assert end["heat_to_oil_W"] == pytest.approx(end["heat_W"], rel=1e-3)
+    assert end["heat_W"] == pytest.approx(end["drag_torque_Nm"] * 3000 * math.pi / 30, rel=1e-3)
+    assert oil < end["temp_C"] < oil + 20 and end["temp_surface_C"] >= end["temp_C"] - 1e-3
 
 
 def test_output_is_deterministic(tmp_path, run_ecu):
