@@ -13,6 +13,7 @@
 
 #include <ini.h>
 
+#include "rig.h"
 #include "textnum.h"
 #include "wcf_meta.h"
 
@@ -465,6 +466,21 @@ static void validate(parse_t *ps)
     if (st == WC_OK && wc_param_check(WC_FIELD_sim_dt_s, c->sim.dt_s) != WC_OK) {
         st = WC_ERR_PARAM;
         bad = WC_FIELD_sim_dt_s;
+    }
+    if (st == WC_OK) {
+        /* The simulated clutch with its [plant] differences must be a clutch the model takes too. */
+        wc_params_t plant;
+        wc_mu_table_t tab;
+        wc_real_t mu[WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM];
+        ecu_plant_params(&c->p, c->ecu.mu_scale, c->ecu.kiss_offset_kPa, &plant, &tab, mu);
+        wc_field_t pb = WC_FIELD_NONE;
+        if (wc_params_validate(&plant, &pb) != WC_OK) {
+            const char *key = pb == WC_FIELD_clutch_spring_force_N ? "kiss_offset_kPa" : "mu_scale";
+            const size_t ki = key_index("plant", key, false);
+            report(ps, c->key_line[ki], "plant", key, "gives a simulated clutch the model refuses (%s)",
+                   wc_field_name(pb));
+            return;
+        }
     }
     if (st != WC_OK) {
         const char *fname = wc_field_name(bad);   /* "section.key" */

@@ -10,11 +10,12 @@
 
 static const uint32_t tx_ids[ECU_TX_COUNT] = {
     WCF_STATUS_FRAME_ID, WCF_SPEEDS_FRAME_ID, WCF_THERMAL_FRAME_ID, WCF_ENERGY_WEAR_FRAME_ID,
-    WCF_THERMAL_DETAIL_FRAME_ID, WCF_DIAG_RX_FRAME_ID, WCF_DIAG_RT_FRAME_ID, WCF_DIAG_BUS_FRAME_ID,
+    WCF_THERMAL_DETAIL_FRAME_ID, WCF_ADAPT_STATUS_FRAME_ID, WCF_DIAG_RX_FRAME_ID, WCF_DIAG_RT_FRAME_ID, WCF_DIAG_BUS_FRAME_ID,
 };
 static const uint32_t tx_cycle_ms[ECU_TX_COUNT] = {
     WCF_META_STATUS_CYCLE_MS, WCF_META_SPEEDS_CYCLE_MS, WCF_META_THERMAL_CYCLE_MS,
-    WCF_META_ENERGY_WEAR_CYCLE_MS, WCF_META_THERMAL_DETAIL_CYCLE_MS, WCF_META_DIAG_RX_CYCLE_MS, WCF_META_DIAG_RT_CYCLE_MS,
+    WCF_META_ENERGY_WEAR_CYCLE_MS, WCF_META_THERMAL_DETAIL_CYCLE_MS, WCF_META_ADAPT_STATUS_CYCLE_MS,
+    WCF_META_DIAG_RX_CYCLE_MS, WCF_META_DIAG_RT_CYCLE_MS,
     WCF_META_DIAG_BUS_CYCLE_MS,
 };
 
@@ -37,6 +38,9 @@ static long long clamp_raw(long long raw, long long lo, long long hi)
 #define ENC(T, fn, META, v) \
     ((T)clamp_raw((long long)fn##_encode(clampf((float)(v), META##_MIN, META##_MAX)), META##_RAW_MIN, META##_RAW_MAX))
 
+/* One timeout supervision for both clutch commands: they must share their cycle. */
+typedef char ecu_clutch_cmd_cycles_differ[WCF_META_PRESSURE_CMD_CYCLE_MS == WCF_META_TORQUE_CMD_CYCLE_MS ? 1 : -1];
+
 static uint32_t sat_add(uint32_t a, uint32_t b) { return UINT32_MAX - a < b ? UINT32_MAX : a + b; }
 
 wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
@@ -49,7 +53,10 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
         e->period_ns[i] = (uint64_t)tx_cycle_ms[i] * MS_NS;
         e->next_due_ns[i] = 0;
     }
-    const wc_status_t st = ecu_rig_init(&e->rig, cfg, bad);
+    wc_status_t st = ecu_rig_init(&e->rig, cfg, bad);
+    if (st == WC_OK) {
+        st = ecu_torque_init(&e->tq, &cfg->p, &cfg->adapt, cfg->sim.dt_s, bad);
+    }
     if (st != WC_OK) {
         return st;
     }
@@ -60,6 +67,8 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
 
 void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns)
 {
+    const uint8_t adapt_before = e->rx.torque.adapt_mode;   /* what the last TorqueCmd asked for */
+    const bool had_torque = e->rx.have_torque;
     ecu_rx_msg_t msg = ECU_RX_MSG_NONE;
     const ecu_rx_result_t r = ecu_rx_frame(&e->rx, frame, &msg);
     if (r == ECU_RX_CRC_ERROR || r == ECU_RX_SEQ_ERROR) {
@@ -67,11 +76,24 @@ void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns)
     }
     switch (msg) {
     case ECU_RX_MSG_PRESSURE:
-        ecu_sup_pressure_frame(&e->sup, now_ns, r == ECU_RX_ACCEPTED, e->rx.last_lost == 0u);
+        ecu_sup_command_frame(&e->sup, now_ns, r == ECU_RX_ACCEPTED, e->rx.last_lost == 0u);
         if (r == ECU_RX_ACCEPTED && e->rx.pressure.clear_faults) {
             ecu_sup_clear_faults(&e->sup);
         }
         break;
+    case ECU_RX_MSG_TORQUE: {
+        ecu_sup_command_frame(&e->sup, now_ns, r == ECU_RX_ACCEPTED, e->rx.last_lost == 0u);
+        if (r == ECU_RX_ACCEPTED) {
+            if (e->rx.torque.clear_faults) {
+                ecu_sup_clear_faults(&e->sup);
+            }
+            /* RESET acts once, where it is first asked for; held, the adaptation learns again. */
+            if (e->rx.torque.adapt_mode == ECU_ADAPT_RESET && (!had_torque || adapt_before != ECU_ADAPT_RESET)) {
+                ecu_torque_reset(&e->tq);
+            }
+        }
+        break;
+    }
     case ECU_RX_MSG_RIG:
         if (r == ECU_RX_ACCEPTED) {
             ecu_rig_command(&e->rig, &e->rx.rig);
@@ -91,10 +113,24 @@ void ecu_step(ecu_t *e, uint64_t now_ns)
 {
     if (ecu_sup_tick(&e->sup, now_ns)) {
         /* A new session after a timeout must not count as lost frames. */
-        ecu_rx_resync_pressure(&e->rx);
+        ecu_rx_resync_clutch(&e->rx);
     }
-    e->applied_cmd_kPa = (e->sup.safe || !e->rx.have_pressure) ? WC_R(0.0) : e->rx.pressure.pressure_kPa;
+    /* The command: a PressureCmd's pressure, or the inverse model's pressure for a TorqueCmd's target at
+     * the measured speeds; 0 in the safe state (a normally-open clutch). */
+    const wc_real_t n_in = ecu_rig_speed_in_rpm(&e->rig), n_out = ecu_rig_speed_out_rpm(&e->rig);
+    e->torque_mode = e->rx.clutch_cmd == ECU_RX_MSG_TORQUE;
+    e->tq.limited = false;
+    if (e->sup.safe) {
+        e->applied_cmd_kPa = WC_R(0.0);
+    } else if (e->torque_mode) {
+        e->applied_cmd_kPa = ecu_torque_command(&e->tq, e->rx.torque.torque_Nm, n_in, n_out);
+    } else {
+        e->applied_cmd_kPa = e->rx.have_pressure ? e->rx.pressure.pressure_kPa : WC_R(0.0);
+    }
     const wc_status_t st = ecu_rig_step(&e->rig, e->applied_cmd_kPa, &e->out);
+    /* The controller's model follows the plant in either mode (warm when a TorqueCmd comes). */
+    const bool frozen = e->torque_mode && e->rx.torque.adapt_mode == ECU_ADAPT_FREEZE;
+    ecu_torque_observe(&e->tq, e->applied_cmd_kPa, n_in, n_out, &e->out, !frozen);
     if (st != WC_OK) {
         e->model_faults = sat_add(e->model_faults, 1u);
         ecu_sup_fault_event(&e->sup, ECU_FAULT_MODEL, now_ns);
@@ -199,6 +235,25 @@ void ecu_build(ecu_t *e, ecu_tx_msg_t msg, uint64_t now_ns, ecu_frame_t *frame)
         m.heat_to_oil_w =
             ENC(uint16_t, wcf_thermal_detail_heat_to_oil_w, WCF_META_THERMAL_DETAIL_HEAT_TO_OIL_W, o->heat_to_oil_W);
         (void)wcf_thermal_detail_pack(frame->data, &m, 8);
+        break;
+    }
+    case ECU_TX_ADAPT_STATUS: {
+        struct wcf_adapt_status_t m;
+        (void)wcf_adapt_status_init(&m);
+        wc_real_t sd_f = WC_R(0.0), sd_k = WC_R(0.0);
+        ecu_torque_confidence(&e->tq, &sd_f, &sd_k);
+        m.mu_scale = ENC(uint16_t, wcf_adapt_status_mu_scale, WCF_META_ADAPT_STATUS_MU_SCALE, e->tq.adapt.mu_scale);
+        m.kiss_offset_k_pa = ENC(int16_t, wcf_adapt_status_kiss_offset_k_pa, WCF_META_ADAPT_STATUS_KISS_OFFSET_K_PA,
+                                 e->tq.adapt.kiss_offset_kPa);
+        m.mu_scale_sd = ENC(uint8_t, wcf_adapt_status_mu_scale_sd, WCF_META_ADAPT_STATUS_MU_SCALE_SD, sd_f);
+        m.kiss_offset_sd_k_pa =
+            ENC(uint8_t, wcf_adapt_status_kiss_offset_sd_k_pa, WCF_META_ADAPT_STATUS_KISS_OFFSET_SD_K_PA, sd_k);
+        m.pressure_target_k_pa = ENC(uint16_t, wcf_adapt_status_pressure_target_k_pa,
+                                     WCF_META_ADAPT_STATUS_PRESSURE_TARGET_K_PA, e->applied_cmd_kPa);
+        m.cmd_mode = e->torque_mode ? 1u : 0u;
+        m.torque_limited = e->tq.limited ? 1u : 0u;
+        m.learning = e->tq.learned ? 1u : 0u;
+        (void)wcf_adapt_status_pack(frame->data, &m, 8);
         break;
     }
     case ECU_TX_DIAG_RX: {

@@ -12,6 +12,7 @@
 #include "rig.h"
 #include "rx.h"
 #include "supervisor.h"
+#include "torque.h"
 
 /* The ECU's cyclic frames, in DBC order. */
 typedef enum {
@@ -20,6 +21,7 @@ typedef enum {
     ECU_TX_THERMAL,
     ECU_TX_ENERGY_WEAR,
     ECU_TX_THERMAL_DETAIL,
+    ECU_TX_ADAPT_STATUS,
     ECU_TX_DIAG_RX,
     ECU_TX_DIAG_RT,
     ECU_TX_DIAG_BUS,
@@ -31,10 +33,12 @@ typedef struct {
     ecu_rig_t rig;
     ecu_rx_t rx;
     ecu_supervisor_t sup;
+    ecu_torque_t tq;             /* the TorqueCmd's inverse model and adaptation */
     wc_out_t out;                /* outputs of the last step */
     uint64_t steps;
     uint32_t model_faults;       /* steps whose model call returned an error */
     wc_real_t applied_cmd_kPa;   /* the pressure command given to the model (0 in the safe state) */
+    bool torque_mode;            /* that command came from a TorqueCmd (through the inverse model) */
     uint8_t status_counter;
     uint64_t next_due_ns[ECU_TX_COUNT];
     uint64_t period_ns[ECU_TX_COUNT];

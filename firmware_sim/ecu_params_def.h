@@ -9,7 +9,13 @@
 
 #define ECU_PARAMS(X)                                                                                      \
     X(rig, spinup_rpm_s, REAL, wc_real_t, "rpm/s", 1.0, 1.0e6, 3000.0, ALL, OPT,                           \
-      "ramp rate of the rig motor in SPIN_UP")
+      "ramp rate of the rig motor in SPIN_UP")                                                            \
+    X(plant, mu_scale, REAL, wc_real_t, "-", 0.1, 10.0, 1.0, ALL, OPT,                                     \
+      "the simulated clutch's friction over the configured law's (1 = as configured): a clutch that differs " \
+      "from its model, for the torque mode's adaptation to find")                                        \
+    X(plant, kiss_offset_kPa, REAL, wc_real_t, "kPa", -1000.0, 1000.0, 0.0, ALL, OPT,                       \
+      "the simulated clutch's kiss point above the configured one: a return-spring preload larger by this " \
+      "pressure times the piston area")
 
 /* Lists of numbers (comma-separated): L(section, key, unit, item min, item max, max items, doc). They
  * are the INI form of [friction] table. */

@@ -4,6 +4,53 @@
 
 #include "wc_formulas.h"
 
+void ecu_plant_params(const wc_params_t *model, wc_real_t mu_scale, wc_real_t kiss_offset_kPa, wc_params_t *plant,
+                      wc_mu_table_t *tab, wc_real_t *mu)
+{
+    *plant = *model;
+    wc_friction_params_t *f = &plant->friction;
+    f->mu0 *= mu_scale;
+    f->mu_static *= mu_scale;
+    f->mu_kinetic *= mu_scale;
+    f->mu_min *= mu_scale;
+    f->viscous_s_per_m *= mu_scale;
+    if (model->friction.table != NULL) {
+        const wc_mu_table_t *t = model->friction.table;
+        const size_t n = (size_t)t->n_v * t->n_temp;
+        for (size_t i = 0; i < n && i < (size_t)WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM; ++i) {
+            mu[i] = t->mu[i] * mu_scale;
+        }
+        *tab = *t;
+        tab->mu = mu;
+        f->table = tab;
+    }
+    plant->clutch.spring_force_N += kiss_offset_kPa * WC_R(1000.0) * model->clutch.piston_area_m2;
+}
+
+wc_status_t ecu_rig_set_params(ecu_rig_t *r, const wc_params_t *model, const wc_rig_params_t *rig, wc_field_t *bad)
+{
+    /* Built aside first: the library keeps pointing at r->plant, which must stay whole on a refusal. */
+    wc_params_t next;
+    wc_mu_table_t next_tab;
+    wc_real_t next_mu[WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM];
+    ecu_plant_params(model, r->cfg->ecu.mu_scale, r->cfg->ecu.kiss_offset_kPa, &next, &next_tab, next_mu);
+    wc_field_t b = WC_FIELD_NONE;
+    if (wc_params_validate(&next, &b) != WC_OK) {
+        if (bad != NULL) {
+            *bad = b;
+        }
+        return WC_ERR_PARAM;
+    }
+    r->plant = next;
+    r->plant_table = next_tab;
+    memcpy(r->plant_mu, next_mu, sizeof r->plant_mu);
+    if (r->plant.friction.table != NULL) {
+        r->plant.friction.table = &r->plant_table;
+        r->plant_table.mu = r->plant_mu;
+    }
+    return wc_engage_set_params(&r->eng, &r->plant, rig, bad);
+}
+
 wc_status_t ecu_rig_init(ecu_rig_t *r, const ecu_config_t *cfg, wc_field_t *bad)
 {
     memset(r, 0, sizeof *r);
@@ -13,7 +60,8 @@ wc_status_t ecu_rig_init(ecu_rig_t *r, const ecu_config_t *cfg, wc_field_t *bad)
     r->target_out_rpm = cfg->rig.speed_out_rpm;
     r->setpoint_in_rpm = cfg->rig.speed_in_rpm;
     r->oil_temp_C = cfg->p.oil.temp_C;
-    return wc_engage_init(&r->eng, &cfg->p, &cfg->rig, cfg->sim.dt_s, bad);
+    ecu_plant_params(&cfg->p, cfg->ecu.mu_scale, cfg->ecu.kiss_offset_kPa, &r->plant, &r->plant_table, r->plant_mu);
+    return wc_engage_init(&r->eng, &r->plant, &cfg->rig, cfg->sim.dt_s, bad);
 }
 
 void ecu_rig_initial_out(const ecu_rig_t *r, wc_out_t *out)

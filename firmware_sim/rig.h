@@ -22,6 +22,10 @@
 typedef struct {
     wc_engage_t eng;
     const ecu_config_t *cfg;
+    /* The simulated clutch's parameters: the model's with the [plant] differences (ecu_plant_params). */
+    wc_params_t plant;
+    wc_mu_table_t plant_table;
+    wc_real_t plant_mu[WC_TABLE_MAX_DIM * WC_TABLE_MAX_DIM];
     ecu_rig_mode_t mode;        /* SPIN_UP, COAST or SPEED_CONTROL (never HOLD) */
     wc_real_t target_in_rpm;
     wc_real_t target_out_rpm;
@@ -34,8 +38,19 @@ typedef struct {
     wc_real_t profile_in_rpm, profile_out_rpm;
 } ecu_rig_t;
 
+/// The simulated clutch of a model: every friction coefficient of its law (mu0, mu_static, mu_kinetic,
+/// mu_min, viscous_s_per_m, the table's values) times mu_scale, so mu(v, T) is mu_scale times the model's
+/// for every law, and a spring preload larger by kiss_offset_kPa x piston_area_m2. With the defaults (1, 0)
+/// the plant is the model, bit for bit. A table is copied into tab/mu (WC_TABLE_MAX_DIM^2 values).
+void ecu_plant_params(const wc_params_t *model, wc_real_t mu_scale, wc_real_t kiss_offset_kPa, wc_params_t *plant,
+                      wc_mu_table_t *tab, wc_real_t *mu);
+
 /// cfg must be validated and outlive the rig. Returns the library's status (bad field in *bad).
 wc_status_t ecu_rig_init(ecu_rig_t *r, const ecu_config_t *cfg, wc_field_t *bad);
+
+/// New model parameters between two steps (a calibration): the plant follows them with its [plant]
+/// differences. Returns wc_engage_set_params' status; on an error the rig keeps its parameters.
+wc_status_t ecu_rig_set_params(ecu_rig_t *r, const wc_params_t *model, const wc_rig_params_t *rig, wc_field_t *bad);
 
 /// Applies an accepted RigCmd.
 void ecu_rig_command(ecu_rig_t *r, const ecu_rig_cmd_t *cmd);

@@ -35,7 +35,11 @@ void ecu_rx_init(ecu_rx_t *rx)
     rx->rig.mode = ECU_RIG_HOLD;
 }
 
-void ecu_rx_resync_pressure(ecu_rx_t *rx) { ecu_e2e_rx_resync(&rx->e2e_pressure); }
+void ecu_rx_resync_clutch(ecu_rx_t *rx)
+{
+    ecu_e2e_rx_resync(&rx->e2e_pressure);
+    ecu_e2e_rx_resync(&rx->e2e_torque);
+}
 
 /* E2E stage; returns ACCEPTED or the rejection. */
 static ecu_rx_result_t e2e_stage(ecu_rx_t *rx, ecu_e2e_rx_t *st, const uint8_t *data, uint16_t data_id)
@@ -75,6 +79,28 @@ static ecu_rx_result_t pressure_frame(ecu_rx_t *rx, const uint8_t *data)
     rx->pressure.pressure_kPa = wcf_pressure_cmd_pressure_k_pa_decode(m.pressure_k_pa);
     rx->pressure.clear_faults = m.clear_faults != 0u;
     rx->have_pressure = true;
+    rx->clutch_cmd = ECU_RX_MSG_PRESSURE;
+    return ECU_RX_ACCEPTED;
+}
+
+static ecu_rx_result_t torque_frame(ecu_rx_t *rx, const uint8_t *data)
+{
+    const ecu_rx_result_t r = e2e_stage(rx, &rx->e2e_torque, data, WCF_META_TORQUE_CMD_E2E_DATA_ID);
+    if (r != ECU_RX_ACCEPTED) {
+        return r;
+    }
+    struct wcf_torque_cmd_t m;
+    if (wcf_torque_cmd_unpack(&m, data, 8) != 0 ||
+        !wcf_torque_cmd_clear_faults_is_in_range(m.clear_faults) ||
+        !wcf_torque_cmd_adapt_mode_is_in_range(m.adapt_mode) ||
+        !wcf_torque_cmd_torque_target_nm_is_in_range(m.torque_target_nm)) {
+        return ECU_RX_MALFORMED;
+    }
+    rx->torque.torque_Nm = wcf_torque_cmd_torque_target_nm_decode(m.torque_target_nm);
+    rx->torque.adapt_mode = m.adapt_mode;
+    rx->torque.clear_faults = m.clear_faults != 0u;
+    rx->have_torque = true;
+    rx->clutch_cmd = ECU_RX_MSG_TORQUE;
     return ECU_RX_ACCEPTED;
 }
 
@@ -130,6 +156,7 @@ ecu_rx_result_t ecu_rx_frame(ecu_rx_t *rx, const ecu_frame_t *frame, ecu_rx_msg_
     } else {
         switch (frame->id) {
         case WCF_PRESSURE_CMD_FRAME_ID: which = ECU_RX_MSG_PRESSURE; break;
+        case WCF_TORQUE_CMD_FRAME_ID:   which = ECU_RX_MSG_TORQUE; break;
         case WCF_RIG_CMD_FRAME_ID:      which = ECU_RX_MSG_RIG; break;
         case WCF_RIG_LOAD_CMD_FRAME_ID: which = ECU_RX_MSG_RIG_LOAD; break;
         default:                        which = ECU_RX_MSG_NONE; break;
@@ -138,6 +165,8 @@ ecu_rx_result_t ecu_rx_frame(ecu_rx_t *rx, const ecu_frame_t *frame, ecu_rx_msg_
             r = ECU_RX_MALFORMED;
         } else if (which == ECU_RX_MSG_PRESSURE) {
             r = pressure_frame(rx, frame->data);
+        } else if (which == ECU_RX_MSG_TORQUE) {
+            r = torque_frame(rx, frame->data);
         } else if (which == ECU_RX_MSG_RIG) {
             r = rig_frame(rx, frame->data);
         } else {

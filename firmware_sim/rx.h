@@ -24,6 +24,7 @@
 typedef enum {
     ECU_RX_MSG_NONE = 0,
     ECU_RX_MSG_PRESSURE,
+    ECU_RX_MSG_TORQUE,
     ECU_RX_MSG_RIG,
     ECU_RX_MSG_RIG_LOAD
 } ecu_rx_msg_t;
@@ -50,6 +51,12 @@ typedef struct {
 } ecu_pressure_cmd_t;
 
 typedef struct {
+    float torque_Nm;
+    uint8_t adapt_mode;   /* ecu_adapt_mode_t (torque.h) */
+    bool  clear_faults;
+} ecu_torque_cmd_t;
+
+typedef struct {
     ecu_rig_mode_t mode;
     float speed_in_rpm;
     float speed_out_rpm;
@@ -63,6 +70,7 @@ typedef struct {
 
 typedef struct {
     ecu_e2e_rx_t e2e_pressure;
+    ecu_e2e_rx_t e2e_torque;
     ecu_e2e_rx_t e2e_rig;
     ecu_e2e_rx_t e2e_rig_load;
     uint32_t frames;        /* every frame handed to ecu_rx_frame */
@@ -74,8 +82,11 @@ typedef struct {
     uint32_t lost_frames;
     uint8_t  last_lost;     /* frames lost before the last accepted frame (its counter jump - 1) */
     /* The last accepted content of each command (valid only if the matching have_* is set). */
-    bool have_pressure, have_rig, have_rig_load;
+    bool have_pressure, have_torque, have_rig, have_rig_load;
+    /* The clutch command in force: PRESSURE or TORQUE, whichever was accepted last (NONE before any). */
+    ecu_rx_msg_t clutch_cmd;
     ecu_pressure_cmd_t pressure;
+    ecu_torque_cmd_t   torque;
     ecu_rig_cmd_t      rig;
     ecu_rig_load_cmd_t rig_load;
 } ecu_rx_t;
@@ -83,10 +94,11 @@ typedef struct {
 void ecu_rx_init(ecu_rx_t *rx);
 
 /// Classifies and, if valid, stores one frame. *msg (may be NULL) says which command ID the
-/// frame carried (NONE for other IDs), so a rejected PressureCmd can break a run of valid ones.
+/// frame carried (NONE for other IDs), so a rejected clutch command can break a run of valid ones.
 ecu_rx_result_t ecu_rx_frame(ecu_rx_t *rx, const ecu_frame_t *frame, ecu_rx_msg_t *msg);
 
-/// Forget the PressureCmd alive counter (used on entering the timeout safe state).
-void ecu_rx_resync_pressure(ecu_rx_t *rx);
+/// Forget the alive counters of the clutch commands, PressureCmd and TorqueCmd (used on entering the
+/// timeout safe state).
+void ecu_rx_resync_clutch(ecu_rx_t *rx);
 
 #endif

@@ -23,7 +23,7 @@ static void uncharge_stall(ecu_supervisor_t *s, uint64_t now_ns)
     }
 }
 
-void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous)
+void ecu_sup_command_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous)
 {
     uncharge_stall(s, now_ns);
     if (!valid) {

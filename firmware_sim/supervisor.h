@@ -1,10 +1,10 @@
 /* Command supervision and status fault bits.
  *
- * Timeout / safe state (shared contract): the ECU starts in its safe state. When no valid
- * PressureCmd has arrived for ECU_SUP_TIMEOUT_CYCLES command cycles (5 x 10 ms from the DBC)
+ * Timeout / safe state (shared contract): the ECU starts in its safe state. When no valid clutch
+ * command (PressureCmd or TorqueCmd) has arrived for ECU_SUP_TIMEOUT_CYCLES command cycles (5 x 10 ms from the DBC)
  * it enters the safe state (applied pressure 0, SafeState=1, FaultCmdTimeout=1) and counts a
  * timeout (the safe state at start-up is not counted). ECU_SUP_RECOVER_FRAMES (3) consecutive
- * valid PressureCmd frames restore normal operation. Consecutive: a rejected PressureCmd (CRC,
+ * valid clutch commands restore normal operation. Consecutive: a rejected clutch command (CRC,
  * sequence, malformed) between them, an alive-counter jump (frames lost) or a gap of a full
  * timeout restarts the run (the AUTOSAR E2E state machine with no error allowed in the window).
  *
@@ -16,7 +16,7 @@
  *
  * Event fault bits (FaultE2E, FaultModel, FaultBus, FaultOverrun) are latched: set by an
  * event, held for ECU_SUP_FAULT_HOLD_NS (1 s, "in the last second" in the DBC) after the last
- * one, and cleared at once by a valid PressureCmd with ClearFaults=1 (level, not edge).
+ * one, and cleared at once by a valid clutch command with ClearFaults=1 (level, not edge).
  * FaultTempWarn/FaultTempCrit follow the hot-spot temperature; FaultCmdTimeout == safe. */
 #ifndef WETCLUTCH_ECU_SUPERVISOR_H
 #define WETCLUTCH_ECU_SUPERVISOR_H
@@ -42,19 +42,19 @@ typedef struct {
     bool     have_valid;
     uint64_t last_valid_ns;     /* shifted forward by the uncharged part of own stalls */
     uint64_t stall_ns;          /* the most of one gap between own calls that is charged */
-    uint64_t last_run_ns;       /* the latest call of ecu_sup_pressure_frame or ecu_sup_tick */
+    uint64_t last_run_ns;       /* the latest call of ecu_sup_command_frame or ecu_sup_tick */
     uint32_t consecutive_valid;
     uint32_t timeouts;          /* entries into the safe state after start */
     bool     latched[ECU_FAULT_COUNT];
     uint64_t last_event_ns[ECU_FAULT_COUNT];
 } ecu_supervisor_t;
 
-/// cmd_cycle_ns: the PressureCmd cycle (DBC GenMsgCycleTime). Starts in the safe state.
+/// cmd_cycle_ns: the clutch commands' cycle (DBC GenMsgCycleTime). Starts in the safe state.
 void ecu_sup_init(ecu_supervisor_t *s, uint64_t cmd_cycle_ns);
 
-/// A PressureCmd frame arrived at now_ns; valid == it passed every receive check; contiguous ==
+/// A clutch command frame (PressureCmd or TorqueCmd) arrived at now_ns; valid == it passed every receive check; contiguous ==
 /// no frame was lost before it (E2E counter +1, or the first after a resync).
-void ecu_sup_pressure_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous);
+void ecu_sup_command_frame(ecu_supervisor_t *s, uint64_t now_ns, bool valid, bool contiguous);
 
 /// Once per step (a catch-up after a stall may call it several times with the same now_ns).
 /// Returns true exactly when the safe state was entered by this call.

@@ -25,8 +25,7 @@ FUZZ_CFLAGS  := -std=c99 -Wall -Wextra -Werror -g -O1 -D_POSIX_C_SOURCE=200809L 
 # The code under test: the library and the ECU's modules (not main.c and the bus backends),
 # instrumented for coverage and sanitizers, in one archive each harness takes what it needs from.
 FUZZ_LIB_SRCS := $(sort $(wildcard $(ROOT)/lib/*.c))
-FUZZ_ECU_SRCS := $(addprefix $(ROOT)/firmware_sim/,e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c textnum.c \
-                   profile.c offline.c log.c scd_proto.c)
+FUZZ_ECU_SRCS := $(addprefix $(ROOT)/firmware_sim/,$(filter-out bus%.c,$(ECU_CORE_SRCS)))
 FUZZ_OBJS     := $(patsubst $(ROOT)/%.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRCS) $(FUZZ_ECU_SRCS)) $(FUZZ_DIR)/obj/gen/wcf.o
 FUZZ_ARCHIVE  := $(FUZZ_DIR)/libfuzzwc.a
 

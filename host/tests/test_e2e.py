@@ -31,11 +31,12 @@ def test_crc8_j1850_check_value():
 def test_data_ids_come_from_dbc():
     db = dbc.load()
     ids = {m.name: dbc.e2e_data_id(m) for m in db.messages if dbc.e2e_data_id(m)}
-    assert ids == {"PressureCmd": 0x1100, "RigCmd": 0x1110, "RigLoadCmd": 0x1111, "Status": 0x1200}
+    assert ids == {"PressureCmd": 0x1100, "TorqueCmd": 0x1101, "RigCmd": 0x1110, "RigLoadCmd": 0x1111,
+                   "Status": 0x1200}
     assert dbc.cycle_time_s(db.get_message_by_name("PressureCmd")) == pytest.approx(0.01)
 
 
-@pytest.mark.parametrize("data_id", [0x1100, 0x1110, 0x1111, 0x1200])
+@pytest.mark.parametrize("data_id", [0x1100, 0x1101, 0x1110, 0x1111, 0x1200])
 def test_protect_matches_independent_crc_and_autosar_e2e(data_id):
     payload = bytes([0, 0x30, 0x12, 0x34, 0x56, 0x78, 0x9A, 0xBC])
     for counter in range(15):

@@ -35,6 +35,8 @@ COMPANIONS = {
     "rig.speed_out_rpm": {"clutch.max_speed_rpm": 1.0e5},
     "clutch.oil_r0_m": {"clutch.piston_r_inner_m": 0.99},
     "oil.drag_gap_min_m": {"oil.drag_gap_m": 0.01},
+    # ten times the friction must still be a friction coefficient of at most 1
+    "plant.mu_scale": {"friction.mu_static": 0.09, "friction.mu_kinetic": 0.095, "friction.mu0": 0.09},
 }
 NUMERIC = [p for p in TABLE.params if p.numeric]
 

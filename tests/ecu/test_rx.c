@@ -233,7 +233,7 @@ static void resync_forgets_counter(void **state)
     ecu_rx_init(&rx);
     ecu_frame_t f = pressure_raw(5, 100, 0);
     assert_int_equal(ecu_rx_frame(&rx, &f, NULL), ECU_RX_ACCEPTED);
-    ecu_rx_resync_pressure(&rx);
+    ecu_rx_resync_clutch(&rx);
     assert_int_equal(ecu_rx_frame(&rx, &f, NULL), ECU_RX_ACCEPTED);   /* same counter, but INITIAL */
     f = pressure_raw(9, 100, 0);
     assert_int_equal(ecu_rx_frame(&rx, &f, NULL), ECU_RX_ACCEPTED);

@@ -31,10 +31,10 @@ static void starts_safe_and_needs_three_valid(void **state)
     assert_int_equal(run_ticks(&s, &t, 200 * MS), 0);   /* no commands yet: still safe, no timeout counted */
     assert_true(s.safe);
     assert_int_equal(s.timeouts, 0);
-    ecu_sup_pressure_frame(&s, 210 * MS, true, true);
-    ecu_sup_pressure_frame(&s, 220 * MS, true, true);
+    ecu_sup_command_frame(&s, 210 * MS, true, true);
+    ecu_sup_command_frame(&s, 220 * MS, true, true);
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, 230 * MS, true, true);
+    ecu_sup_command_frame(&s, 230 * MS, true, true);
     assert_false(s.safe);
 }
 
@@ -46,7 +46,7 @@ static void five_missed_cycles_enter_safe(void **state)
     uint64_t t = 0;
     for (int i = 0; i < 1000; ++i) {   /* 1 s of commands every 10 ms */
         if (t % CYCLE == 0) {
-            ecu_sup_pressure_frame(&s, t, true, true);
+            ecu_sup_command_frame(&s, t, true, true);
         }
         assert_false(ecu_sup_tick(&s, t));
         t += MS;
@@ -63,12 +63,12 @@ static void five_missed_cycles_enter_safe(void **state)
     assert_true(s.safe);
     assert_int_equal(s.timeouts, 1);
     /* three valid frames restore it, a fourth changes nothing */
-    ecu_sup_pressure_frame(&s, t, true, true);
-    ecu_sup_pressure_frame(&s, t + CYCLE, true, true);
+    ecu_sup_command_frame(&s, t, true, true);
+    ecu_sup_command_frame(&s, t + CYCLE, true, true);
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, t + 2 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, t + 2 * CYCLE, true, true);
     assert_false(s.safe);
-    ecu_sup_pressure_frame(&s, t + 3 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, t + 3 * CYCLE, true, true);
     assert_false(s.safe);
     assert_int_equal(s.timeouts, 1);
 }
@@ -78,18 +78,18 @@ static void invalid_frame_breaks_the_run(void **state)
     (void)state;
     ecu_supervisor_t s;
     ecu_sup_init(&s, CYCLE);
-    ecu_sup_pressure_frame(&s, 0, true, true);
-    ecu_sup_pressure_frame(&s, CYCLE, true, true);
-    ecu_sup_pressure_frame(&s, 2 * CYCLE, false, true);   /* e.g. a CRC error */
-    ecu_sup_pressure_frame(&s, 3 * CYCLE, true, true);
-    ecu_sup_pressure_frame(&s, 4 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, 0, true, true);
+    ecu_sup_command_frame(&s, CYCLE, true, true);
+    ecu_sup_command_frame(&s, 2 * CYCLE, false, true);   /* e.g. a CRC error */
+    ecu_sup_command_frame(&s, 3 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, 4 * CYCLE, true, true);
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, 5 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, 5 * CYCLE, true, true);
     assert_false(s.safe);
     /* invalid frames do not keep the command alive */
     uint64_t t = 5 * CYCLE;
     for (int i = 0; i < 4; ++i) {
-        ecu_sup_pressure_frame(&s, t + (uint64_t)(i + 1) * CYCLE, false, true);
+        ecu_sup_command_frame(&s, t + (uint64_t)(i + 1) * CYCLE, false, true);
     }
     assert_int_equal(run_ticks(&s, &t, 5 * CYCLE + 5 * CYCLE), 1);
     assert_true(s.safe);
@@ -101,15 +101,15 @@ static void widely_spaced_frames_are_no_run(void **state)
     ecu_supervisor_t s;
     ecu_sup_init(&s, CYCLE);
     uint64_t t = 0;
-    ecu_sup_pressure_frame(&s, 0, true, true);
+    ecu_sup_command_frame(&s, 0, true, true);
     (void)run_ticks(&s, &t, 59 * MS);                   /* the ECU runs on time in between */
-    ecu_sup_pressure_frame(&s, 60 * MS, true, true);    /* 60 ms after the last: the run restarts */
+    ecu_sup_command_frame(&s, 60 * MS, true, true);    /* 60 ms after the last: the run restarts */
     (void)run_ticks(&s, &t, 119 * MS);
-    ecu_sup_pressure_frame(&s, 120 * MS, true, true);
+    ecu_sup_command_frame(&s, 120 * MS, true, true);
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, 130 * MS, true, true);
+    ecu_sup_command_frame(&s, 130 * MS, true, true);
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, 140 * MS, true, true);
+    ecu_sup_command_frame(&s, 140 * MS, true, true);
     assert_false(s.safe);
 }
 
@@ -118,7 +118,7 @@ static void run_normal(ecu_supervisor_t *s, uint64_t *t, uint64_t t_end)
 {
     for (; *t <= t_end; *t += MS) {
         if (*t % CYCLE == 0) {
-            ecu_sup_pressure_frame(s, *t, true, true);
+            ecu_sup_command_frame(s, *t, true, true);
         }
         assert_false(ecu_sup_tick(s, *t));
     }
@@ -158,7 +158,7 @@ static void queued_frames_after_a_stall_keep_it_alive(void **state)
      * the steps; the run of valid frames goes on and nothing times out. */
     const uint64_t wake = 705 * MS;
     for (int i = 0; i < 20; ++i) {
-        ecu_sup_pressure_frame(&s, wake, true, true);
+        ecu_sup_command_frame(&s, wake, true, true);
     }
     for (int i = 0; i < 200; ++i) {
         assert_false(ecu_sup_tick(&s, wake));
@@ -172,16 +172,16 @@ static void lost_frames_break_the_run(void **state)
     (void)state;
     ecu_supervisor_t s;
     ecu_sup_init(&s, CYCLE);
-    ecu_sup_pressure_frame(&s, 0, true, true);
-    ecu_sup_pressure_frame(&s, CYCLE, true, true);
-    ecu_sup_pressure_frame(&s, 2 * CYCLE, true, false);   /* valid, but its counter jumped */
+    ecu_sup_command_frame(&s, 0, true, true);
+    ecu_sup_command_frame(&s, CYCLE, true, true);
+    ecu_sup_command_frame(&s, 2 * CYCLE, true, false);   /* valid, but its counter jumped */
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, 3 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, 3 * CYCLE, true, true);
     assert_true(s.safe);
-    ecu_sup_pressure_frame(&s, 4 * CYCLE, true, true);
+    ecu_sup_command_frame(&s, 4 * CYCLE, true, true);
     assert_false(s.safe);
     /* in normal operation a jump changes nothing */
-    ecu_sup_pressure_frame(&s, 5 * CYCLE, true, false);
+    ecu_sup_command_frame(&s, 5 * CYCLE, true, false);
     assert_false(s.safe);
 }
 

@@ -65,25 +65,33 @@ typedef struct {
     unsigned last;
 } ora_e2e_t;
 
-static double stored(const ecu_t *e, const char *name)
+/* The stored value of a signal of message msg (the same signal name can be in two messages). */
+static double stored(const ecu_t *e, const char *msg, const char *name)
 {
     const ecu_rx_t *rx = &e->rx;
-    if (strcmp(name, "ClearFaults") == 0) return rx->pressure.clear_faults ? 1.0 : 0.0;
-    if (strcmp(name, "Pressure_kPa") == 0) return (double)rx->pressure.pressure_kPa;
-    if (strcmp(name, "RigMode") == 0) return (double)rx->rig.mode;
-    if (strcmp(name, "RigSpeedIn_rpm") == 0) return (double)rx->rig.speed_in_rpm;
-    if (strcmp(name, "RigSpeedOut_rpm") == 0) return (double)rx->rig.speed_out_rpm;
-    if (strcmp(name, "DriveTorque_Nm") == 0) return (double)rx->rig_load.drive_torque_Nm;
-    if (strcmp(name, "LoadTorque_Nm") == 0) return (double)rx->rig_load.load_torque_Nm;
-    if (strcmp(name, "OilTempCmd_C") == 0) return (double)rx->rig_load.oil_temp_C;
-    fz_violation("rx.harness", "signal %s has no stored field in the harness", name);
+#define IS(m, n) (strcmp(msg, m) == 0 && strcmp(name, n) == 0)
+    if (IS("PressureCmd", "ClearFaults")) return rx->pressure.clear_faults ? 1.0 : 0.0;
+    if (IS("PressureCmd", "Pressure_kPa")) return (double)rx->pressure.pressure_kPa;
+    if (IS("TorqueCmd", "ClearFaults")) return rx->torque.clear_faults ? 1.0 : 0.0;
+    if (IS("TorqueCmd", "AdaptMode")) return (double)rx->torque.adapt_mode;
+    if (IS("TorqueCmd", "TorqueTarget_Nm")) return (double)rx->torque.torque_Nm;
+    if (IS("RigCmd", "RigMode")) return (double)rx->rig.mode;
+    if (IS("RigCmd", "RigSpeedIn_rpm")) return (double)rx->rig.speed_in_rpm;
+    if (IS("RigCmd", "RigSpeedOut_rpm")) return (double)rx->rig.speed_out_rpm;
+    if (IS("RigLoadCmd", "DriveTorque_Nm")) return (double)rx->rig_load.drive_torque_Nm;
+    if (IS("RigLoadCmd", "LoadTorque_Nm")) return (double)rx->rig_load.load_torque_Nm;
+    if (IS("RigLoadCmd", "OilTempCmd_C")) return (double)rx->rig_load.oil_temp_C;
+#undef IS
+    fz_violation("rx.harness", "signal %s of %s has no stored field in the harness", name, msg);
     return 0.0;
 }
 
 /* What must not change when a frame is rejected: the commands held and the rig they drive. */
 typedef struct {
-    bool have[3];
+    bool have[4];
+    ecu_rx_msg_t clutch_cmd;
     ecu_pressure_cmd_t pressure;
+    ecu_torque_cmd_t torque;
     ecu_rig_cmd_t rig;
     ecu_rig_load_cmd_t rig_load;
     ecu_rig_t rig_state;
@@ -95,7 +103,10 @@ static void snapshot(const ecu_t *e, applied_t *a)
     a->have[0] = e->rx.have_pressure;
     a->have[1] = e->rx.have_rig;
     a->have[2] = e->rx.have_rig_load;
+    a->have[3] = e->rx.have_torque;
+    a->clutch_cmd = e->rx.clutch_cmd;
     a->pressure = e->rx.pressure;
+    a->torque = e->rx.torque;
     a->rig = e->rx.rig;
     a->rig_load = e->rx.rig_load;
     a->rig_state = e->rig;
@@ -139,9 +150,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             f.data[i] = fz_u8(&in);
         }
         const unsigned cls = sel % 8u;
-        if (cls < 3u) {
+        if (cls < 4u) {
             f.id = ora_rx[cls % N_RX].id;
-        } else if (cls == 3u) {
+        } else if (cls == 4u && (sel & 0x80u)) {
             f.id = ora_tx_ids[(sel >> 3) % (sizeof ora_tx_ids / sizeof ora_tx_ids[0])];
         } else if (cls == 4u) {
             f.id = ((unsigned)f.data[6] << 8 | f.data[7]) & 0x7FFu;
@@ -202,7 +213,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         } else {
             for (unsigned k = 0; k < m->n_sig; ++k) {
                 const double want = physical(&m->sig[k], f.data);
-                const double got = stored(&e, m->sig[k].name);
+                const double got = stored(&e, m->name, m->sig[k].name);
                 FZ_CHECK("rx.applied", fabs(got - want) <= 1e-5 * fmax(1.0, fabs(want)), "%s stored %g, frame says %g",
                          m->sig[k].name, got, want);
             }

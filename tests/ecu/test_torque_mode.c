@@ -1,0 +1,266 @@
+/* The ECU's torque mode with frames and time fed by the test: a TorqueCmd becomes the pressure of the
+ * inverse model, the plant transmits the target, the adaptation finds a plant that differs from the
+ * model ([plant] mu_scale, kiss_offset_kPa), AdaptMode FREEZE and RESET, the timeout supervision of
+ * torque commands, and the AdaptStatus frame. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "ecu.h"
+#include "wcf.h"
+#include "wcf_meta.h"
+
+#define MS ((uint64_t)1000000u)
+
+static ecu_config_t cfg;
+static ecu_t ecu;
+static uint8_t t_counter, p_counter, r_counter;
+
+/* Defaults on a speed-controlled rig (the slip is what the rig imposes), lumped for speed. */
+static void configure(double mu_scale, double kiss_offset_kPa)
+{
+    ecu_config_defaults(&cfg);
+    cfg.rig.type = WC_RIG_SPEED_CONTROLLED;
+    cfg.p.thermal.rings = 0;
+    cfg.ecu.mu_scale = (wc_real_t)mu_scale;
+    cfg.ecu.kiss_offset_kPa = (wc_real_t)kiss_offset_kPa;
+    assert_int_equal(ecu_config_validate(&cfg, stderr), 0);
+    wc_field_t bad = WC_FIELD_NONE;
+    assert_int_equal(ecu_init(&ecu, &cfg, &bad), WC_OK);
+    t_counter = p_counter = r_counter = 0;
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    configure(1.0, 0.0);
+    return 0;
+}
+
+static ecu_frame_t torque_cmd(float Nm, uint8_t adapt_mode)
+{
+    ecu_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = WCF_TORQUE_CMD_FRAME_ID;
+    f.dlc = 8;
+    struct wcf_torque_cmd_t m;
+    memset(&m, 0, sizeof m);
+    m.torque_target_nm = wcf_torque_cmd_torque_target_nm_encode(Nm);
+    m.adapt_mode = adapt_mode;
+    (void)wcf_torque_cmd_pack(f.data, &m, 8);
+    ecu_e2e_p01_protect(f.data, WCF_META_TORQUE_CMD_E2E_DATA_ID, t_counter);
+    t_counter = (uint8_t)((t_counter + 1u) % 15u);
+    return f;
+}
+
+static ecu_frame_t pressure_cmd(float kPa)
+{
+    ecu_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = WCF_PRESSURE_CMD_FRAME_ID;
+    f.dlc = 8;
+    struct wcf_pressure_cmd_t m;
+    memset(&m, 0, sizeof m);
+    m.pressure_k_pa = wcf_pressure_cmd_pressure_k_pa_encode(kPa);
+    (void)wcf_pressure_cmd_pack(f.data, &m, 8);
+    ecu_e2e_p01_protect(f.data, WCF_META_PRESSURE_CMD_E2E_DATA_ID, p_counter);
+    p_counter = (uint8_t)((p_counter + 1u) % 15u);
+    return f;
+}
+
+static void speeds(uint64_t t, float in_rpm, float out_rpm)
+{
+    ecu_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = WCF_RIG_CMD_FRAME_ID;
+    f.dlc = 8;
+    struct wcf_rig_cmd_t m;
+    memset(&m, 0, sizeof m);
+    m.rig_mode = ECU_RIG_SPEED_CONTROL;
+    m.rig_speed_in_rpm = wcf_rig_cmd_rig_speed_in_rpm_encode(in_rpm);
+    m.rig_speed_out_rpm = wcf_rig_cmd_rig_speed_out_rpm_encode(out_rpm);
+    (void)wcf_rig_cmd_pack(f.data, &m, 8);
+    ecu_e2e_p01_protect(f.data, WCF_META_RIG_CMD_E2E_DATA_ID, r_counter);
+    r_counter = (uint8_t)((r_counter + 1u) % 15u);
+    ecu_receive(&ecu, &f, t);
+}
+
+/* Steps every ms in [*t, t_end), a TorqueCmd every 10 ms when Nm >= 0. */
+static void run(uint64_t *t, uint64_t t_end, float Nm, uint8_t adapt_mode)
+{
+    for (; *t < t_end; *t += MS) {
+        if (Nm >= 0.0f && *t % (10u * MS) == 0u) {
+            const ecu_frame_t f = torque_cmd(Nm, adapt_mode);
+            ecu_receive(&ecu, &f, *t);
+        }
+        ecu_step(&ecu, *t);
+    }
+}
+
+static struct wcf_status_t status_now(uint64_t t)
+{
+    ecu_frame_t f;
+    ecu_build(&ecu, ECU_TX_STATUS, t, &f);
+    struct wcf_status_t m;
+    assert_int_equal(wcf_status_unpack(&m, f.data, 8), 0);
+    return m;
+}
+
+static struct wcf_adapt_status_t adapt_now(uint64_t t)
+{
+    ecu_frame_t f;
+    ecu_build(&ecu, ECU_TX_ADAPT_STATUS, t, &f);
+    assert_int_equal(f.id, WCF_ADAPT_STATUS_FRAME_ID);
+    struct wcf_adapt_status_t m;
+    assert_int_equal(wcf_adapt_status_unpack(&m, f.data, 8), 0);
+    return m;
+}
+
+/* With the plant as the model, the torque the Status frame reports is the target once the pack is filled
+ * (the actuator's lag settled): a torque target of 5 % accuracy or better, as the TCU needs. */
+static void torque_target_is_transmitted(void **state)
+{
+    (void)state;
+    uint64_t t = 0;
+    speeds(t, 1500.0f, 500.0f);
+    run(&t, 100 * MS, 120.0f, ECU_ADAPT_LEARN);
+    assert_true(ecu.torque_mode);
+    for (int k = 0; k < 8; ++k) {
+        const double target = 40.0 + 30.0 * k;
+        const uint64_t end = t + 300 * MS;
+        run(&t, end, (float)target, ECU_ADAPT_LEARN);
+        const double status_Nm = (double)wcf_status_torque_nm_decode(status_now(t).torque_nm);
+        print_message("target %.0f N m: friction %.3f N m, Status %.2f N m, pressure %.1f kPa\n", target,
+                      (double)ecu.out.friction_torque_Nm, status_Nm, (double)ecu.applied_cmd_kPa);
+        assert_int_equal(ecu.out.state, WC_STATE_SLIPPING);
+        assert_true(fabs((double)ecu.out.friction_torque_Nm - target) <= 0.01 * target);
+        assert_true(fabs(status_Nm - target) <= 0.05 * target);
+    }
+    const struct wcf_adapt_status_t a = adapt_now(t);
+    assert_int_equal(a.cmd_mode, 1);
+    assert_int_equal(a.torque_limited, 0);
+    /* the plant is the model: nothing to learn, the values stay at the model's */
+    assert_true(fabs((double)wcf_adapt_status_mu_scale_decode(a.mu_scale) - 1.0) < 0.005);
+    assert_true(fabs((double)wcf_adapt_status_kiss_offset_k_pa_decode(a.kiss_offset_k_pa)) < 2.0);
+    assert_true(fabs((double)wcf_adapt_status_pressure_target_k_pa_decode(a.pressure_target_k_pa) -
+                     (double)ecu.applied_cmd_kPa) <= 0.5);
+    /* a target beyond the capacity: the maximum pressure, flagged */
+    run(&t, t + 50 * MS, 2900.0f, ECU_ADAPT_LEARN);
+    assert_true(ecu.tq.limited);
+    assert_float_equal(ecu.applied_cmd_kPa, cfg.p.clutch.max_pressure_kPa, 1e-3);
+    assert_int_equal(adapt_now(t).torque_limited, 1);
+}
+
+/* The plant has 20 % more friction and a kiss point 50 kPa higher than the model: a series of shift-like
+ * slips (targets from 40 to 250 N m, the pack released between them) teaches the adaptation both. */
+static void adaptation_finds_the_plant(void **state)
+{
+    (void)state;
+    configure(1.2, 50.0);
+    uint64_t t = 0;
+    speeds(t, 1500.0f, 500.0f);
+    run(&t, 50 * MS, 0.0f, ECU_ADAPT_LEARN);
+    double first_err = -1.0;
+    for (int e = 0; e < 40; ++e) {
+        const double target = 40.0 + 210.0 * ((e * 7) % 10) / 9.0;
+        run(&t, t + 400 * MS, (float)target, ECU_ADAPT_LEARN);
+        const double err = fabs((double)ecu.out.friction_torque_Nm - target) / target;
+        if (first_err < 0.0) {
+            first_err = err;
+        }
+        run(&t, t + 300 * MS, 0.0f, ECU_ADAPT_LEARN);   /* released: the pack cools a little */
+    }
+    const struct wcf_adapt_status_t a = adapt_now(t);
+    const double f = (double)wcf_adapt_status_mu_scale_decode(a.mu_scale);
+    const double d = (double)wcf_adapt_status_kiss_offset_k_pa_decode(a.kiss_offset_k_pa);
+    print_message("adapted over the bus frames: mu_scale %.4f (plant 1.2), kiss offset %.2f kPa (plant 50), sd %.4f "
+                  "/ %.2f kPa; first slip off by %.1f %%\n",
+                  f, d, (double)wcf_adapt_status_mu_scale_sd_decode(a.mu_scale_sd),
+                  (double)wcf_adapt_status_kiss_offset_sd_k_pa_decode(a.kiss_offset_sd_k_pa), first_err * 100.0);
+    assert_true(fabs(f - 1.2) <= 0.02 * 1.2);
+    assert_true(fabs(d - 50.0) <= 5.0);
+    assert_true(first_err > 0.05);   /* before learning the model is off by more than the tolerance */
+    /* now every target within 5 % */
+    for (int k = 0; k < 5; ++k) {
+        const double target = 60.0 + 45.0 * k;
+        run(&t, t + 400 * MS, (float)target, ECU_ADAPT_LEARN);
+        const double status_Nm = (double)wcf_status_torque_nm_decode(status_now(t).torque_nm);
+        assert_true(fabs(status_Nm - target) <= 0.05 * target);
+        run(&t, t + 200 * MS, 0.0f, ECU_ADAPT_LEARN);
+    }
+    /* FREEZE keeps the values whatever happens; RESET goes back to the model's once, then learns */
+    const wc_adapt_t kept = ecu.tq.adapt;
+    run(&t, t + 400 * MS, 150.0f, ECU_ADAPT_FREEZE);
+    assert_memory_equal(&ecu.tq.adapt, &kept, sizeof kept);
+    run(&t, t + 1 * MS, 150.0f, ECU_ADAPT_RESET);   /* one frame, one step (one rate-limited update) */
+    assert_true(fabs((double)ecu.tq.adapt.mu_scale - 1.0) <= (double)cfg.adapt.max_step_mu * 1.001);
+    const uint32_t updates = ecu.tq.adapt.updates;
+    run(&t, t + 400 * MS, 150.0f, ECU_ADAPT_RESET);   /* held: learning again */
+    assert_true(ecu.tq.adapt.updates > updates + 300u);
+    /* (one operating point cannot separate scale from offset; it learns the torque there) */
+    assert_true(fabs((double)ecu.out.friction_torque_Nm - 150.0) <= 0.05 * 150.0);
+}
+
+/* A torque command keeps the timeout supervision alive as a pressure command does; its loss puts the ECU
+ * in the safe state (pressure 0); a PressureCmd then takes over in pressure mode. */
+static void torque_commands_are_supervised(void **state)
+{
+    (void)state;
+    uint64_t t = 0;
+    speeds(t, 1500.0f, 500.0f);
+    run(&t, 300 * MS, 100.0f, ECU_ADAPT_LEARN);
+    assert_false(ecu.sup.safe);
+    assert_true(ecu.applied_cmd_kPa > 0.0f);
+    const uint64_t last = t - 10 * MS;   /* the last TorqueCmd */
+    run(&t, last + 50 * MS, -1.0f, ECU_ADAPT_LEARN);
+    assert_false(ecu.sup.safe);
+    run(&t, last + 51 * MS, -1.0f, ECU_ADAPT_LEARN);
+    assert_true(ecu.sup.safe);
+    assert_float_equal(ecu.applied_cmd_kPa, 0.0, 0);
+    assert_int_equal(status_now(t).safe_state, 1);
+    for (int k = 0; k < 4; ++k, t += 10 * MS) {
+        const ecu_frame_t f = pressure_cmd(400.0f);
+        ecu_receive(&ecu, &f, t);
+        ecu_step(&ecu, t);
+    }
+    assert_false(ecu.sup.safe);
+    assert_false(ecu.torque_mode);
+    assert_float_equal(ecu.applied_cmd_kPa, 400.0, 1e-3);
+    assert_int_equal(adapt_now(t).cmd_mode, 0);
+}
+
+/* A TorqueCmd out of its DBC range, with a wrong CRC or a repeated counter, is never applied. */
+static void bad_torque_frames_are_rejected(void **state)
+{
+    (void)state;
+    uint64_t t = 0;
+    run(&t, 100 * MS, 80.0f, ECU_ADAPT_LEARN);
+    ecu_frame_t f = torque_cmd(500.0f, ECU_ADAPT_LEARN);
+    f.data[0] ^= 0x5Au;   /* CRC */
+    ecu_receive(&ecu, &f, t);
+    assert_int_equal(ecu.rx.crc_errors, 1);
+    f = torque_cmd(500.0f, 3u);   /* AdaptMode 3 is not in the value table */
+    ecu_receive(&ecu, &f, t);
+    assert_int_equal(ecu.rx.malformed, 1);
+    f = torque_cmd(80.0f, ECU_ADAPT_LEARN);
+    f.dlc = 7;
+    ecu_receive(&ecu, &f, t);
+    assert_int_equal(ecu.rx.malformed, 2);
+    assert_float_equal(ecu.rx.torque.torque_Nm, 80.0, 0.05);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(torque_target_is_transmitted, setup),
+        cmocka_unit_test_setup(adaptation_finds_the_plant, setup),
+        cmocka_unit_test_setup(torque_commands_are_supervised, setup),
+        cmocka_unit_test_setup(bad_torque_frames_are_rejected, setup),
+    };
+    return cmocka_run_group_tests_name("ecu_torque_mode", tests, NULL, NULL);
+}
