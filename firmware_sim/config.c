@@ -485,6 +485,28 @@ static void validate(parse_t *ps)
             return;
         }
     }
+    if (c->ecu.enabled != 0) {
+        /* The XCP IDs must be two IDs of their own: not each other, not a frame of the DBC. */
+        static const uint32_t rx_ids[WCF_META_RX_COUNT] = WCF_META_RX_IDS, tx_ids[WCF_META_TX_COUNT] = WCF_META_TX_IDS;
+        const int ids[2] = {c->ecu.cmd_id, c->ecu.res_id};
+        const char *names[2] = {"cmd_id", "res_id"};
+        for (size_t i = 0; i < 2; ++i) {
+            const size_t ki = key_index("xcp", names[i], false);
+            for (size_t j = 0; j < WCF_META_RX_COUNT + WCF_META_TX_COUNT; ++j) {
+                if ((uint32_t)ids[i] == (j < WCF_META_RX_COUNT ? rx_ids[j] : tx_ids[j - WCF_META_RX_COUNT])) {
+                    report(ps, c->key_line[ki], "xcp", names[i], "%d (0x%03X) is a frame of the DBC", ids[i],
+                           (unsigned)ids[i]);
+                }
+            }
+        }
+        if (ids[0] == ids[1]) {
+            report(ps, c->key_line[key_index("xcp", "res_id", false)], "xcp", "res_id",
+                   "must differ from cmd_id (%d)", ids[0]);
+        }
+        if (ps->errors != 0) {
+            return;
+        }
+    }
     wc_field_t bad = WC_FIELD_NONE;
     wc_status_t st = wc_params_validate(&c->p, &bad);
     if (st == WC_OK) {

@@ -39,6 +39,28 @@ static long long clamp_raw(long long raw, long long lo, long long hi)
 
 static uint32_t sat_add(uint32_t a, uint32_t b) { return UINT32_MAX - a < b ? UINT32_MAX : a + b; }
 
+/* The XCP slave's calibration switch: the model takes the page between two steps (or refuses it). */
+static wc_status_t xcp_apply(void *ctx, const xcp_cal_page_t *page, wc_field_t *bad)
+{
+    ecu_t *e = ctx;
+    return wc_engage_set_params(&e->rig.eng, &page->p, &page->rig, bad);
+}
+
+static wc_status_t xcp_setup(ecu_t *e, wc_field_t *bad)
+{
+    const ecu_config_t *cfg = e->cfg;
+    const xcp_config_t xc = {(uint32_t)cfg->ecu.key, (uint16_t)cfg->ecu.daq_lists, (uint16_t)cfg->ecu.odts,
+                             (uint16_t)cfg->ecu.odt_entries, (uint16_t)cfg->ecu.queue_frames, e->step_ns};
+    xcp_cal_page_t ref;
+    memset(&ref, 0, sizeof ref);   /* the padding bytes too: the pages are read byte by byte */
+    ref.p = cfg->p;
+    ref.rig = cfg->rig;
+    xcp_init(&e->xcp, &xc, &ref, (const uint8_t *)e, sizeof *e, xcp_apply, e, (uint32_t)cfg->ecu.key ^ 0x5EEDu);
+    /* The model runs on the working page from the start (a copy of the INI as loaded). */
+    const xcp_cal_page_t *page = xcp_ecu_page(&e->xcp);
+    return wc_engage_set_params(&e->rig.eng, &page->p, &page->rig, bad);
+}
+
 wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
 {
     memset(e, 0, sizeof *e);
@@ -49,7 +71,11 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
         e->period_ns[i] = (uint64_t)tx_cycle_ms[i] * MS_NS;
         e->next_due_ns[i] = 0;
     }
-    const wc_status_t st = ecu_rig_init(&e->rig, cfg, bad);
+    e->step_ns = (uint64_t)((double)cfg->sim.dt_s * 1e9 + 0.5);
+    wc_status_t st = ecu_rig_init(&e->rig, cfg, bad);
+    if (st == WC_OK && cfg->ecu.enabled != 0) {
+        st = xcp_setup(e, bad);
+    }
     if (st != WC_OK) {
         return st;
     }
@@ -68,6 +94,16 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
 
 void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns)
 {
+    if (e->cfg->ecu.enabled != 0 && !frame->extended && !frame->rtr) {
+        if (frame->id == (uint32_t)e->cfg->ecu.cmd_id) {
+            xcp_stir(&e->xcp, (uint32_t)now_ns);
+            xcp_receive(&e->xcp, frame->data, frame->dlc);
+            return;
+        }
+        if (frame->id == (uint32_t)e->cfg->ecu.res_id) {
+            return;   /* our own XCP packets, seen back where the bus loops them back (vcan) */
+        }
+    }
     ecu_rx_msg_t msg = ECU_RX_MSG_NONE;
     const ecu_rx_result_t r = ecu_rx_frame(&e->rx, frame, &msg);
     if (r == ECU_RX_CRC_ERROR || r == ECU_RX_SEQ_ERROR) {
@@ -108,6 +144,13 @@ void ecu_step(ecu_t *e, uint64_t now_ns)
         ecu_sup_fault_event(&e->sup, ECU_FAULT_MODEL, now_ns);
     }
     ++e->steps;
+    if (e->cfg->ecu.enabled != 0) {
+        const uint64_t t_ns = e->steps * e->step_ns;
+        xcp_event(&e->xcp, XCP_EVENT_STEP, (uint32_t)(t_ns / 1000u));
+        if (t_ns / XCP_EVENT_10MS_NS != (t_ns - e->step_ns) / XCP_EVENT_10MS_NS) {
+            xcp_event(&e->xcp, XCP_EVENT_10MS, (uint32_t)(t_ns / 1000u));
+        }
+    }
 }
 
 void ecu_note_bus(ecu_t *e, const ecu_bus_stats_t *st, uint64_t now_ns)
@@ -249,6 +292,14 @@ size_t ecu_tx_due(ecu_t *e, uint64_t now_ns, ecu_frame_t *frames, size_t cap)
         }
         /* Less behind: the frame stays due and goes out again at the next call, one per call,
          * so the mean period stays the DBC's after a short stall. */
+    }
+    xcp_packet_t p;
+    for (uint32_t i = 0; i < ECU_TX_XCP_PER_CALL && n < cap && e->cfg->ecu.enabled != 0 && xcp_pop(&e->xcp, &p); ++i) {
+        ecu_frame_t *f = &frames[n++];
+        memset(f, 0, sizeof *f);
+        f->id = (uint32_t)e->cfg->ecu.res_id;
+        f->dlc = p.len;
+        memcpy(f->data, p.data, p.len);
     }
     return n;
 }

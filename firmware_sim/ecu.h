@@ -12,6 +12,7 @@
 #include "rig.h"
 #include "rx.h"
 #include "supervisor.h"
+#include "xcp.h"
 
 /* The ECU's cyclic frames, in DBC order. */
 typedef enum {
@@ -24,6 +25,11 @@ typedef enum {
     ECU_TX_DIAG_BUS,
     ECU_TX_COUNT
 } ecu_tx_msg_t;
+
+/* XCP packets (responses, DAQ) handed out by one ecu_tx_due call, after the cyclic frames. */
+#define ECU_TX_XCP_PER_CALL 32u
+/* Frames one ecu_tx_due call may return. */
+#define ECU_TX_FRAMES_MAX (ECU_TX_COUNT + ECU_TX_XCP_PER_CALL)
 
 typedef struct {
     const ecu_config_t *cfg;
@@ -42,19 +48,26 @@ typedef struct {
     uint32_t overruns;
     uint64_t worst_lateness_ns;
     ecu_bus_stats_t bus;
+    /* The XCP slave ([xcp] enabled): its measurement segment is this struct, its calibration pages
+     * are the parameter sets the model uses. */
+    uint64_t step_ns;
+    xcp_t xcp;
 } ecu_t;
 
 /// cfg must be validated (ecu_config_load == 0) and outlive the ECU. Returns the library's
 /// status; on error *bad names the field.
 wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad);
 
-/// One received frame at now_ns: checked, counted, applied if valid.
+/// One received frame at now_ns: an XCP command goes to the XCP slave (its response is queued for
+/// ecu_tx_due); any other frame is checked, counted, applied if valid.
 void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns);
 
-/// One model step at now_ns (supervision first, then the rig + clutch model).
+/// One model step at now_ns (supervision first, then the rig + clutch model, then the XCP events of
+/// the step, time-stamped with the model time steps * dt).
 void ecu_step(ecu_t *e, uint64_t now_ns);
 
-/// The frames due at now_ns, at most cap of them (ECU_TX_COUNT always suffices).
+/// The frames due at now_ns, at most cap of them: the cyclic frames (ECU_TX_COUNT suffices for them),
+/// then queued XCP packets (up to ECU_TX_XCP_PER_CALL; the rest wait for the next call).
 size_t ecu_tx_due(ecu_t *e, uint64_t now_ns, ecu_frame_t *frames, size_t cap);
 
 /// Builds one frame from the current state (also used by tests).

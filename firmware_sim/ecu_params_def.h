@@ -6,10 +6,24 @@
 #define WETCLUTCH_ECU_PARAMS_DEF_H
 
 #include "wc_params.h"
+#include "xcp.h"
 
 #define ECU_PARAMS(X)                                                                                      \
     X(rig, spinup_rpm_s, REAL, wc_real_t, "rpm/s", 1.0, 1.0e6, 3000.0, ALL, OPT,                           \
-      "ramp rate of the rig motor in SPIN_UP")
+      "ramp rate of the rig motor in SPIN_UP")                                                            \
+    X(xcp, enabled, INT, int, "-", 0, 1, 1, ALL, OPT, "1 = serve XCP on CAN (firmware_sim/xcp.h), 0 = off")     \
+    X(xcp, cmd_id, INT, int, "-", 1, 2047, 1776, ALL, OPT,                                                 \
+      "standard CAN ID of the XCP CMD/STIM packets, master -> ECU (1776 = 0x6F0)")                      \
+    X(xcp, res_id, INT, int, "-", 1, 2047, 1777, ALL, OPT,                                                 \
+      "standard CAN ID of the XCP RES/ERR/DAQ packets, ECU -> master (1777 = 0x6F1)")                   \
+    X(xcp, key, INT, int, "-", 0, 2147483647, 0, ALL, OPT,                                                 \
+      "seed-and-key secret for CAL/PAG and DAQ (0 = unprotected; key algorithm in firmware_sim/xcp.h)") \
+    X(xcp, daq_lists, INT, int, "-", 1, XCP_DAQ_LISTS_MAX, 8, ALL, OPT, "DAQ lists ALLOC_DAQ may allocate")  \
+    X(xcp, odts, INT, int, "-", 1, XCP_ODTS_MAX, XCP_ODTS_MAX, ALL, OPT, "ODTs of all DAQ lists together")   \
+    X(xcp, odt_entries, INT, int, "-", 1, XCP_ODT_ENTRIES_MAX, XCP_ODT_ENTRIES_MAX, ALL, OPT,              \
+      "ODT entries of all ODTs together")                                                               \
+    X(xcp, queue_frames, INT, int, "-", 8, XCP_QUEUE_MAX, XCP_QUEUE_MAX, ALL, OPT,                         \
+      "transmit queue of XCP responses and DAQ frames; a DAQ sample that does not fit is dropped, counted")
 
 /* Lists of numbers (comma-separated): L(section, key, unit, item min, item max, max items, doc). They
  * are the INI form of [friction] table. */

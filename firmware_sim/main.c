@@ -122,6 +122,11 @@ static void summary(const ecu_t *e, const loop_counts_t *lc, double wall_s, cons
             e->bus.net_dropped, (int)e->out.state, (double)e->out.pressure_kPa, (double)e->out.speed_in_rpm,
             (double)e->out.speed_out_rpm, (double)e->out.torque_Nm, (double)e->out.temp_max_C,
             (double)e->out.energy_total_J, e->out.engagements);
+    const xcp_counters_t *x = &e->xcp.n;
+    fprintf(stderr, "  xcp: packets %u (answered ok %u, error %u, ignored %u), refused writes %u, queue full %u,\n"
+                    "       daq samples %u, daq overloads %u\n",
+            x->packets, x->answered_ok, x->answered_err, x->ignored, x->refused_writes, x->queue_full,
+            x->daq_samples, x->daq_overloads);
 }
 
 static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
@@ -197,8 +202,8 @@ static int run_bus(const ecu_config_t *cfg, const char *spec, double duration_s)
             lc.skipped_steps += behind;
             model_ns += behind * step_ns;
         }
-        ecu_frame_t out[ECU_TX_COUNT];
-        const size_t n = ecu_tx_due(&ecu, now, out, ECU_TX_COUNT);
+        ecu_frame_t out[ECU_TX_FRAMES_MAX];
+        const size_t n = ecu_tx_due(&ecu, now, out, ECU_TX_FRAMES_MAX);
         for (size_t i = 0; i < n; ++i) {
             const int s = ecu_bus_send(&bus, &out[i]);
             if (s == ECU_BUS_OK) {

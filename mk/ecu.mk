@@ -19,7 +19,7 @@ $(GEN_WCF) &: $(DBC) $(ROOT)/firmware_sim/gen_meta.py | venv
 	cd $(GEN_DIR) && $(VENV)/bin/cantools generate_c_source --use-float --use-round --database-name wcf $(DBC) >/dev/null
 	$(PY) $(ROOT)/firmware_sim/gen_meta.py $(DBC) $(GEN_DIR)/wcf_meta.h ECU
 
-ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c ecu.c offline.c bus.c bus_socketcan.c bus_socketcand.c
+ECU_CORE_SRCS := e2e_p01.c rx.c supervisor.c config.c rig.c xcp.c ecu.c offline.c bus.c bus_socketcan.c bus_socketcand.c
 ECU_CORE_OBJS := $(addprefix $(ECU_OBJ)/,$(ECU_CORE_SRCS:.c=.o)) $(ECU_OBJ)/wcf.o
 
 $(ECU_OBJ)/%.o: $(ROOT)/firmware_sim/%.c $(GEN_WCF)
