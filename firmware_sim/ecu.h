@@ -31,6 +31,22 @@ typedef enum {
 /* Frames one ecu_tx_due call may return. */
 #define ECU_TX_FRAMES_MAX (ECU_TX_COUNT + ECU_TX_XCP_PER_CALL)
 
+/* The ECU's measurements besides wc_out_t, in its XCP measurement segment (this struct) and the A2L:
+ * X(name, member of ecu_t, kind, unit, doc); kind REAL, U32, U64 or BOOL (an array of REAL is one
+ * measurement with one value per element). */
+#define ECU_MEASUREMENTS(X)                                                                                \
+    X(pressure_cmd_kPa, applied_cmd_kPa, REAL, "kPa", "pressure command given to the model (0 in the safe state)") \
+    X(ring_temp_C, rig.eng.clutch.temp_C, REAL, "degC", "ring temperatures, inner to outer (lumped: the first)") \
+    X(steps, steps, U64, "-", "model steps since start")                                                   \
+    X(safe_state, sup.safe, BOOL, "-", "in the command-timeout safe state")                                \
+    X(model_faults, model_faults, U32, "-", "steps whose model call returned an error")                    \
+    X(xcp_packets, xcp.n.packets, U32, "-", "XCP packets received")                                       \
+    X(xcp_answered_ok, xcp.n.answered_ok, U32, "-", "XCP commands answered RES")                           \
+    X(xcp_answered_err, xcp.n.answered_err, U32, "-", "XCP commands answered ERR")                         \
+    X(xcp_ignored, xcp.n.ignored, U32, "-", "XCP packets ignored (no session)")                            \
+    X(xcp_refused_writes, xcp.n.refused_writes, U32, "-", "calibration writes refused")                    \
+    X(xcp_daq_overloads, xcp.n.daq_overloads, U32, "-", "DAQ samples dropped: transmit queue full")
+
 typedef struct {
     const ecu_config_t *cfg;
     ecu_rig_t rig;

@@ -12,7 +12,7 @@ PKG_PARAMS_JSON := $(ROOT)/host/src/wetclutch/wc_params.json
 ALL_TARGETS += $(PARAMS_JSON)
 params-json: $(PARAMS_JSON)
 
-$(PARAMS_GEN): $(ROOT)/tools/gen_params_json.c $(PARAMS_DEF_HDRS) $(wildcard $(ROOT)/include/*.h)
+$(PARAMS_GEN): $(ROOT)/tools/gen_params_json.c $(PARAMS_DEF_HDRS) $(wildcard $(ROOT)/include/*.h $(ROOT)/firmware_sim/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(STRICT_CFLAGS) -O1 -I$(ROOT)/include -I$(ROOT)/firmware_sim -o $@ $<
 

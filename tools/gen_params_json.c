@@ -2,14 +2,20 @@
  * firmware_sim/ecu_params_def.h) as JSON, for the Python side, the A2L and the docs:
  *     gen_params_json > build/gen/wc_params.json
  * Built and run by `make` (mk/params.mk). Numbers are the tables' own (doubles, shortest round-trip
- * form), evaluated with the library's configuration macros (WC_MAX_RINGS, WC_TABLE_MAX_DIM). */
+ * form), evaluated with the library's configuration macros (WC_MAX_RINGS, WC_TABLE_MAX_DIM).
+ * Byte offsets and sizes are this host's (offsetof/sizeof), which is the virtual ECU's target: the
+ * A2L takes every address from them. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <stddef.h>
+
+#include "ecu.h"
 #include "ecu_params_def.h"
 #include "wc_clutch.h"
 #include "wetclutch.h"
+#include "xcp.h"
 
 static void str(const char *s)
 {
@@ -131,6 +137,15 @@ static void common(const char *sec, const char *key, const char *kind, const cha
     kv_str("doc", doc, 1);
 }
 
+/* Offset of a library field in its struct. */
+#define OFF_clutch(key) offsetof(wc_params_t, clutch.key)
+#define OFF_friction(key) offsetof(wc_params_t, friction.key)
+#define OFF_thermal(key) offsetof(wc_params_t, thermal.key)
+#define OFF_oil(key) offsetof(wc_params_t, oil.key)
+#define OFF_wear(key) offsetof(wc_params_t, wear.key)
+#define OFF_rig(key) offsetof(wc_rig_params_t, key)
+#define OFF_sim(key) offsetof(wc_sim_params_t, key)
+
 #define REQ 1
 #define OPT 0
 #define KIND_REAL "real"
@@ -140,6 +155,7 @@ static void common(const char *sec, const char *key, const char *kind, const cha
 #define LIB_ROW_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc)                                      \
     common(#sec, #key, KIND_##kind, #ctype, unit, (double)(lo), (double)(hi), #cond, ini, doc, "library",       \
            STRUCT_##sec);                                                                                       \
+    printf(", \"offset\": %zu, \"size\": %zu", (size_t)OFF_##sec(key), sizeof(ctype));                          \
     EXTRA_##kind(sec, key, def) printf("}");
 #define ECU_ROW_(sec, key, kind, ctype, unit, lo, hi, def, cond, ini, doc)                                      \
     common(#sec, #key, KIND_##kind, #ctype, unit, (double)(lo), (double)(hi), #cond, ini, doc, "ecu", "ecu");   \
@@ -155,13 +171,54 @@ static void common(const char *sec, const char *key, const char *kind, const cha
     kv_str("ctype", #ctype, 1);                                                                                 \
     kv_str("unit", unit, 1);                                                                                    \
     kv_str("doc", doc, 1);                                                                                      \
+    printf(", \"offset\": %zu, \"size\": %zu}", offsetof(wc_out_t, name), sizeof(ctype));
+
+#define MEAS_ROW_(name, member, kind, unit, doc)                                                                \
+    row_begin();                                                                                                \
+    kv_str("name", #name, 0);                                                                                   \
+    kv_str("type", #kind, 1);                                                                                   \
+    kv_str("unit", unit, 1);                                                                                    \
+    kv_str("doc", doc, 1);                                                                                      \
+    printf(", \"offset\": %zu, \"size\": %zu, \"count\": %zu}", offsetof(ecu_t, member), ELEM_##kind,          \
+           sizeof(((ecu_t *)0)->member) / ELEM_##kind);
+#define ELEM_REAL sizeof(wc_real_t)
+#define ELEM_U32 sizeof(uint32_t)
+#define ELEM_U64 sizeof(uint64_t)
+#define ELEM_BOOL sizeof(bool)
+#define EVENT_ROW_(number, name, doc)                                                                           \
+    row_begin();                                                                                                \
+    printf("\"number\": %d", number);                                                                           \
+    kv_str("name", #name, 1);                                                                                   \
+    kv_str("doc", doc, 1);                                                                                      \
     printf("}");
+
+static void xcp_section(void)
+{
+    printf("  \"xcp\": {\"a2l_name\": ");
+    str(XCP_A2L_NAME);
+    printf(", \"id_text\": ");
+    str(XCP_ID_TEXT);
+    printf(", \"max_cto\": %u, \"max_dto\": %u, \"real_size\": %zu, \"int_size\": %zu,\n", XCP_MAX_CTO,
+           XCP_MAX_DTO, sizeof(wc_real_t), sizeof(int));
+    printf("    \"cal\": {\"base\": %u, \"size\": %zu, \"params_offset\": %zu, \"rig_offset\": %zu},\n",
+           XCP_CAL_BASE, sizeof(xcp_cal_page_t), offsetof(xcp_cal_page_t, p), offsetof(xcp_cal_page_t, rig));
+    printf("    \"meas\": {\"base\": %u, \"size\": %zu, \"out_offset\": %zu},\n", XCP_MEAS_BASE, sizeof(ecu_t),
+           offsetof(ecu_t, out));
+    printf("    \"events\": [");
+    first = 1;
+    XCP_EVENTS(EVENT_ROW_)
+    printf("\n    ],\n    \"measurements\": [");
+    first = 1;
+    ECU_MEASUREMENTS(MEAS_ROW_)
+    printf("\n    ]\n  },\n");
+}
 
 int main(void)
 {
     printf("{\n  \"generator\": \"tools/gen_params_json.c\",\n");
     printf("  \"limits\": {\"WC_MAX_RINGS\": %d, \"WC_TABLE_MAX_DIM\": %d, \"WC_STEADY_MAX_ITER\": %d},\n",
            WC_MAX_RINGS, WC_TABLE_MAX_DIM, WC_STEADY_MAX_ITER);
+    xcp_section();
     printf("  \"params\": [");
     first = 1;
     WC_PARAMS_ALL(LIB_ROW_)
