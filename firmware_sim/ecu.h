@@ -32,12 +32,12 @@ typedef enum {
 #define ECU_TX_FRAMES_MAX (ECU_TX_COUNT + ECU_TX_XCP_PER_CALL)
 
 /* The ECU's measurements besides wc_out_t, in its XCP measurement segment (this struct) and the A2L:
- * X(name, member of ecu_t, kind, unit, doc); kind REAL, U32, U64 or BOOL (an array of REAL is one
- * measurement with one value per element). */
+ * X(name, member of ecu_t, kind, unit, doc); kind REAL, U32 or BOOL (an array, or a member larger than
+ * its kind, is one measurement with one value per element: DAQ on CAN takes at most 7 bytes per entry). */
 #define ECU_MEASUREMENTS(X)                                                                                \
     X(pressure_cmd_kPa, applied_cmd_kPa, REAL, "kPa", "pressure command given to the model (0 in the safe state)") \
     X(ring_temp_C, rig.eng.clutch.temp_C, REAL, "degC", "ring temperatures, inner to outer (lumped: the first)") \
-    X(steps, steps, U64, "-", "model steps since start")                                                   \
+    X(steps, steps, U32, "-", "model steps since start (uint64_t as two 32-bit words: low, high)")         \
     X(safe_state, sup.safe, BOOL, "-", "in the command-timeout safe state")                                \
     X(model_faults, model_faults, U32, "-", "steps whose model call returned an error")                    \
     X(xcp_packets, xcp.n.packets, U32, "-", "XCP packets received")                                       \

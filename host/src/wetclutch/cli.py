@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Optional, Sequence
 
+from . import cli_xcp as _xcp
 from .argtypes import finite as _finite, positive as _positive
 from .errors import UsageError, WetclutchError
 
@@ -24,6 +25,8 @@ EXAMPLES = """examples:
   wetclutch -i socketcan -c vcan0 send --pressure-kpa 300          (until Ctrl-C)
   wetclutch -i socketcan -c vcan0 log run.asc                      (until Ctrl-C)
   wetclutch decode run.blf -o run.csv ; wetclutch plot run.csv -o run.svg
+  wetclutch -i socketcan -c vcan0 cal set friction.mu0 0.13
+  wetclutch -i socketcan -c vcan0 daq --signals torque_Nm,temp_max_C --duration-s 2 -o run.csv
 """
 
 
@@ -118,6 +121,10 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
     e.add_argument("--results", help="CSV file of the per-engagement summary")
     e.add_argument("--no-clear-faults", action="store_true",
                    help="do not set ClearFaults before the first engagement")
+    e.add_argument("--daq", nargs="?", const="", metavar="FILE",
+                   help="also record the engagement over XCP DAQ at the model step (the plot then "
+                        "uses it); FILE (.csv/.mf4) keeps the samples")
+    _xcp.xcp_options(e)
 
     s = add("send", "cyclic PressureCmd with E2E counter/CRC at the DBC period until Ctrl-C "
                     "(optionally a RigCmd/RigLoadCmd first)")
@@ -164,6 +171,7 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
                         "is printed once at the end")
     m.add_argument("--interval-s", type=_positive(float, "--interval-s"), default=0.25,
                    help="refresh period (default 0.25)")
+    _xcp.add_subcommands(sub, add)
     if with_studies:
         _add_study_commands(sub)
     return p
@@ -230,8 +238,11 @@ def cmd_engage(args: argparse.Namespace) -> int:
     results: list[engagement.EngagementResult] = []
     logger = None
     cyclic = ""
+    daq = _xcp.EngageDaq(args) if args.daq is not None else None
     try:
         with _bench_from_args(args) as bench:
+            if daq is not None:
+                daq.start()
             if args.log:
                 logger = logio.FrameLogger(args.log)
                 bench.add_listener(logger)
@@ -262,6 +273,8 @@ def cmd_engage(args: argparse.Namespace) -> int:
     finally:
         if logger is not None:
             logger.close()
+        if daq is not None:
+            daq.stop()
     for r in results:
         print(engagement.summary_table(r))
         if cfg.get("j_in_kgm2") and (cfg.get("rig_type") or "").strip() == "inertia_stop":
@@ -277,7 +290,10 @@ def cmd_engage(args: argparse.Namespace) -> int:
     if args.log and logger is not None:
         print(f"log: {args.log} ({logger.frames} frames)")
     if args.plot and results:
-        _plot.save(_plot.series_from_samples(results), args.plot,
+        series = _plot.series_from_samples(results)
+        if daq is not None and len(results) == 1:
+            series.update(daq.series())
+        _plot.save(series, args.plot,
                    title=f"wetclutch engagement {prof.name} from {speed:g} rpm",
                    mean_radius_m=cfg.get("mean_radius_m"))
         print(f"plot: {args.plot}")
@@ -489,7 +505,7 @@ def cmd_monitor(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"engage": cmd_engage, "send": cmd_send, "log": cmd_log, "decode": cmd_decode,
-            "plot": cmd_plot, "monitor": cmd_monitor}
+            "plot": cmd_plot, "monitor": cmd_monitor, **_xcp.COMMANDS}
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
