@@ -189,7 +189,7 @@ void ecu_build(ecu_t *e, ecu_tx_msg_t msg, uint64_t now_ns, ecu_frame_t *frame)
         m.regime = (uint8_t)o->regime;
         m.torque_nm = ENC(int16_t, wcf_status_torque_nm, WCF_META_STATUS_TORQUE_NM, o->torque_Nm);
         m.slip_rpm = ENC(int16_t, wcf_status_slip_rpm, WCF_META_STATUS_SLIP_RPM, o->slip_rpm);
-        m.mu = ENC(uint8_t, wcf_status_mu, WCF_META_STATUS_MU, o->mu);
+        m.mu = ENC(uint16_t, wcf_status_mu, WCF_META_STATUS_MU, o->mu);
         m.fault_cmd_timeout = e->sup.safe ? 1u : 0u;
         m.fault_e2_e = ecu_sup_fault_active(&e->sup, ECU_FAULT_E2E, now_ns) ? 1u : 0u;
         m.fault_temp_warn = o->temp_warn ? 1u : 0u;

@@ -235,7 +235,7 @@ static void tx_values_are_clamped(void **state)
     (void)wcf_status_unpack(&s, f.data, 8);
     assert_float_equal(wcf_status_torque_nm_decode(s.torque_nm), -1638.4, 1e-3);
     assert_float_equal(wcf_status_slip_rpm_decode(s.slip_rpm), -16384.0, 1e-3);
-    assert_float_equal(wcf_status_mu_decode(s.mu), 0.51, 1e-4);
+    assert_float_equal(wcf_status_mu_decode(s.mu), 0.5115, 1e-4);
     ecu.out.pressure_kPa = -3.0f;   /* negative into an unsigned field */
     ecu.out.force_N = 1e9f;
     ecu_build(&ecu, ECU_TX_SPEEDS, 0, &f);
