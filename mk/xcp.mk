@@ -9,3 +9,6 @@ a2l: $(A2L)
 $(A2L): $(PARAMS_JSON) $(ROOT)/tools/gen_a2l.py $(DBC) | venv
 	@mkdir -p $(@D)
 	$(PY) $(ROOT)/tools/gen_a2l.py --json $(PARAMS_JSON) --dbc $(DBC) --out $@
+
+# The socketcand tier's XCP tests read the A2L.
+test-socketcand: $(A2L)

@@ -377,7 +377,11 @@ class DaqRecording:
         c = self.client
         if c.master is None or c._policy is None:
             raise WetclutchError("DAQ needs a session opened with XcpClient.open(daq=True)")
-        info = c.master.getDaqInfo(include_event_lists=True)
+        try:
+            c.master.getDaqProcessorInfo()   # refused (ERR_ACCESS_LOCKED) while DAQ is protected
+            info = c.master.getDaqInfo(include_event_lists=True)
+        except Exception as exc:
+            raise WetclutchError(f"DAQ refused by the ECU: {_why(exc)}") from None
         events = {ch["name"]: n for n, ch in enumerate(info.get("channels", []))}
         if self.event_name not in events:
             raise UsageError(f"unknown event {self.event_name!r} (the ECU has: {', '.join(events)})")

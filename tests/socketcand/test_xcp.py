@@ -1,0 +1,381 @@
+"""XCP on CAN against the real ECU on the socketcand endpoint, with the real pyxcp master (through
+wetclutch.xcp) and the generated A2L (read with pya2ldb). Status frames are decoded with cantools and
+checked with autosar-e2e, independently of the ECU's C code; the DAQ trace is compared with the
+offline ECU (wetclutch-ecu --offline) run on the inputs the DAQ recorded."""
+
+from __future__ import annotations
+
+import csv
+import os
+import random
+import re
+import struct
+import subprocess
+import sys
+import threading
+import time
+import zlib
+from pathlib import Path
+
+import can
+import pytest
+from scd_helpers import BUILD, DEFAULT_INI, ECU, ROOT, Proc, RawClient, frames_in
+from test_ecu import DBC, CyclicPressure, connect, wait_decoded
+
+sys.path.insert(0, str(ROOT / "host" / "src"))
+from wetclutch import xcp  # noqa: E402
+
+A2L = Path(os.environ.get("WETCLUTCH_A2L", BUILD / "gen" / "wetclutch.a2l"))
+STATUS_ID = DBC.get_message_by_name("Status").frame_id
+DT_S = 0.001
+KEY = 0x1234567
+
+
+def slip_ini(tmp_path: Path, **extra: str) -> Path:
+    """default.ini with a linear-temperature clutch on a speed-controlled rig (200 rpm slip for ever)
+    and a strong oil cooling (the pack temperature settles within ~0.1 s), plus `extra` keys."""
+    text = DEFAULT_INI.read_text()
+    repl = {"model": "linear_temp", "type": "speed_controlled", "speed_in_rpm": "200", "h_W_m2K": "100000",
+            **extra}
+    out = []
+    for line in text.splitlines():
+        m = re.match(r"(\w+) = ", line)
+        if m and m.group(1) in repl:
+            line = f"{m.group(1)} = {repl.pop(m.group(1))}"
+        out.append(line)
+    assert not repl, repl
+    p = tmp_path / "slip.ini"
+    p.write_text("\n".join(out) + "\n")
+    return p
+
+
+def start_ecu(tmp_path: Path, ini: Path) -> Proc:
+    if not ECU.exists():
+        pytest.fail(f"{ECU} missing: run `make ecu`")
+    return Proc([str(ECU), "--bus", "socketcand:127.0.0.1:0", "--config", str(ini)], tmp_path / "ecu.log")
+
+
+@pytest.fixture(autouse=True)
+def _quiet_python_can():
+    import logging
+    logging.getLogger("can").setLevel(logging.ERROR)
+
+
+@pytest.fixture(scope="module")
+def a2l() -> xcp.A2lInfo:
+    if not A2L.exists():
+        pytest.fail(f"{A2L} missing: run `make a2l`")
+    return xcp.read_a2l(A2L)
+
+
+def client(a2l: xcp.A2lInfo, port: int, key: int | None = None) -> xcp.XcpClient:
+    return xcp.XcpClient(a2l, "socketcand", "vcan0", host="127.0.0.1", port=port, key=key)
+
+
+class StatusWatch:
+    """Every Status frame with its host receive time, from a reader thread (its only writer)."""
+
+    def __init__(self, port: int) -> None:
+        self.bus = connect(port)
+        self.rows: list[tuple[float, dict]] = []
+        self._stop = threading.Event()
+        self._t = threading.Thread(target=self._run, daemon=True)
+        self._t.start()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            m = self.bus.recv(timeout=0.05)
+            if m is not None and m.arbitration_id == STATUS_ID:
+                self.rows.append((time.monotonic(), DBC.decode_message(STATUS_ID, m.data, decode_choices=False)))
+
+    def close(self) -> None:
+        self._stop.set()
+        self._t.join(timeout=2)
+        self.bus.shutdown()
+
+
+def ecu_summary(proc: Proc) -> dict[str, int]:
+    assert proc.stop() == 0, proc.log()
+    m = re.search(r"xcp: packets (\d+) \(answered ok (\d+), error (\d+), ignored (\d+)\), refused writes (\d+), "
+                  r"queue full (\d+),\s+daq samples (\d+), daq overloads (\d+)", proc.log())
+    assert m, proc.log()
+    keys = ("packets", "ok", "err", "ignored", "refused", "queue_full", "daq_samples", "daq_overloads")
+    return dict(zip(keys, map(int, m.groups())))
+
+
+def test_a2l_parses_with_pya2ldb_and_describes_every_parameter_and_output(a2l):
+    import json
+    tables = json.loads((BUILD / "gen" / "wc_params.json").read_text())
+    scalars = [p for p in tables["params"]
+               if p["scope"] == "library" and p["struct"] in ("params", "rig") and p["type"] != "table"]
+    assert sorted(a2l.characteristics) == sorted(p["name"] for p in scalars)
+    for p in scalars:
+        c = a2l.characteristics[p["name"]]
+        if p["type"] == "enum":
+            assert c.verbal == {e["value"]: e["name"] for e in p["enum"]}
+        else:
+            assert (c.lower, c.upper) == (p["min"], p["max"]) and c.unit == p["unit"]
+    for o in tables["outputs"]:
+        assert o["name"] in a2l.measurements
+    assert a2l.measurements["state"].verbal == {0: "OPEN", 1: "SLIPPING", 2: "LOCKED"}
+    x = tables["xcp"]
+    for c in a2l.characteristics.values():   # every address inside its segment
+        assert x["cal"]["base"] <= c.address and c.address + c.size <= x["cal"]["base"] + x["cal"]["size"]
+    for m in a2l.measurements.values():
+        assert x["meas"]["base"] <= m.address and m.address + m.size * m.count <= x["meas"]["base"] + x["meas"]["size"]
+    ecu_keys = {p["key"]: p["default"] for p in tables["params"] if p["section"] == "xcp"}
+    assert (a2l.can_id_master, a2l.can_id_slave) == (ecu_keys["cmd_id"], ecu_keys["res_id"])
+
+
+def test_get_id_is_the_a2l_name_and_checksum_matches_the_uploaded_bytes(a2l, tmp_path):
+    proc = start_ecu(tmp_path, DEFAULT_INI)
+    try:
+        with client(a2l, proc.port) as c:
+            assert c.identifier(1) == a2l.name == A2L.stem
+            assert c.identifier(2) == A2L.name
+            m = c.master
+            cal = [i for i in a2l.characteristics.values()]
+            lo = min(i.address for i in cal)
+            hi = max(i.address + i.size for i in cal)
+            m.setMta(lo)
+            data = m.fetch(hi - lo)
+            m.setMta(lo)
+            cs = m.buildChecksum(hi - lo)
+            assert str(cs.checksumType) == "XCP_CRC_32"
+            assert cs.checksum == zlib.crc32(data)
+            mu0 = a2l.characteristics["friction.mu0"]
+            assert struct.unpack("<f", data[mu0.address - lo:mu0.address - lo + 4])[0] == pytest.approx(0.12)
+    finally:
+        proc.kill()
+
+
+def test_mu0_write_while_slipping_scales_the_next_status_torque(a2l, tmp_path):
+    proc = start_ecu(tmp_path, slip_ini(tmp_path))
+    watch = StatusWatch(proc.port)
+    try:
+        with client(a2l, proc.port) as c, CyclicPressure(watch.bus, 400.0):
+            assert c.get("friction.model") == 1.0   # linear_temp, through the A2L's verbal table
+            mu_old = c.get("friction.mu0")
+            assert mu_old == pytest.approx(0.12)
+            deadline = time.monotonic() + 5.0
+            while time.monotonic() < deadline and not any(r["ClutchState"] == 1 and r["SafeState"] == 0
+                                                          for _, r in watch.rows):
+                time.sleep(0.05)
+            time.sleep(0.6)   # pressure lag and pack temperature settle
+            t_send = time.monotonic()
+            mu_new = c.set("friction.mu0", 0.15)
+            t_done = time.monotonic()
+            time.sleep(0.2)
+            before = [r for t, r in watch.rows if t < t_send]
+            after = [r for t, r in watch.rows if t > t_done + 0.015]
+        assert mu_new == pytest.approx(0.15)
+        old, new = before[-1], after[0]
+        assert old["ClutchState"] == 1 and new["ClutchState"] == 1 and new["SafeState"] == 0
+        # linear_temp: mu = mu0 (1 - k (T - Tref)) on every ring, so the friction torque scales by
+        # mu0'/mu0 at equal temperatures; the pack moves < 0.1 K in these ~30 ms (h A = 7.9 kW/K).
+        # Each Status torque is rounded to 0.05 N m, which bounds the ratio's error.
+        ratio = float(mu_new) / mu_old
+        tol = ratio * 0.025 / old["Torque_Nm"] + 0.025 / old["Torque_Nm"] + 1e-4
+        assert abs(new["Torque_Nm"] / old["Torque_Nm"] - ratio) < tol, (old, new, ratio)
+        assert abs(new["Mu"] / old["Mu"] - ratio) < 0.0005 / old["Mu"] * 2, (old, new)
+        assert 80.0 < old["Torque_Nm"] < 200.0   # the test point: a clamped, slipping pack
+    finally:
+        watch.close()
+        proc.kill()
+
+
+def test_out_of_range_and_invalid_writes_are_refused_and_change_nothing(a2l, tmp_path):
+    proc = start_ecu(tmp_path, slip_ini(tmp_path))
+    watch = StatusWatch(proc.port)
+    try:
+        with client(a2l, proc.port) as c, CyclicPressure(watch.bus, 400.0):
+            time.sleep(0.8)
+            page = c.master
+            mu0 = a2l.characteristics["friction.mu0"]
+            ri = a2l.characteristics["clutch.r_inner_m"]
+            t0 = time.monotonic()
+            for item, value in ((mu0, 2.0), (mu0, float("nan")), (ri, 0.5)):   # range, NaN, Ri >= Ro
+                with pytest.raises(xcp.WetclutchError, match="ERR_OUT_OF_RANGE"):
+                    c.write_raw(item.address, struct.pack("<f", value))
+            # the table pointer and padding are not writable; the measurement segment is read only
+            table = next(p for p in __import__("json").loads((BUILD / "gen" / "wc_params.json").read_text())["params"]
+                         if p["name"] == "friction.table")
+            with pytest.raises(xcp.WetclutchError, match="ERR_WRITE_PROTECTED"):
+                c.write_raw(0x10000 + table["offset"], b"\0\0\0\0")
+            with pytest.raises(xcp.WetclutchError, match="ERR_WRITE_PROTECTED"):
+                c.write_raw(a2l.measurements["torque_Nm"].address, b"\0\0\0\0")
+            assert c.get("friction.mu0") == pytest.approx(0.12) and c.get("clutch.r_inner_m") == pytest.approx(0.064)
+            time.sleep(0.3)
+            torques = [r["Torque_Nm"] for t, r in watch.rows if t > t0 - 0.2 and r["ClutchState"] == 1]
+            assert len(torques) > 20 and max(torques) - min(torques) < 0.5, torques
+            # the reference page (the INI as loaded) is read only; a refusal on it keeps the session
+            page.setCalPage(0x02, 0, 1)
+            with pytest.raises(xcp.WetclutchError, match="ERR_WRITE_PROTECTED"):
+                c.write_raw(mu0.address, struct.pack("<f", 0.13))
+            page.setCalPage(0x02, 0, 0)
+            c.set("friction.mu0", 0.14)
+            page.copyCalPage(0, 1, 0, 0)   # back to the INI's values
+            assert c.get("friction.mu0") == pytest.approx(0.12)
+        s = ecu_summary(proc)
+        assert s["refused"] == 3
+    finally:
+        watch.close()
+        proc.kill()
+
+
+def run_offline(tmp_path: Path, ini: Path, changes: list[tuple[int, float]], n_steps: int) -> dict[int, dict]:
+    """The offline ECU on the commands the bus ECU applied: (step k, command from step k on)."""
+    prof = tmp_path / "applied.csv"
+    with open(prof, "w") as fh:
+        fh.write("t_s,pressure_kPa\n")
+        for k, p in changes:
+            fh.write(f"{(k - 1) * DT_S!r},{p!r}\n")
+    trace = tmp_path / "trace.csv"
+    r = subprocess.run([str(ECU), "--offline", str(prof), "--out", str(trace), "--config", str(ini),
+                        "--duration", repr(n_steps * DT_S)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    with open(trace) as fh:
+        return {round(float(row["t_s"]) / DT_S): row for row in csv.DictReader(fh)}
+
+
+def test_daq_at_the_step_event_matches_the_offline_ecu(a2l, tmp_path):
+    ini = slip_ini(tmp_path)
+    proc = start_ecu(tmp_path, ini)
+    names = ["steps[0]", "pressure_cmd_kPa", "torque_Nm", "temp_max_C"]
+    bus = connect(proc.port)
+    try:
+        with client(a2l, proc.port) as c:
+            rec = xcp.DaqRecording(c, [a2l.measurement(n) for n in names], "step")
+            rec.start()
+            try:
+                time.sleep(0.15)   # no command yet: the ECU applies 0 kPa (safe state) until 3 valid frames
+                with CyclicPressure(bus, 400.0):
+                    time.sleep(0.85)   # a 1 s record in all
+            finally:
+                rec.stop()
+            samples = rec.samples()
+    finally:
+        bus.shutdown()
+        proc.kill()
+    assert len(samples) >= 990, len(samples)
+    ts = [s.t_s for s in samples]
+    assert all(b > a for a, b in zip(ts, ts[1:])), "timestamps not strictly increasing"
+    steps = [int(s.values[0]) for s in samples]
+    # the timestamp is the model time: steps x dt, to the microsecond tick
+    assert all(abs((t - ts[0]) - (k - steps[0]) * DT_S) < 1.5e-6 for t, k in zip(ts, steps))
+    cmd = {k: s.values[1] for k, s in zip(steps, samples)}
+    first_on = min(k for k, p in cmd.items() if p > 0.0)
+    assert steps[0] < first_on - 1 and first_on - 1 in cmd, "the apply must fall inside the record"
+    assert all(p == 0.0 for k, p in cmd.items() if k < first_on)
+    on = cmd[first_on]
+    assert all(p == on for k, p in cmd.items() if k >= first_on), "a constant command after the apply"
+    trace = run_offline(tmp_path, ini, [(1, 0.0), (first_on, on)], steps[-1])
+    checked = 0
+    for k, s in zip(steps, samples):
+        row = trace[k]
+        # The trace prints torque with 4 and temperatures with 5 decimals: equal to float precision
+        # means within half its last digit plus one float32 ulp of the value.
+        for v, col, dec in ((s.values[2], "torque_Nm", 4), (s.values[3], "temp_max_C", 5)):
+            ulp = abs(v) * 2 ** -23
+            assert abs(v - float(row[col])) <= 0.5 * 10 ** -dec + ulp, (k, col, v, row[col])
+        checked += 1
+    assert checked == len(samples) and float(trace[steps[-1]]["torque_Nm"]) > 80.0
+
+
+def test_seed_and_key_protects_calibration_and_daq(a2l, tmp_path):
+    ini = slip_ini(tmp_path, key=str(KEY))
+    proc = start_ecu(tmp_path, ini)
+    try:
+        with client(a2l, proc.port) as c:   # no key: reads work, writes and DAQ are locked
+            assert c.get("friction.mu0") == pytest.approx(0.12)
+            st = c.master.getStatus()
+            assert st.resourceProtectionStatus.calpag and st.resourceProtectionStatus.daq
+            with pytest.raises(xcp.WetclutchError, match="ERR_ACCESS_LOCKED"):
+                c.set("friction.mu0", 0.13)
+            with pytest.raises(xcp.WetclutchError, match="ERR_ACCESS_LOCKED"):
+                c.record(["torque_Nm"], "step", 0.1)
+        with pytest.raises(xcp.WetclutchError, match="ERR_ACCESS_LOCKED"):
+            with client(a2l, proc.port, key=KEY + 1):   # a wrong key ends the session
+                pass
+        with client(a2l, proc.port, key=KEY) as c:
+            assert c.set("friction.mu0", 0.13) == pytest.approx(0.13)
+            assert len(c.record(["torque_Nm"], "step", 0.2)) > 100
+        s = ecu_summary(proc)
+        assert s["err"] >= 3
+    finally:
+        proc.kill()
+
+
+# Command codes the fuzzer favours (the rest of 0..255 appears too): every one the slave knows.
+KNOWN = [0xFF, 0xFE, 0xFD, 0xFC, 0xFB, 0xFA, 0xF8, 0xF7, 0xF6, 0xF5, 0xF4, 0xF3, 0xF0, 0xED, 0xEB, 0xEA, 0xE4,
+         0xE2, 0xE1, 0xE0, 0xDE, 0xDD, 0xDA, 0xD9, 0xD7, 0xD6, 0xD5, 0xD4, 0xD3]
+
+
+def random_packet(rng: random.Random) -> bytes:
+    n = rng.randint(0, 8)
+    if n == 0:
+        return b""
+    cmd = rng.choice(KNOWN) if rng.random() < 0.8 else rng.randrange(256)
+    body = bytearray(rng.randbytes(n - 1))
+    if n >= 8 and rng.random() < 0.5:   # an address near or inside a segment
+        base = rng.choice([0x10000, 0x100000, 0xF00000, 0, 0xFFFFFFF0])
+        body[3:7] = struct.pack("<I", (base + rng.randrange(-16, 7000)) & 0xFFFFFFFF)
+    return bytes([cmd]) + bytes(body)
+
+
+def test_random_xcp_packets_are_all_counted_or_answered_and_the_status_period_holds(tmp_path):
+    n_packets, batch, rate = 100_000, 80, 20_000   # the ECU reads up to 128 frames per 1 ms step
+    rng = random.Random(20261216)
+    pkts = [bytes([0xFF, 0]) if i % 50 == 0 else random_packet(rng) for i in range(n_packets)]
+    # Raw socketcand `< send >` elements in batches (python-can sends one per call: too slow for
+    # 10^5 here); a reader thread takes everything the ECU sends back on the same connection.
+    texts = ["".join(f"< send 6F0 {len(p)}{''.join(f' {b:02x}' for b in p)} >" for p in pkts[i:i + batch])
+             for i in range(0, n_packets, batch)]
+    proc = start_ecu(tmp_path, DEFAULT_INI)
+    try:
+        cl = RawClient(proc.port)
+        cl.handshake()
+        cl.s.settimeout(None)
+        chunks: list[bytes] = []
+
+        def read_all() -> None:
+            while True:
+                try:
+                    data = cl.s.recv(262144)
+                except OSError:
+                    return
+                if not data:
+                    return
+                chunks.append(data)
+
+        reader = threading.Thread(target=read_all, daemon=True)
+        reader.start()
+        time.sleep(0.3)
+        nxt = time.monotonic()
+        for text in texts:
+            cl.send(text)
+            nxt += batch / rate
+            time.sleep(max(0.0, nxt - time.monotonic()))
+        time.sleep(1.0)
+        assert proc.p.poll() is None, "the ECU stopped:\n" + proc.log()
+        cl.s.shutdown(2)
+        reader.join(timeout=5)
+        cl.close()
+        s = ecu_summary(proc)
+    finally:
+        proc.kill()
+    frames = frames_in(b"".join(chunks))
+    bus = {k: int(v) for k, v in re.findall(r"(rx overflow|tx dropped) (\d+)", proc.log())}
+    # every packet reached the slave, or was counted where the ECU lost it (its receive buffer)
+    assert s["packets"] + bus["rx overflow"] == n_packets, (s, bus)
+    assert s["ok"] + s["err"] + s["ignored"] == s["packets"], s
+    # every answer reached the client, or was counted as dropped (queue full, or the bus's TX drops)
+    answers = sum(1 for fid, _, data in frames if fid == 0x6F1 and data[:1] in (b"\xff", b"\xfe"))
+    lost = s["ok"] + s["err"] - s["queue_full"] - answers
+    assert 0 <= lost <= bus["tx dropped"], (answers, s, bus)
+    assert s["ok"] > 1000 and s["err"] > 1000 and s["ignored"] > 100, s
+    # the 10 ms Status kept its period (the ECU's own send times) while the packets came in
+    st = [t for fid, t, _ in frames if fid == STATUS_ID]
+    span = st[-1] - st[0]
+    assert len(st) >= 0.95 * span / 0.010 and span > 2.0, (len(st), span)
+    assert max(b - a for a, b in zip(st, st[1:])) < 0.1
