@@ -251,6 +251,7 @@ def test_daq_at_the_step_event_matches_the_offline_ecu(a2l, tmp_path):
                 time.sleep(0.15)   # no command yet: the ECU applies 0 kPa (safe state) until 3 valid frames
                 with CyclicPressure(bus, 400.0):
                     time.sleep(0.85)   # a 1 s record in all
+                    rec.stop()
             finally:
                 rec.stop()
             samples = rec.samples()
@@ -263,13 +264,18 @@ def test_daq_at_the_step_event_matches_the_offline_ecu(a2l, tmp_path):
     steps = [int(s.values[0]) for s in samples]
     # the timestamp is the model time: steps x dt, to the microsecond tick
     assert all(abs((t - ts[0]) - (k - steps[0]) * DT_S) < 1.5e-6 for t, k in zip(ts, steps))
+    # The inputs of every step: the command the ECU applied (0 before the first sample: nothing was
+    # sent before the record began); a change must not fall into a gap of the record.
     cmd = {k: s.values[1] for k, s in zip(steps, samples)}
-    first_on = min(k for k, p in cmd.items() if p > 0.0)
-    assert steps[0] < first_on - 1 and first_on - 1 in cmd, "the apply must fall inside the record"
-    assert all(p == 0.0 for k, p in cmd.items() if k < first_on)
-    on = cmd[first_on]
-    assert all(p == on for k, p in cmd.items() if k >= first_on), "a constant command after the apply"
-    trace = run_offline(tmp_path, ini, [(1, 0.0), (first_on, on)], steps[-1])
+    assert all(p == 0.0 for k, p in cmd.items() if k < steps[0] + 50), "the record must start before the apply"
+    changes, last = [(1, 0.0)], 0.0
+    for a, b in zip(steps, steps[1:]):
+        if cmd[b] != last:
+            assert b == a + 1, f"the command changed inside a gap of the record (steps {a}..{b})"
+            changes.append((b, cmd[b]))
+            last = cmd[b]
+    assert any(p > 0.0 for _, p in changes), "no pressure command was applied"
+    trace = run_offline(tmp_path, ini, changes, steps[-1])
     checked = 0
     for k, s in zip(steps, samples):
         row = trace[k]

@@ -370,6 +370,7 @@ class DaqRecording:
         self.client, self.items = client, list(items)
         self.event_name = EVENTS_BY_ALIAS.get(event, event)
         self.collector: Any = None
+        self.stopped = False
 
     def start(self) -> None:
         from pyxcp.daq_stim import DaqList
@@ -398,7 +399,9 @@ class DaqRecording:
             raise WetclutchError(f"DAQ setup refused by the ECU: {_why(exc)}") from None
 
     def stop(self) -> None:
-        if self.collector is not None:
+        """Stops the list (again: a no-op)."""
+        if self.collector is not None and not self.stopped:
+            self.stopped = True
             try:
                 self.collector.stop()
             except Exception as exc:
