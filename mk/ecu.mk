@@ -39,7 +39,7 @@ TEST_TARGETS += test-ecu
 
 # ---- tests ----
 ECU_TEST_DIR := $(ROOT)/tests/ecu
-ECU_TESTS    := test_e2e test_rx test_supervisor test_config test_ecu_core
+ECU_TESTS    := test_e2e test_rx test_supervisor test_config test_ecu_core test_xcp
 ECU_TEST_BINS := $(addprefix $(ECU_BUILD)/,$(ECU_TESTS))
 ECU_PACK     := $(ECU_BUILD)/pack_stdin
 

@@ -1,0 +1,386 @@
+/* The XCP slave's command processor (firmware_sim/xcp.c) through its pure entry point: packets in,
+ * responses out, against the ASAM XCP 1.x layouts and error codes. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+#include <math.h>
+
+#include "xcp.h"
+
+#define RES 0xFF
+#define ERR 0xFE
+
+/* Bit-exact equality: a write stores exactly the bytes sent. */
+static bool eqf(float a, float b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+static xcp_t x;
+static xcp_cal_page_t ref;
+static uint8_t meas[64];
+static int applies;
+static wc_status_t apply_result;
+static xcp_cal_page_t applied;
+
+static wc_status_t apply(void *ctx, const xcp_cal_page_t *page, wc_field_t *bad)
+{
+    (void)ctx;
+    (void)bad;
+    ++applies;
+    if (apply_result == WC_OK) {
+        applied = *page;
+    }
+    return apply_result;
+}
+
+static void init(uint32_t key, uint16_t queue)
+{
+    memset(&ref, 0, sizeof ref);
+    wc_params_default(&ref.p);
+    wc_rig_params_default(&ref.rig);
+    for (size_t i = 0; i < sizeof meas; ++i) {
+        meas[i] = (uint8_t)i;
+    }
+    const xcp_config_t cfg = {key, 4, 8, 16, queue, 1000000u};
+    xcp_init(&x, &cfg, &ref, meas, sizeof meas, apply, NULL, 1u);
+    applies = 0;
+    apply_result = WC_OK;
+}
+
+/* Sends a packet; returns the response length, the response in r. */
+static size_t cmd(uint8_t r[8], size_t len, ...)
+{
+    uint8_t p[16];
+    va_list ap;
+    va_start(ap, len);
+    for (size_t i = 0; i < len; ++i) {
+        p[i] = (uint8_t)va_arg(ap, int);
+    }
+    va_end(ap);
+    return xcp_command(&x, p, len, r);
+}
+
+static void expect_err(size_t n, const uint8_t r[8], uint8_t code)
+{
+    assert_int_equal(n, 2);
+    assert_int_equal(r[0], ERR);
+    assert_int_equal(r[1], code);
+}
+
+static void connect(void)
+{
+    uint8_t r[8];
+    assert_int_equal(cmd(r, 2, 0xFF, 0), 8);
+    assert_int_equal(r[0], RES);
+}
+
+static uint32_t le32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
+
+static void set_mta(uint32_t a)
+{
+    uint8_t r[8];
+    assert_int_equal(cmd(r, 8, 0xF6, 0, 0, 0, a & 0xFF, (a >> 8) & 0xFF, (a >> 16) & 0xFF, a >> 24), 1);
+}
+
+/* DOWNLOAD of a float at addr; returns the response length (r holds it). */
+static size_t write_float(uint8_t r[8], uint32_t addr, float v)
+{
+    uint8_t b[4];
+    memcpy(b, &v, 4);
+    set_mta(addr);
+    return cmd(r, 6, 0xF0, 4, b[0], b[1], b[2], b[3]);
+}
+
+#define CAL(member) (XCP_CAL_BASE + (uint32_t)offsetof(xcp_cal_page_t, member))
+
+static void silent_until_connect_and_connect_layout(void **s)
+{
+    (void)s;
+    init(0, 64);
+    uint8_t r[8];
+    assert_int_equal(cmd(r, 1, 0xFD), 0);          /* GET_STATUS: no session, no answer */
+    assert_int_equal(xcp_command(&x, r, 0, r), 0); /* an empty packet */
+    assert_int_equal(x.n.ignored, 2);
+    assert_int_equal(cmd(r, 2, 0xFF, 0), 8);
+    const uint8_t want[8] = {RES, 0x05, 0x80, 8, 8, 0, 1, 1}; /* CAL/PAG + DAQ, Intel, bytes, MAX_CTO/DTO 8 */
+    assert_memory_equal(r, want, 8);
+    expect_err(cmd(r, 2, 0xFF, 7), r, 0x22);       /* a CONNECT mode the standard does not define */
+    assert_int_equal(cmd(r, 1, 0xFE), 1);          /* DISCONNECT */
+    assert_int_equal(cmd(r, 1, 0xFD), 0);
+    assert_int_equal(x.n.packets, 6);
+    assert_int_equal(x.n.answered_ok + x.n.answered_err + x.n.ignored, 6);
+}
+
+static void every_command_checks_its_length(void **s)
+{
+    (void)s;
+    init(0, 64);
+    connect();
+    /* (command, shortest packet) */
+    static const uint8_t need[][2] = {{0xFA, 2}, {0xF8, 3}, {0xF6, 8}, {0xF5, 2}, {0xF4, 8}, {0xF3, 8}, {0xF0, 2},
+                                      {0xED, 8}, {0xEB, 4}, {0xEA, 3}, {0xE4, 5}, {0xE2, 6}, {0xE1, 8}, {0xE0, 8},
+                                      {0xDE, 4}, {0xDD, 2}, {0xD7, 4}, {0xD5, 4}, {0xD4, 5}, {0xD3, 6}};
+    for (size_t i = 0; i < sizeof need / sizeof need[0]; ++i) {
+        uint8_t p[8] = {need[i][0]};
+        uint8_t r[8];
+        const size_t n = xcp_command(&x, p, need[i][1] - 1u, r);
+        expect_err(n, r, 0x21);
+    }
+    uint8_t p[9] = {0xFD}, r[8];
+    expect_err(xcp_command(&x, p, 9, r), r, 0x21); /* longer than MAX_CTO */
+    expect_err(cmd(r, 1, 0xC0), r, 0x20);          /* not a command of this slave */
+    expect_err(cmd(r, 1, 0xFC), r, 0x00);          /* SYNCH answers ERR_CMD_SYNCH */
+    /* DOWNLOAD of 4 bytes in a 5-byte packet; SHORT_DOWNLOAD with data cannot fit classic CAN */
+    expect_err(cmd(r, 5, 0xF0, 4, 1, 2, 3), r, 0x21);
+    expect_err(cmd(r, 8, 0xED, 1, 0, 0, 0, 0, 1, 0), r, 0x21);
+    assert_int_equal(cmd(r, 8, 0xED, 0, 0, 0, 0, 0, 1, 0), 1);
+}
+
+static void calibration_writes_are_checked_and_refusals_change_nothing(void **s)
+{
+    (void)s;
+    init(0, 64);
+    connect();
+    uint8_t r[8];
+    assert_int_equal(write_float(r, CAL(p.friction.mu0), 0.13f), 1);
+    assert_int_equal(applies, 1);
+    assert_true(eqf(applied.p.friction.mu0, 0.13f));
+    assert_true(eqf(xcp_ecu_page(&x)->p.friction.mu0, 0.13f));
+    /* out of the table's range, NaN, and a set the validator refuses (Ri >= Ro): nothing changes */
+    expect_err(write_float(r, CAL(p.friction.mu0), 2.0f), r, 0x22);
+    expect_err(write_float(r, CAL(p.friction.mu0), NAN), r, 0x22);
+    expect_err(write_float(r, CAL(p.clutch.r_inner_m), 0.5f), r, 0x22);
+    assert_int_equal(applies, 1);
+    assert_int_equal(x.n.refused_writes, 3);
+    assert_true(eqf(xcp_ecu_page(&x)->p.friction.mu0, 0.13f));
+    assert_true(eqf(xcp_ecu_page(&x)->p.clutch.r_inner_m, ref.p.clutch.r_inner_m));
+    /* the model refuses: the old page stays */
+    apply_result = WC_ERR_PARAM;
+    expect_err(write_float(r, CAL(p.friction.mu0), 0.14f), r, 0x22);
+    assert_true(eqf(xcp_ecu_page(&x)->p.friction.mu0, 0.13f));
+    apply_result = WC_OK;
+    /* an enum out of its list, a whole-number field */
+    set_mta(CAL(p.friction.model));
+    expect_err(cmd(r, 6, 0xF0, 4, 9, 0, 0, 0), r, 0x22);
+    set_mta(CAL(p.friction.model));
+    assert_int_equal(cmd(r, 6, 0xF0, 4, 1, 0, 0, 0), 1);
+    assert_int_equal(xcp_ecu_page(&x)->p.friction.model, WC_MU_LINEAR_TEMP);
+    /* the table pointer, the measurement segment, unmapped memory */
+    expect_err(write_float(r, CAL(p.friction.table), 0.0f), r, 0x23);
+    expect_err(write_float(r, XCP_MEAS_BASE, 0.0f), r, 0x23);
+    expect_err(write_float(r, 0x00020000u, 0.0f), r, 0x24);
+    expect_err(write_float(r, XCP_CAL_BASE + (uint32_t)sizeof(xcp_cal_page_t) - 2u, 0.0f), r, 0x24);
+    /* SHORT_UPLOAD reads the value back */
+    const uint32_t a = CAL(p.friction.mu0);
+    assert_int_equal(cmd(r, 8, 0xF4, 4, 0, 0, a & 0xFF, (a >> 8) & 0xFF, (a >> 16) & 0xFF, a >> 24), 5);
+    float v;
+    memcpy(&v, &r[1], 4);
+    assert_true(eqf(v, 0.13f));
+}
+
+static void pages_switch_the_model_and_the_reference_is_read_only(void **s)
+{
+    (void)s;
+    init(0, 64);
+    connect();
+    uint8_t r[8];
+    assert_int_equal(write_float(r, CAL(p.friction.mu0), 0.13f), 1);
+    assert_int_equal(cmd(r, 4, 0xEB, 0x01, 0, 1), 1); /* the model on the reference page */
+    assert_int_equal(applies, 2);
+    assert_true(eqf(applied.p.friction.mu0, ref.p.friction.mu0));
+    assert_int_equal(cmd(r, 3, 0xEA, 0x01, 0), 4);
+    assert_int_equal(r[3], 1);
+    assert_int_equal(write_float(r, CAL(p.friction.mu0), 0.14f), 1); /* the working page, checked only */
+    assert_int_equal(applies, 2);
+    assert_int_equal(cmd(r, 4, 0xEB, 0x02, 0, 1), 1); /* XCP access on the reference page */
+    expect_err(write_float(r, CAL(p.friction.mu0), 0.15f), r, 0x23);
+    expect_err(cmd(r, 4, 0xEB, 0x03, 1, 0), r, 0x28); /* no segment 1 */
+    expect_err(cmd(r, 4, 0xEB, 0x03, 0, 2), r, 0x26); /* no page 2 */
+    expect_err(cmd(r, 5, 0xE4, 0, 0, 0, 1), r, 0x23); /* nothing is copied onto the reference */
+    assert_int_equal(cmd(r, 4, 0xEB, 0x83, 0, 0), 1); /* all segments back to the working page */
+    assert_true(eqf(applied.p.friction.mu0, 0.14f));
+    assert_int_equal(cmd(r, 5, 0xE4, 0, 1, 0, 0), 1); /* COPY_CAL_PAGE reference -> working */
+    assert_true(eqf(applied.p.friction.mu0, ref.p.friction.mu0));
+    assert_true(eqf(xcp_ecu_page(&x)->p.friction.mu0, ref.p.friction.mu0));
+}
+
+static void seed_and_key(void **s)
+{
+    (void)s;
+    init(0xABCDEFu, 64);
+    connect();
+    uint8_t r[8];
+    expect_err(write_float(r, CAL(p.friction.mu0), 0.13f), r, 0x25);
+    expect_err(cmd(r, 1, 0xDA), r, 0x25);            /* DAQ locked too */
+    assert_int_equal(cmd(r, 1, 0xFD), 6); /* GET_STATUS: both resources protected */
+    assert_int_equal(r[2], 0x05);
+    expect_err(cmd(r, 6, 0xF7, 4, 1, 2, 3, 4), r, 0x29); /* UNLOCK without GET_SEED */
+    assert_int_equal(cmd(r, 3, 0xF8, 0, 0x01), 6);
+    assert_int_equal(r[1], 4);
+    uint32_t k = xcp_key(le32(&r[2]), 0xABCDEFu);
+    assert_int_equal(cmd(r, 6, 0xF7, 4, k & 0xFF, (k >> 8) & 0xFF, (k >> 16) & 0xFF, k >> 24), 2);
+    assert_int_equal(r[1], 0x04); /* DAQ still locked */
+    assert_int_equal(write_float(r, CAL(p.friction.mu0), 0.13f), 1);
+    assert_int_equal(cmd(r, 3, 0xF8, 0, 0x04), 6);
+    k = xcp_key(le32(&r[2]), 0xABCDEFu) ^ 1u; /* a wrong key: refused, and the session ends */
+    expect_err(cmd(r, 6, 0xF7, 4, k & 0xFF, (k >> 8) & 0xFF, (k >> 16) & 0xFF, k >> 24), r, 0x25);
+    assert_int_equal(cmd(r, 1, 0xFD), 0);
+    connect(); /* a new session is locked again */
+    expect_err(write_float(r, CAL(p.friction.mu0), 0.12f), r, 0x25);
+}
+
+static void checksum_is_crc32(void **s)
+{
+    (void)s;
+    init(0, 64);
+    memcpy(meas + 8, "123456789", 9);
+    connect();
+    uint8_t r[8];
+    set_mta(XCP_MEAS_BASE + 8u);
+    assert_int_equal(cmd(r, 8, 0xF3, 0, 0, 0, 9, 0, 0, 0), 8);
+    assert_int_equal(r[1], 0x09);                /* XCP_CRC_32 */
+    assert_int_equal(le32(&r[4]), 0xCBF43926u); /* its check value */
+    set_mta(XCP_MEAS_BASE + 60u);
+    expect_err(cmd(r, 8, 0xF3, 0, 0, 0, 9, 0, 0, 0), r, 0x24); /* beyond the segment */
+    /* GET_ID: the A2L name, read by UPLOAD from the MTA */
+    assert_int_equal(cmd(r, 2, 0xFA, 1), 8);
+    assert_int_equal(le32(&r[4]), strlen(XCP_A2L_NAME));
+    assert_int_equal(cmd(r, 2, 0xF5, 7), 8);
+    assert_memory_equal(&r[1], XCP_A2L_NAME, 7);
+    expect_err(cmd(r, 2, 0xF5, 8), r, 0x22); /* more than MAX_CTO - 1 */
+}
+
+/* FREE_DAQ, one list of n_odt ODTs, each with the given entries (size, meas offset). */
+static void daq_setup(uint8_t event, uint8_t prescaler)
+{
+    uint8_t r[8];
+    assert_int_equal(cmd(r, 1, 0xD6), 1);
+    assert_int_equal(cmd(r, 4, 0xD5, 0, 1, 0), 1);
+    assert_int_equal(cmd(r, 5, 0xD4, 0, 0, 0, 2), 1);
+    assert_int_equal(cmd(r, 6, 0xD3, 0, 0, 0, 0, 1), 1); /* ODT 0: the timestamp and 2 bytes */
+    assert_int_equal(cmd(r, 6, 0xD3, 0, 0, 0, 1, 2), 1); /* ODT 1: 4 + 3 bytes */
+    assert_int_equal(cmd(r, 6, 0xE2, 0, 0, 0, 0, 0), 1);
+    assert_int_equal(cmd(r, 8, 0xE1, 0xFF, 2, 0, 10, 0, 0x10, 0), 1);
+    assert_int_equal(cmd(r, 6, 0xE2, 0, 0, 0, 1, 0), 1);
+    assert_int_equal(cmd(r, 8, 0xE1, 0xFF, 4, 0, 20, 0, 0x10, 0), 1);
+    assert_int_equal(cmd(r, 8, 0xE1, 0xFF, 3, 0, 40, 0, 0x10, 0), 1);
+    assert_int_equal(cmd(r, 8, 0xE0, 0x10, 0, 0, event, 0, prescaler, 0), 1);
+}
+
+static void daq_lists_sample_at_their_event(void **s)
+{
+    (void)s;
+    init(0, 64);
+    connect();
+    uint8_t r[8];
+    expect_err(cmd(r, 5, 0xD4, 0, 0, 0, 1), r, 0x29); /* ALLOC_ODT before ALLOC_DAQ */
+    assert_int_equal(cmd(r, 1, 0xD6), 1);
+    expect_err(cmd(r, 4, 0xD5, 0, 5, 0), r, 0x30);   /* more lists than [xcp] daq_lists */
+    daq_setup(XCP_EVENT_STEP, 2);
+    expect_err(cmd(r, 4, 0xD5, 0, 1, 0), r, 0x29);   /* ALLOC_DAQ again without FREE_DAQ */
+    assert_int_equal(cmd(r, 4, 0xDE, 2, 0, 0), 2);   /* select */
+    assert_int_equal(r[1], 0);                       /* first PID */
+    assert_int_equal(cmd(r, 2, 0xDD, 1), 1);         /* start selected */
+    assert_int_equal(cmd(r, 1, 0xFD), 6);
+    assert_int_equal(r[1], 0x40);                    /* DAQ running */
+    expect_err(cmd(r, 6, 0xE2, 0, 0, 0, 0, 0), r, 0x11);   /* the list runs: its ODTs are fixed */
+    meas[10] = 0xAA;
+    xcp_event(&x, XCP_EVENT_10MS, 5u); /* not its event */
+    xcp_event(&x, XCP_EVENT_STEP, 1000u);
+    xcp_event(&x, XCP_EVENT_STEP, 2000u); /* prescaler 2: skipped */
+    xcp_event(&x, XCP_EVENT_STEP, 3000u);
+    xcp_packet_t p;
+    for (int k = 0; k < 2; ++k) {
+        assert_true(xcp_pop(&x, &p));
+        assert_int_equal(p.len, 7);
+        assert_int_equal(p.data[0], 0);
+        assert_int_equal(le32(&p.data[1]), k == 0 ? 1000u : 3000u);
+        assert_memory_equal(&p.data[5], &meas[10], 2);
+        assert_true(xcp_pop(&x, &p));
+        assert_int_equal(p.len, 8);
+        assert_int_equal(p.data[0], 1);
+        assert_memory_equal(&p.data[1], &meas[20], 4);
+        assert_memory_equal(&p.data[5], &meas[40], 3);
+    }
+    assert_false(xcp_pop(&x, &p));
+    assert_int_equal(x.n.daq_samples, 2);
+    assert_int_equal(cmd(r, 2, 0xDD, 0), 1); /* stop all */
+    xcp_event(&x, XCP_EVENT_STEP, 4000u);
+    assert_false(xcp_pop(&x, &p));
+}
+
+static void a_sample_that_does_not_fit_the_queue_is_dropped_whole(void **s)
+{
+    (void)s;
+    init(0, 3);
+    connect();
+    daq_setup(XCP_EVENT_10MS, 1);
+    uint8_t r[8];
+    assert_int_equal(cmd(r, 4, 0xDE, 1, 0, 0), 2);
+    xcp_event(&x, XCP_EVENT_10MS, 1u); /* 2 packets: fits */
+    xcp_event(&x, XCP_EVENT_10MS, 2u); /* 1 place left: dropped whole */
+    assert_int_equal(x.n.daq_samples, 1);
+    assert_int_equal(x.n.daq_overloads, 1);
+    xcp_packet_t p;
+    assert_true(xcp_pop(&x, &p));
+    assert_true(xcp_pop(&x, &p));
+    assert_false(xcp_pop(&x, &p));
+    /* responses beyond a full queue are counted */
+    for (int i = 0; i < 4; ++i) {
+        const uint8_t get_status[1] = {0xFD};
+        xcp_receive(&x, get_status, 1);
+    }
+    assert_int_equal(x.n.queue_full, 1);
+}
+
+static void daq_config_errors(void **s)
+{
+    (void)s;
+    init(0, 64);
+    connect();
+    uint8_t r[8];
+    assert_int_equal(cmd(r, 1, 0xD6), 1);
+    assert_int_equal(cmd(r, 4, 0xD5, 0, 1, 0), 1);
+    assert_int_equal(cmd(r, 5, 0xD4, 0, 0, 0, 1), 1);
+    assert_int_equal(cmd(r, 6, 0xD3, 0, 0, 0, 0, 2), 1);
+    expect_err(cmd(r, 4, 0xDE, 1, 0, 0), r, 0x2A);      /* not configured */
+    assert_int_equal(cmd(r, 6, 0xE2, 0, 0, 0, 0, 0), 1);
+    expect_err(cmd(r, 8, 0xE1, 0xFF, 8, 0, 0, 0, 0x10, 0), r, 0x22); /* entry larger than a DTO */
+    expect_err(cmd(r, 8, 0xE1, 0x00, 2, 0, 0, 0, 0x10, 0), r, 0x22); /* bit-wise entry */
+    expect_err(cmd(r, 8, 0xE1, 0xFF, 2, 1, 0, 0, 0x10, 0), r, 0x22); /* address extension */
+    expect_err(cmd(r, 8, 0xE1, 0xFF, 4, 0, 62, 0, 0x10, 0), r, 0x24); /* beyond the segment */
+    assert_int_equal(cmd(r, 8, 0xE1, 0xFF, 2, 0, 0, 0, 0x10, 0), 1);
+    assert_int_equal(cmd(r, 8, 0xE1, 0xFF, 2, 0, 2, 0, 0x10, 0), 1);
+    expect_err(cmd(r, 8, 0xE1, 0xFF, 2, 0, 4, 0, 0x10, 0), r, 0x22); /* past the ODT's entries */
+    expect_err(cmd(r, 8, 0xE0, 0x02, 0, 0, 0, 0, 1, 0), r, 0x22);    /* STIM */
+    expect_err(cmd(r, 8, 0xE0, 0x00, 0, 0, 2, 0, 1, 0), r, 0x22);    /* no event 2 */
+    expect_err(cmd(r, 8, 0xE0, 0x00, 0, 0, 0, 0, 0, 0), r, 0x22);    /* prescaler 0 */
+    assert_int_equal(cmd(r, 8, 0xE0, 0x10, 0, 0, 0, 0, 1, 0), 1);
+    expect_err(cmd(r, 4, 0xDE, 1, 0, 0), r, 0x2A);                   /* 1 + 4 + 2 + 2 > 8 bytes */
+    /* GET_DAQ_EVENT_INFO: the step of 1 ms is cycle 1 in unit 1 ms; the name by UPLOAD */
+    assert_int_equal(cmd(r, 4, 0xD7, 0, 0, 0), 7);
+    assert_int_equal(r[3], 4);
+    assert_int_equal(r[4], 1);
+    assert_int_equal(r[5], 6);
+    assert_int_equal(cmd(r, 2, 0xF5, 4), 5);
+    assert_memory_equal(&r[1], "step", 4);
+    expect_err(cmd(r, 4, 0xD7, 0, 2, 0), r, 0x22);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(silent_until_connect_and_connect_layout),
+        cmocka_unit_test(every_command_checks_its_length),
+        cmocka_unit_test(calibration_writes_are_checked_and_refusals_change_nothing),
+        cmocka_unit_test(pages_switch_the_model_and_the_reference_is_read_only),
+        cmocka_unit_test(seed_and_key),
+        cmocka_unit_test(checksum_is_crc32),
+        cmocka_unit_test(daq_lists_sample_at_their_event),
+        cmocka_unit_test(a_sample_that_does_not_fit_the_queue_is_dropped_whole),
+        cmocka_unit_test(daq_config_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
