@@ -12,3 +12,18 @@ $(A2L): $(PARAMS_JSON) $(ROOT)/tools/gen_a2l.py $(DBC) | venv
 
 # The socketcand tier's XCP tests read the A2L.
 test-socketcand: $(A2L)
+
+# libFuzzer harness of the command processor (tests/fuzz/fuzz_xcp.c) under ASan+UBSan, with clang.
+#   make fuzz-xcp [FUZZ_XCP_S=30]   runs it FUZZ_XCP_S seconds from a fixed seed; findings in build/fuzz-xcp/
+FUZZ_XCP_S   ?= 30
+FUZZ_XCP_DIR := $(BUILD)/fuzz-xcp
+FUZZ_XCP_BIN := $(FUZZ_XCP_DIR)/fuzz_xcp
+.PHONY: fuzz-xcp
+$(FUZZ_XCP_BIN): $(ROOT)/tests/fuzz/fuzz_xcp.c $(ROOT)/firmware_sim/xcp.c $(ROOT)/firmware_sim/xcp.h $(LIB_SRCS) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	clang -std=c99 -Wall -Wextra -Werror -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+	  -I$(ROOT)/include -I$(ROOT)/firmware_sim -o $@ $(ROOT)/tests/fuzz/fuzz_xcp.c $(ROOT)/firmware_sim/xcp.c $(LIB_SRCS) -lm
+fuzz-xcp: $(FUZZ_XCP_BIN)
+	@mkdir -p $(FUZZ_XCP_DIR)/corpus $(FUZZ_XCP_DIR)/artifacts
+	cd $(FUZZ_XCP_DIR) && $(FUZZ_XCP_BIN) -seed=1 -max_total_time=$(FUZZ_XCP_S) -max_len=4096 \
+	  -artifact_prefix=$(FUZZ_XCP_DIR)/artifacts/ $(FUZZ_XCP_DIR)/corpus
