@@ -66,7 +66,7 @@ PY=$VENV/bin/python
 # ---- 2. build ----
 say "building the ECU and the host tools"
 mkdir -p "$OUT"
-make --no-print-directory -j"$MAKE_JOBS" VENV="$VENV" ecu venv >"$OUT/make.log" 2>&1 \
+make --no-print-directory -j"$MAKE_JOBS" VENV="$VENV" ecu venv a2l >"$OUT/make.log" 2>&1 \
   || { tail -n 30 "$OUT/make.log" >&2; die "build failed (full log: $OUT/make.log)"; }
 [[ -x $ECU_BIN ]] || die "$ECU_BIN was not built"
 [[ -x $VENV/bin/wetclutch ]] || die "$VENV/bin/wetclutch is missing (host package not installed)"

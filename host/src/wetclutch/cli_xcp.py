@@ -82,8 +82,7 @@ def cmd_daq(args: argparse.Namespace) -> int:
     names = [s.strip() for s in args.signals.split(",") if s.strip()]
     if not names:
         raise UsageError("--signals: give at least one signal")
-    if not args.output.lower().endswith((".csv", ".mf4")):
-        raise UsageError(f"cannot write {args.output}: use a .csv or .mf4 file name")
+    xcp.check_output(args.output)
     client = client_from_args(args)
     with client:
         samples = client.record(names, args.event, args.duration_s)
@@ -110,8 +109,8 @@ class EngageDaq:
         from . import xcp
 
         self.path = args.daq or None
-        if self.path is not None and not self.path.lower().endswith((".csv", ".mf4")):
-            raise UsageError(f"--daq {self.path}: use a .csv or .mf4 file name")
+        if self.path is not None:
+            xcp.check_output(self.path)
         self.names = list(xcp.ENGAGE_SIGNALS)
         self.client = client_from_args(args)
         self.rec: Any = None

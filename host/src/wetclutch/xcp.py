@@ -39,8 +39,8 @@ PLOT_SIGNALS = {
     "speed_out_rpm": "SpeedOut_rpm", "slip_rpm": "Slip_rpm", "mu": "Mu", "temp_C": "TempBulk_C",
     "temp_max_C": "TempHot_C", "oil_temp_C": "OilTemp_C", "state": "ClutchState",
 }
-ENGAGE_SIGNALS = ("pressure_cmd_kPa", "pressure_kPa", "torque_Nm", "speed_in_rpm", "speed_out_rpm",
-                  "slip_rpm", "mu", "temp_C", "temp_max_C", "oil_temp_C", "state")
+# engage --daq: the plot's fast signals at the model step (6 DTOs per step: within a 1 Mbit/s bus).
+ENGAGE_SIGNALS = ("pressure_cmd_kPa", "torque_Nm", "slip_rpm", "mu", "temp_max_C")
 XCP_ERRORS = {0x20: "ERR_CMD_UNKNOWN", 0x21: "ERR_CMD_SYNTAX", 0x22: "ERR_OUT_OF_RANGE",
               0x23: "ERR_WRITE_PROTECTED", 0x24: "ERR_ACCESS_DENIED", 0x25: "ERR_ACCESS_LOCKED",
               0x26: "ERR_PAGE_NOT_VALID", 0x29: "ERR_SEQUENCE", 0x2A: "ERR_DAQ_CONFIG"}
@@ -147,12 +147,13 @@ class A2lInfo:
 
 def read_a2l(path: Path | str | None = None) -> A2lInfo:
     """Reads the A2L with pya2ldb. What it parsed is cached beside the A2L (NAME.a2l-info.json, valid
-    while the A2L's size and mtime are those recorded), as importing pya2ldb alone takes seconds."""
+    while the A2L's SHA-256 is the one recorded), as importing pya2ldb alone takes seconds."""
+    import hashlib
+
     p = Path(path) if path else default_a2l()
     if not p.exists():
         raise UsageError(f"A2L {p} not found (run `make a2l`, or give --a2l)")
-    st = p.stat()
-    stamp = [st.st_size, st.st_mtime_ns]
+    stamp = hashlib.sha256(p.read_bytes()).hexdigest()
     cache = p.with_name(p.name + "-info.json")
     try:
         data = json.loads(cache.read_text())
@@ -174,13 +175,10 @@ def _parse_a2l(p: Path) -> A2lInfo:
     import pya2l
     from pya2l import model
 
-    db = p.with_suffix(".a2ldb")
-    logging.getLogger("pya2l").setLevel(logging.ERROR)
+    for name in ("pya2l.A2LDB", "pya2l.AMLParser", "pya2l.IfDataParser"):   # they set INFO themselves
+        logging.getLogger(name).disabled = True
     try:
-        if db.exists() and db.stat().st_mtime >= p.stat().st_mtime:
-            s = pya2l.open_existing(str(db), loglevel="ERROR")
-        else:
-            s = pya2l.import_a2l(str(p), progress_bar=False, loglevel="ERROR", force_overwrite=True)
+        s = pya2l.import_a2l(str(p), in_memory=True, progress_bar=False, loglevel="ERROR")
     except Exception as exc:  # the parser's own errors carry no common base class
         raise WetclutchError(f"cannot read A2L {p}: {exc}") from None
 
@@ -454,6 +452,21 @@ def _why(exc: BaseException) -> str:
     text = str(exc)
     m = re.search(r"(ERR_[A-Z_]+)", text)
     return m.group(1) if m else (text or type(exc).__name__)
+
+
+def check_output(path: str | Path) -> Path:
+    """A DAQ output name write_samples can write (checked before a recording starts)."""
+    p = Path(path)
+    if p.suffix.lower() not in (".csv", ".mf4"):
+        raise UsageError(f"cannot write {p}: use a .csv or .mf4 file name")
+    if p.suffix.lower() == ".mf4":
+        try:
+            import asammdf  # noqa: F401
+        except ImportError:
+            raise UsageError(f"cannot write {p}: .mf4 needs asammdf (pip install asammdf), or use .csv") from None
+    if not p.parent.exists():
+        raise UsageError(f"cannot write {p}: directory {p.parent} does not exist")
+    return p
 
 
 def write_samples(path: str | Path, names: Sequence[str], samples: Sequence[Sample]) -> None:
