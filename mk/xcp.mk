@@ -32,3 +32,5 @@ fuzz-xcp: $(FUZZ_XCP_BIN)
 	@mkdir -p $(FUZZ_XCP_DIR)/corpus $(FUZZ_XCP_DIR)/artifacts
 	cd $(FUZZ_XCP_DIR) && $(FUZZ_XCP_BIN) -seed=1 -max_total_time=$(FUZZ_XCP_S) -max_len=4096 \
 	  -artifact_prefix=$(FUZZ_XCP_DIR)/artifacts/ $(FUZZ_XCP_DIR)/corpus
+# ... and so does the HIL tier (its guest sees build/ read-only: the parse cache must exist).
+test-hil: $(A2L)
