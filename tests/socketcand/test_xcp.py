@@ -5,48 +5,32 @@ offline ECU (wetclutch-ecu --offline) run on the inputs the DAQ recorded."""
 
 from __future__ import annotations
 
-import csv
 import os
 import random
 import re
 import struct
-import subprocess
 import sys
 import threading
 import time
 import zlib
 from pathlib import Path
 
-import can
 import pytest
 from scd_helpers import BUILD, DEFAULT_INI, ECU, ROOT, Proc, RawClient, frames_in
-from test_ecu import DBC, CyclicPressure, connect, wait_decoded
+from test_ecu import DBC, CyclicPressure, connect
 
 sys.path.insert(0, str(ROOT / "host" / "src"))
+sys.path.insert(0, str(ROOT / "tests"))
+import xcp_checks  # noqa: E402
 from wetclutch import xcp  # noqa: E402
 
 A2L = Path(os.environ.get("WETCLUTCH_A2L", BUILD / "gen" / "wetclutch.a2l"))
 STATUS_ID = DBC.get_message_by_name("Status").frame_id
-DT_S = 0.001
 KEY = 0x1234567
 
 
 def slip_ini(tmp_path: Path, **extra: str) -> Path:
-    """default.ini with a linear-temperature clutch on a speed-controlled rig (200 rpm slip for ever)
-    and a strong oil cooling (the pack temperature settles within ~0.1 s), plus `extra` keys."""
-    text = DEFAULT_INI.read_text()
-    repl = {"model": "linear_temp", "type": "speed_controlled", "speed_in_rpm": "200", "h_W_m2K": "100000",
-            **extra}
-    out = []
-    for line in text.splitlines():
-        m = re.match(r"(\w+) = ", line)
-        if m and m.group(1) in repl:
-            line = f"{m.group(1)} = {repl.pop(m.group(1))}"
-        out.append(line)
-    assert not repl, repl
-    p = tmp_path / "slip.ini"
-    p.write_text("\n".join(out) + "\n")
-    return p
+    return xcp_checks.slip_ini(DEFAULT_INI, tmp_path, **extra)
 
 
 def start_ecu(tmp_path: Path, ini: Path) -> Proc:
@@ -169,16 +153,7 @@ def test_mu0_write_while_slipping_scales_the_next_status_torque(a2l, tmp_path):
             before = [r for t, r in watch.rows if t < t_send]
             after = [r for t, r in watch.rows if t > t_done + 0.015]
         assert mu_new == pytest.approx(0.15)
-        old, new = before[-1], after[0]
-        assert old["ClutchState"] == 1 and new["ClutchState"] == 1 and new["SafeState"] == 0
-        # linear_temp: mu = mu0 (1 - k (T - Tref)) on every ring, so the friction torque scales by
-        # mu0'/mu0 at equal temperatures; the pack moves < 0.1 K in these ~30 ms (h A = 7.9 kW/K).
-        # Each Status torque is rounded to 0.05 N m, which bounds the ratio's error.
-        ratio = float(mu_new) / mu_old
-        tol = ratio * 0.025 / old["Torque_Nm"] + 0.025 / old["Torque_Nm"] + 1e-4
-        assert abs(new["Torque_Nm"] / old["Torque_Nm"] - ratio) < tol, (old, new, ratio)
-        assert abs(new["Mu"] / old["Mu"] - ratio) < 0.0005 / old["Mu"] * 2, (old, new)
-        assert 80.0 < old["Torque_Nm"] < 200.0   # the test point: a clamped, slipping pack
+        xcp_checks.check_torque_ratio(before[-1], after[0], mu_old, float(mu_new))
     finally:
         watch.close()
         proc.kill()
@@ -223,21 +198,6 @@ def test_out_of_range_and_invalid_writes_are_refused_and_change_nothing(a2l, tmp
         proc.kill()
 
 
-def run_offline(tmp_path: Path, ini: Path, changes: list[tuple[int, float]], n_steps: int) -> dict[int, dict]:
-    """The offline ECU on the commands the bus ECU applied: (step k, command from step k on)."""
-    prof = tmp_path / "applied.csv"
-    with open(prof, "w") as fh:
-        fh.write("t_s,pressure_kPa\n")
-        for k, p in changes:
-            fh.write(f"{(k - 1) * DT_S!r},{p!r}\n")
-    trace = tmp_path / "trace.csv"
-    r = subprocess.run([str(ECU), "--offline", str(prof), "--out", str(trace), "--config", str(ini),
-                        "--duration", repr(n_steps * DT_S)], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    with open(trace) as fh:
-        return {round(float(row["t_s"]) / DT_S): row for row in csv.DictReader(fh)}
-
-
 def test_daq_at_the_step_event_matches_the_offline_ecu(a2l, tmp_path):
     ini = slip_ini(tmp_path)
     proc = start_ecu(tmp_path, ini)
@@ -258,34 +218,7 @@ def test_daq_at_the_step_event_matches_the_offline_ecu(a2l, tmp_path):
     finally:
         bus.shutdown()
         proc.kill()
-    assert len(samples) >= 990, len(samples)
-    ts = [s.t_s for s in samples]
-    assert all(b > a for a, b in zip(ts, ts[1:])), "timestamps not strictly increasing"
-    steps = [int(s.values[0]) for s in samples]
-    # the timestamp is the model time: steps x dt, to the microsecond tick
-    assert all(abs((t - ts[0]) - (k - steps[0]) * DT_S) < 1.5e-6 for t, k in zip(ts, steps))
-    # The inputs of every step: the command the ECU applied (0 before the first sample: nothing was
-    # sent before the record began); a change must not fall into a gap of the record.
-    cmd = {k: s.values[1] for k, s in zip(steps, samples)}
-    assert all(p == 0.0 for k, p in cmd.items() if k < steps[0] + 50), "the record must start before the apply"
-    changes, last = [(1, 0.0)], 0.0
-    for a, b in zip(steps, steps[1:]):
-        if cmd[b] != last:
-            assert b == a + 1, f"the command changed inside a gap of the record (steps {a}..{b})"
-            changes.append((b, cmd[b]))
-            last = cmd[b]
-    assert any(p > 0.0 for _, p in changes), "no pressure command was applied"
-    trace = run_offline(tmp_path, ini, changes, steps[-1])
-    checked = 0
-    for k, s in zip(steps, samples):
-        row = trace[k]
-        # The trace prints torque with 4 and temperatures with 5 decimals: equal to float precision
-        # means within half its last digit plus one float32 ulp of the value.
-        for v, col, dec in ((s.values[2], "torque_Nm", 4), (s.values[3], "temp_max_C", 5)):
-            ulp = abs(v) * 2 ** -23
-            assert abs(v - float(row[col])) <= 0.5 * 10 ** -dec + ulp, (k, col, v, row[col])
-        checked += 1
-    assert checked == len(samples) and float(trace[steps[-1]]["torque_Nm"]) > 80.0
+    assert xcp_checks.check_daq_record(ECU, tmp_path, ini, names, samples) >= 990
 
 
 def test_seed_and_key_protects_calibration_and_daq(a2l, tmp_path):

@@ -279,6 +279,7 @@ class XcpClient:
         self._policy = _new_collector() if daq else None
         self.bus = open_bus(**self.bus_args)
         where = getattr(self.bus, "channel_info", "the bus")
+        _large_receive_buffer(self.bus)
         try:
             self.master = Master("can", config=app, policy=self._policy, transport_layer_interface=self.bus)
             self.master.__enter__()
@@ -442,6 +443,22 @@ def _new_collector() -> Any:
                 return list(self._rows)
 
     return Collector()
+
+
+def _large_receive_buffer(bus: Any, size: int = 8 << 20) -> None:
+    """DAQ comes in bursts that a loaded host reads late: a SocketCAN socket gets a large kernel
+    receive buffer (beyond rmem_max where allowed), so the frames wait instead of being dropped."""
+    import socket
+
+    sock = getattr(bus, "socket", None)
+    if not isinstance(sock, socket.socket):
+        return
+    for opt in (getattr(socket, "SO_RCVBUFFORCE", 33), socket.SO_RCVBUF):
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, opt, size)
+            return
+        except OSError:
+            continue
 
 
 def _why(exc: BaseException) -> str:
