@@ -15,12 +15,12 @@ def speeds_frame(t):
 
 
 def status_frame(t, counter, crc_ok=True):
-    # Status: state bits 12-13, torque int16 0.05 N m at byte 2, slip int16 0.5 rpm, mu 0.002
+    # Status: state bits 12-13, torque int16 0.05 N m at byte 2, slip 14 bits signed 2 rpm from
+    # bit 32, mu 10 bits 0.0005 from bit 46
     body = bytearray(8)
     body[1] = (1 << 4) | (0 << 6)                       # ClutchState SLIPPING
     body[2:4] = struct.pack("<h", 600)                  # 30.0 N m
-    body[4:6] = struct.pack("<h", 1800)                 # 900 rpm
-    body[6] = 50                                        # mu 0.1
+    body[4:7] = (450 | 200 << 14).to_bytes(3, "little")  # 900 rpm, mu 0.1
     body[7] = 0x81                                      # FaultCmdTimeout + SafeState
     data = bytearray(protect(body, 0x1200, counter))
     if not crc_ok:
