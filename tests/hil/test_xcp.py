@@ -58,6 +58,12 @@ def test_xcp_session_daq_and_calibration_over_vcan0_with_candump(ecu_factory, mo
     finally:
         dump.terminate()
         out, _ = dump.communicate(timeout=10)
+    # The next Status after the write, told apart from the ones before by the kernel's receive
+    # times with the tier's scheduling slack.
+    st = [(f.t, f.decode()) for f in monitor.since(t_send - 1.0, "Status")]
+    old = [d for t, d in st if t < t_send][-1]
+    new = [d for t, d in st if t > t_done + 0.015 + SLACK_S][0]
+    xcp_checks.check_torque_ratio(old, new, 0.12, float(mu_new))
     # candump shows the session: CONNECT and its answer, the refused and the accepted DOWNLOAD, DTOs
     lines = [CANDUMP_LINE.match(ln) for ln in out.splitlines()]
     assert all(lines), out[:2000]
@@ -67,13 +73,6 @@ def test_xcp_session_daq_and_calibration_over_vcan0_with_candump(ecu_factory, mo
     assert bytes([0xFF, 0x00]) in cmds and any(d[:3] == bytes([0xFF, 0x05, 0x80]) for d in res)
     assert bytes([0xF0, 4]) + struct.pack("<f", 2.0) in cmds and bytes([0xFE, 0x22]) in res
     assert bytes([0xF0, 4]) + struct.pack("<f", 0.15) in cmds
-    assert sum(1 for d in res if len(d) == 5 and d[0] == 0) >= 990, "DTOs of ODT 0 (the timestamp) in the dump"
-
     # DAQ: >= 990 samples, strictly increasing timestamps = model time, equal to the offline ECU
     xcp_checks.check_daq_record(ECU_BIN, tmp_path, ini, names, samples)
-    # The next Status after the write, told apart from the ones before by the kernel's receive
-    # times with the tier's scheduling slack.
-    st = [(f.t, f.decode()) for f in monitor.since(t_send - 1.0, "Status")]
-    old = [d for t, d in st if t < t_send][-1]
-    new = [d for t, d in st if t > t_done + 0.015 + SLACK_S][0]
-    xcp_checks.check_torque_ratio(old, new, 0.12, float(mu_new))
+    assert sum(1 for d in res if len(d) == 5 and d[0] == 0) >= 990, "DTOs of ODT 0 (the timestamp) in the dump"
