@@ -27,7 +27,7 @@ typedef enum {
 } ecu_tx_msg_t;
 
 /* XCP packets (responses, DAQ) handed out by one ecu_tx_due call, after the cyclic frames. */
-#define ECU_TX_XCP_PER_CALL 32u
+#define ECU_TX_XCP_PER_CALL 128u
 /* Frames one ecu_tx_due call may return. */
 #define ECU_TX_FRAMES_MAX (ECU_TX_COUNT + ECU_TX_XCP_PER_CALL)
 

@@ -60,7 +60,7 @@
 #define XCP_DAQ_LISTS_MAX 16
 #define XCP_ODTS_MAX 64
 #define XCP_ODT_ENTRIES_MAX 256
-#define XCP_QUEUE_MAX 256
+#define XCP_QUEUE_MAX 1024
 
 /* Event channels: X(number, name, doc). */
 #define XCP_EVENTS(X)                                                                                      \

@@ -14,10 +14,11 @@ TRACE_DECIMALS = {"torque_Nm": 4, "temp_max_C": 5}
 
 
 def slip_ini(default_ini: Path, tmp_path: Path, **extra: str) -> Path:
-    """default.ini with a linear-temperature clutch on a speed-controlled rig (200 rpm slip for ever)
-    and a strong oil cooling (h A = 7.9 kW/K: the pack temperature settles within ~0.1 s), plus
-    `extra` keys."""
-    repl = {"model": "linear_temp", "type": "speed_controlled", "speed_in_rpm": "200", "h_W_m2K": "100000",
+    """default.ini with a linear-temperature clutch on a speed-controlled rig (20 rpm slip for ever:
+    ~0.3 kW at 400 kPa, so the temperatures the friction law sees move by well under 0.1 K between
+    two Status frames) and a strong oil cooling (h A = 7.9 kW/K: the pack settles within ~0.1 s),
+    plus `extra` keys."""
+    repl = {"model": "linear_temp", "type": "speed_controlled", "speed_in_rpm": "20", "h_W_m2K": "100000",
             **extra}
     out = []
     for line in default_ini.read_text().splitlines():

@@ -53,16 +53,15 @@ def test_xcp_session_daq_and_calibration_over_vcan0_with_candump(ecu_factory, mo
             t_send = time.time()
             mu_new = c.set("friction.mu0", 0.15)
             t_done = time.time()
-            time.sleep(0.3 + SLACK_S)
+            # the next Status, told apart from the ones before by the kernel's receive times with
+            # the tier's scheduling slack (the pressure stays on until it is in)
+            new = monitor.wait_for("Status", lambda _d: True, WAIT_S, after=t_done + 0.015 + SLACK_S,
+                                   what="any content after the write").decode()
             cyc.stop()
     finally:
         dump.terminate()
         out, _ = dump.communicate(timeout=10)
-    # The next Status after the write, told apart from the ones before by the kernel's receive
-    # times with the tier's scheduling slack.
-    st = [(f.t, f.decode()) for f in monitor.since(t_send - 1.0, "Status")]
-    old = [d for t, d in st if t < t_send][-1]
-    new = [d for t, d in st if t > t_done + 0.015 + SLACK_S][0]
+    old = [f.decode() for f in monitor.since(t_send - 1.0, "Status") if f.t < t_send][-1]
     xcp_checks.check_torque_ratio(old, new, 0.12, float(mu_new))
     # candump shows the session: CONNECT and its answer, the refused and the accepted DOWNLOAD, DTOs
     lines = [CANDUMP_LINE.match(ln) for ln in out.splitlines()]
