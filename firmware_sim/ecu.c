@@ -43,6 +43,36 @@ typedef char ecu_clutch_cmd_cycles_differ[WCF_META_PRESSURE_CMD_CYCLE_MS == WCF_
 
 static uint32_t sat_add(uint32_t a, uint32_t b) { return UINT32_MAX - a < b ? UINT32_MAX : a + b; }
 
+/* The model takes the page between two steps (or refuses it): the plant with its [plant] differences,
+ * and the torque controller's model of it. */
+static wc_status_t use_page(ecu_t *e, const xcp_cal_page_t *page, wc_field_t *bad)
+{
+    wc_status_t st = ecu_rig_set_params(&e->rig, &page->p, &page->rig, bad);
+    if (st == WC_OK) {
+        st = ecu_torque_set_params(&e->tq, &page->p, bad);
+    }
+    return st;
+}
+
+static wc_status_t xcp_apply(void *ctx, const xcp_cal_page_t *page, wc_field_t *bad)
+{
+    return use_page(ctx, page, bad);
+}
+
+static wc_status_t xcp_setup(ecu_t *e, wc_field_t *bad)
+{
+    const ecu_config_t *cfg = e->cfg;
+    const xcp_config_t xc = {(uint32_t)cfg->ecu.key, (uint16_t)cfg->ecu.daq_lists, (uint16_t)cfg->ecu.odts,
+                             (uint16_t)cfg->ecu.odt_entries, (uint16_t)cfg->ecu.queue_frames, e->step_ns};
+    xcp_cal_page_t ref;
+    memset(&ref, 0, sizeof ref);   /* the padding bytes too: the pages are read byte by byte */
+    ref.p = cfg->p;
+    ref.rig = cfg->rig;
+    xcp_init(&e->xcp, &xc, &ref, (const uint8_t *)e, sizeof *e, xcp_apply, e, (uint32_t)cfg->ecu.key ^ 0x5EEDu);
+    /* The model runs on the working page from the start (a copy of the INI as loaded). */
+    return use_page(e, xcp_ecu_page(&e->xcp), bad);
+}
+
 wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
 {
     memset(e, 0, sizeof *e);
@@ -53,9 +83,13 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
         e->period_ns[i] = (uint64_t)tx_cycle_ms[i] * MS_NS;
         e->next_due_ns[i] = 0;
     }
+    e->step_ns = (uint64_t)((double)cfg->sim.dt_s * 1e9 + 0.5);
     wc_status_t st = ecu_rig_init(&e->rig, cfg, bad);
     if (st == WC_OK) {
         st = ecu_torque_init(&e->tq, &cfg->p, &cfg->adapt, cfg->sim.dt_s, bad);
+    }
+    if (st == WC_OK && cfg->ecu.enabled != 0) {
+        st = xcp_setup(e, bad);
     }
     if (st != WC_OK) {
         return st;
@@ -67,6 +101,16 @@ wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad)
 
 void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns)
 {
+    if (e->cfg->ecu.enabled != 0 && !frame->extended && !frame->rtr) {
+        if (frame->id == (uint32_t)e->cfg->ecu.cmd_id) {
+            xcp_stir(&e->xcp, (uint32_t)now_ns);
+            xcp_receive(&e->xcp, frame->data, frame->dlc);
+            return;
+        }
+        if (frame->id == (uint32_t)e->cfg->ecu.res_id) {
+            return;   /* our own XCP packets, seen back where the bus loops them back (vcan) */
+        }
+    }
     const uint8_t adapt_before = e->rx.torque.adapt_mode;   /* what the last TorqueCmd asked for */
     const bool had_torque = e->rx.have_torque;
     ecu_rx_msg_t msg = ECU_RX_MSG_NONE;
@@ -131,11 +175,23 @@ void ecu_step(ecu_t *e, uint64_t now_ns)
     /* The controller's model follows the plant in either mode (warm when a TorqueCmd comes). */
     const bool frozen = e->torque_mode && e->rx.torque.adapt_mode == ECU_ADAPT_FREEZE;
     ecu_torque_observe(&e->tq, e->applied_cmd_kPa, n_in, n_out, &e->out, !frozen);
+    e->tq_target_Nm = e->torque_mode ? e->rx.torque.torque_Nm : WC_R(0.0);
+    const int rings = e->rig.plant.thermal.rings > 0 ? e->rig.plant.thermal.rings : 1;
+    for (int i = 0; i < WC_MAX_RINGS; ++i) {
+        e->ring_temp_C[i] = i < rings ? wc_clutch_ring_temp_C(&e->rig.eng.clutch, i, false) : e->out.oil_temp_C;
+    }
     if (st != WC_OK) {
         e->model_faults = sat_add(e->model_faults, 1u);
         ecu_sup_fault_event(&e->sup, ECU_FAULT_MODEL, now_ns);
     }
     ++e->steps;
+    if (e->cfg->ecu.enabled != 0) {
+        const uint64_t t_ns = e->steps * e->step_ns;
+        xcp_event(&e->xcp, XCP_EVENT_STEP, (uint32_t)(t_ns / 1000u));
+        if (t_ns / XCP_EVENT_10MS_NS != (t_ns - e->step_ns) / XCP_EVENT_10MS_NS) {
+            xcp_event(&e->xcp, XCP_EVENT_10MS, (uint32_t)(t_ns / 1000u));
+        }
+    }
 }
 
 void ecu_note_bus(ecu_t *e, const ecu_bus_stats_t *st, uint64_t now_ns)
@@ -174,7 +230,7 @@ void ecu_build(ecu_t *e, ecu_tx_msg_t msg, uint64_t now_ns, ecu_frame_t *frame)
         m.regime = (uint8_t)o->regime;
         m.torque_nm = ENC(int16_t, wcf_status_torque_nm, WCF_META_STATUS_TORQUE_NM, o->torque_Nm);
         m.slip_rpm = ENC(int16_t, wcf_status_slip_rpm, WCF_META_STATUS_SLIP_RPM, o->slip_rpm);
-        m.mu = ENC(uint8_t, wcf_status_mu, WCF_META_STATUS_MU, o->mu);
+        m.mu = ENC(uint16_t, wcf_status_mu, WCF_META_STATUS_MU, o->mu);
         m.fault_cmd_timeout = e->sup.safe ? 1u : 0u;
         m.fault_e2_e = ecu_sup_fault_active(&e->sup, ECU_FAULT_E2E, now_ns) ? 1u : 0u;
         m.fault_temp_warn = o->temp_warn ? 1u : 0u;
@@ -308,6 +364,14 @@ size_t ecu_tx_due(ecu_t *e, uint64_t now_ns, ecu_frame_t *frames, size_t cap)
         }
         /* Less behind: the frame stays due and goes out again at the next call, one per call,
          * so the mean period stays the DBC's after a short stall. */
+    }
+    xcp_packet_t p;
+    for (uint32_t i = 0; i < ECU_TX_XCP_PER_CALL && n < cap && e->cfg->ecu.enabled != 0 && xcp_pop(&e->xcp, &p); ++i) {
+        ecu_frame_t *f = &frames[n++];
+        memset(f, 0, sizeof *f);
+        f->id = (uint32_t)e->cfg->ecu.res_id;
+        f->dlc = p.len;
+        memcpy(f->data, p.data, p.len);
     }
     return n;
 }

@@ -13,6 +13,7 @@
 #include "rx.h"
 #include "supervisor.h"
 #include "torque.h"
+#include "xcp.h"
 
 /* The ECU's cyclic frames, in DBC order. */
 typedef enum {
@@ -28,6 +29,31 @@ typedef enum {
     ECU_TX_COUNT
 } ecu_tx_msg_t;
 
+/* XCP packets (responses, DAQ) handed out by one ecu_tx_due call, after the cyclic frames. */
+#define ECU_TX_XCP_PER_CALL 128u
+/* Frames one ecu_tx_due call may return. */
+#define ECU_TX_FRAMES_MAX (ECU_TX_COUNT + ECU_TX_XCP_PER_CALL)
+
+/* The ECU's measurements besides wc_out_t, in its XCP measurement segment (this struct) and the A2L:
+ * X(name, member of ecu_t, kind, unit, doc); kind REAL, U32 or BOOL (an array, or a member larger than
+ * its kind, is one measurement with one value per element: DAQ on CAN takes at most 7 bytes per entry). */
+#define ECU_MEASUREMENTS(X)                                                                                \
+    X(pressure_cmd_kPa, applied_cmd_kPa, REAL, "kPa", "pressure command given to the model (0 in the safe state)") \
+    X(ring_temp_C, ring_temp_C, REAL, "degC", "ring temperatures, inner to outer (lumped: the first)")   \
+    X(torque_target_Nm, tq_target_Nm, REAL, "N m", "the TorqueCmd's target in force (torque mode)")        \
+    X(adapt_mu_scale, tq.adapt.mu_scale, REAL, "-", "adapted friction scale (the clutch's mu over the model's)") \
+    X(adapt_kiss_offset_kPa, tq.adapt.kiss_offset_kPa, REAL, "kPa", "adapted kiss-point offset")           \
+    X(adapt_updates, tq.adapt.updates, U32, "-", "samples the adaptation learnt from")                    \
+    X(steps, steps, U32, "-", "model steps since start (uint64_t as two 32-bit words: low, high)")         \
+    X(safe_state, sup.safe, BOOL, "-", "in the command-timeout safe state")                                \
+    X(model_faults, model_faults, U32, "-", "steps whose model call returned an error")                    \
+    X(xcp_packets, xcp.n.packets, U32, "-", "XCP packets received")                                       \
+    X(xcp_answered_ok, xcp.n.answered_ok, U32, "-", "XCP commands answered RES")                           \
+    X(xcp_answered_err, xcp.n.answered_err, U32, "-", "XCP commands answered ERR")                         \
+    X(xcp_ignored, xcp.n.ignored, U32, "-", "XCP packets ignored (no session)")                            \
+    X(xcp_refused_writes, xcp.n.refused_writes, U32, "-", "calibration writes refused")                    \
+    X(xcp_daq_overloads, xcp.n.daq_overloads, U32, "-", "DAQ samples dropped: transmit queue full")
+
 typedef struct {
     const ecu_config_t *cfg;
     ecu_rig_t rig;
@@ -39,6 +65,8 @@ typedef struct {
     uint32_t model_faults;       /* steps whose model call returned an error */
     wc_real_t applied_cmd_kPa;   /* the pressure command given to the model (0 in the safe state) */
     bool torque_mode;            /* that command came from a TorqueCmd (through the inverse model) */
+    wc_real_t tq_target_Nm;      /* the TorqueCmd's target in force (0 in pressure mode) */
+    wc_real_t ring_temp_C[WC_MAX_RINGS];   /* the plant's ring temperatures after the step (lumped: [0]) */
     uint8_t status_counter;
     uint64_t next_due_ns[ECU_TX_COUNT];
     uint64_t period_ns[ECU_TX_COUNT];
@@ -47,19 +75,26 @@ typedef struct {
     uint32_t overruns;
     uint64_t worst_lateness_ns;
     ecu_bus_stats_t bus;
+    /* The XCP slave ([xcp] enabled): its measurement segment is this struct, its calibration pages
+     * are the parameter sets the model uses. */
+    uint64_t step_ns;
+    xcp_t xcp;
 } ecu_t;
 
 /// cfg must be validated (ecu_config_load == 0) and outlive the ECU. Returns the library's
 /// status; on error *bad names the field.
 wc_status_t ecu_init(ecu_t *e, const ecu_config_t *cfg, wc_field_t *bad);
 
-/// One received frame at now_ns: checked, counted, applied if valid.
+/// One received frame at now_ns: an XCP command goes to the XCP slave (its response is queued for
+/// ecu_tx_due); any other frame is checked, counted, applied if valid.
 void ecu_receive(ecu_t *e, const ecu_frame_t *frame, uint64_t now_ns);
 
-/// One model step at now_ns (supervision first, then the rig + clutch model).
+/// One model step at now_ns (supervision first, then the rig + clutch model, then the XCP events of
+/// the step, time-stamped with the model time steps * dt).
 void ecu_step(ecu_t *e, uint64_t now_ns);
 
-/// The frames due at now_ns, at most cap of them (ECU_TX_COUNT always suffices).
+/// The frames due at now_ns, at most cap of them: the cyclic frames (ECU_TX_COUNT suffices for them),
+/// then queued XCP packets (up to ECU_TX_XCP_PER_CALL; the rest wait for the next call).
 size_t ecu_tx_due(ecu_t *e, uint64_t now_ns, ecu_frame_t *frames, size_t cap);
 
 /// Builds one frame from the current state (also used by tests).

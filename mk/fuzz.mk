@@ -16,7 +16,7 @@ FUZZ_S       ?= 60
 FUZZ_TEST_S  ?= 10
 FUZZ_DIR     := $(BUILD)/fuzz
 FUZZ_SRC     := $(ROOT)/tests/fuzz
-FUZZ_NAMES   := fuzz_lib fuzz_rx fuzz_profile fuzz_ini fuzz_scd_proto
+FUZZ_NAMES   := fuzz_lib fuzz_rx fuzz_profile fuzz_ini fuzz_scd_proto fuzz_xcp
 FUZZ_BINS    := $(addprefix $(FUZZ_DIR)/,$(FUZZ_NAMES))
 FUZZ_CC      := clang
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
