@@ -33,11 +33,11 @@ def step_lockup_s(T, w0):
     return solve(lambda t: T * (t - TAU * (1 - math.exp(-t / TAU))) - J * w0, 0.0, 10.0)
 
 
-def expected_lockup_s(ecu, bench, t_model_s):
+def expected_lockup_s(ecu, r, t_model_s):
     """The lock-up the bench must report: from its first profile frame to the cycle in which the
     fake ECU started applying pressure (the transport and the host's scheduling delays), plus
     the model time to lock. The lock is reported at the end of its 10 ms cycle."""
-    return ecu.apply_t - bench.profile_t0_wall_s + t_model_s
+    return ecu.apply_t - r.t0_wall_s + t_model_s
 
 
 CYCLE_S = 0.0101
@@ -62,8 +62,8 @@ def test_step_engagement_matches_closed_form(channel):
     T = torque_Nm(100.0)                       # 30 N m
     assert r.locked
     # J w0 / T = 0.175 s, + tau (1 - e^-t/tau) behind the lag
-    t_lock = expected_lockup_s(ecu, bench, step_lockup_s(T, w0))
-    assert 0 <= ecu.apply_t - bench.profile_t0_wall_s < 0.2
+    t_lock = expected_lockup_s(ecu, r, step_lockup_s(T, w0))
+    assert 0 <= ecu.apply_t - r.t0_wall_s < 0.2
     assert t_lock <= r.lockup_time_s <= t_lock + CYCLE_S
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)  # E = 1/2 J w0^2
     assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
@@ -74,7 +74,7 @@ def test_step_engagement_matches_closed_form(channel):
     assert r.temp_rise_C == pytest.approx(0.5 * J * w0 ** 2 / m_cp, abs=0.25)
     assert r.peak_hot_C >= r.temp_start_C + r.temp_rise_C - 0.1
     assert r.faults == ()
-    assert r.e2e.rejected == 0 and r.e2e.lost == 0
+    assert r.e2e.rejected == 0 and r.e2e.lost_frames == 0
     n = len(r.samples["t_s"])
     assert n >= 15 and all(len(v) == n for v in r.samples.values())
     assert ecu.crc_errors == 0 and ecu.seq_errors == 0
@@ -87,7 +87,7 @@ def test_ramp_engagement_matches_closed_form(channel):
     k = torque_Nm(200.0) / 0.5
     t_lock = solve(lambda t: k * (t * t / 2 - TAU * t + TAU ** 2 * (1 - math.exp(-t / TAU)))
                    - J * w0, 0.0, 0.5)
-    with FakeEcu(channel) as ecu, wetclutch.Bench(interface="virtual", channel=channel) as bench:
+    with FakeEcu(channel), wetclutch.Bench(interface="virtual", channel=channel) as bench:
         r = bench.engage(profile.ramp(200.0, 0.5), speed_rpm=1000.0, timeout_s=3.0)
         late_s = bench.tx_worst_late_s     # the sender thread's worst lateness against its slot
     assert r.locked
@@ -126,12 +126,12 @@ def test_bad_status_frames_are_counted_in_the_engagement(channel, ecu, bench):
     bench.add_decoded_listener(inject)
     r = bench.engage(profile.step(100.0), speed_rpm=800.0, timeout_s=3.0)
     assert r.e2e.crc_errors == 3
-    assert r.e2e.lost == 3 + 2     # the counters of the 3 rejected frames plus the 2 dropped
-    assert "E2E: 3 bad CRC" in r.faults_text()
+    assert r.e2e.lost_frames == 3 + 2   # the counters of the 3 rejected frames plus the 2 dropped
+    assert "E2E: CrcErrors 3, SeqErrors 0, Malformed 0, LostFrames 5" in r.faults_text()
     assert sum(1 for x in bench.rejections if x.status is E2EStatus.WRONG_CRC) == 3
     # the step clock still counts every ECU cycle: the lock-up time is unaffected
     w0, T = 800 * RPM, torque_Nm(100.0)
-    t_lock = expected_lockup_s(ecu, bench, step_lockup_s(T, w0))
+    t_lock = expected_lockup_s(ecu, r, step_lockup_s(T, w0))
     assert t_lock <= r.lockup_time_s <= t_lock + CYCLE_S
     # 5 of ~16 samples missing, bridged by the trapezoid (exact for T constant, omega linear)
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.03)
@@ -164,7 +164,7 @@ def test_untrusted_status_never_becomes_the_latest(channel, bench):
         assert status(2, 98.0, crc_ok=False) == 2.0   # wrong CRC: rejected
         assert status(5, 5.0) == 5.0                  # jump: accepted, 3 lost (2, 3, 4)
     st = bench.e2e_stats()["Status"]
-    assert (st.ok, st.repeated, st.crc_errors, st.lost) == (3, 1, 1, 3)
+    assert (st.ok, st.seq_errors, st.crc_errors, st.lost_frames) == (3, 1, 1, 3)
     assert [x.status for x in bench.rejections] == [E2EStatus.REPEATED, E2EStatus.WRONG_CRC]
 
 
@@ -252,8 +252,8 @@ def test_ecu_stall_with_one_status_after_catching_up(channel):
     w0 = 1000 * RPM
     gaps = [b - a for a, b in zip(r.samples["t_s"], r.samples["t_s"][1:])]
     assert max(gaps) >= 0.05                   # one Status for the stalled cycles
-    assert r.e2e.lost == 0 and r.e2e.rejected == 0
-    t_lock = expected_lockup_s(ecu, bench, step_lockup_s(torque_Nm(100.0), w0))
+    assert r.e2e.lost_frames == 0 and r.e2e.rejected == 0
+    t_lock = expected_lockup_s(ecu, r, step_lockup_s(torque_Nm(100.0), w0))
     # the lock is reported by the first Status after it (which may cover a catch-up)
     i_lock = r.samples["ClutchState"].index(2)
     assert r.samples["t_s"][i_lock - 1] - CYCLE_S <= t_lock <= r.lockup_time_s

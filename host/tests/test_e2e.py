@@ -76,8 +76,32 @@ def test_receiver_states_and_counts():
     c15[0] = p01_crc(bytes(c15), did)
     assert r.check(bytes(c15)) is E2EStatus.BAD_COUNTER
     st = r.snapshot()
-    assert (st.ok, st.repeated, st.crc_errors, st.lost, st.malformed, st.bad_counter) == \
-        (5, 1, 1, 2 + 6, 1, 1)
+    # named and classified as wetclutch-ecu does: counter 15 is Malformed, a repeat a SeqError
+    assert (st.ok, st.seq_errors, st.crc_errors, st.lost_frames, st.malformed) == \
+        (5, 1, 1, 2 + 6, 2)
+    assert st.text() == "CrcErrors 1, SeqErrors 1, Malformed 2, LostFrames 8"
+
+
+def test_a_wrong_crc_counts_as_a_crc_error_whatever_the_counter():
+    """The ECU checks the CRC before the counter (firmware_sim/e2e_p01.c): a frame with a bad
+    CRC and the invalid counter 15 is a CrcError there, so it is one here too."""
+    did = 0x1200
+    r = E2EReceiver(did)
+    c15 = bytearray(bytes([0, 0x0F, 1, 2, 3, 4, 5, 6]))
+    c15[0] = p01_crc(bytes(c15), did) ^ 0x01
+    assert r.check(bytes(c15)) is E2EStatus.WRONG_CRC
+    assert r.snapshot().crc_errors == 1 and r.snapshot().malformed == 0
+
+
+def test_host_counter_names_are_the_ecus_diagnostic_signals():
+    """The names the host prints are signals of the ECU's diagnostic frames in the DBC."""
+    from wetclutch.protection import ECU_COUNTER_NAMES, E2EStats
+
+    db = dbc.load()
+    fields = {f.name for f in __import__("dataclasses").fields(E2EStats)} - {"ok"}
+    assert set(ECU_COUNTER_NAMES) == fields
+    for message, signal in ECU_COUNTER_NAMES.values():
+        assert signal in [s.name for s in db.get_message_by_name(message).signals]
 
 
 def test_wrong_data_id_is_a_crc_error():

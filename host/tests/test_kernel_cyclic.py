@@ -14,8 +14,8 @@ import can
 import pytest
 
 import wetclutch
+from wetclutch import cyclic, profile
 from wetclutch import dbc as wdbc
-from wetclutch import profile
 from wetclutch.protection import E2EReceiver, E2EStatus
 
 PERIOD_S = 0.010
@@ -63,11 +63,12 @@ class FakeBcm:
 def kernel(monkeypatch, channel):
     made: list[FakeBcm] = []
 
-    def new_task(self, messages):
+    def new_task(bus, messages, period_s):
+        assert period_s == pytest.approx(PERIOD_S)
         made.append(FakeBcm(channel, messages))
         return made[-1]
 
-    monkeypatch.setattr(wetclutch.Bench, "_new_kernel_task", new_task)
+    monkeypatch.setattr(cyclic, "new_kernel_task", new_task)
     yield made
     for t in made:
         if not t.stopped.is_set():
@@ -123,7 +124,7 @@ def test_profile_time_zero_is_the_first_sent_frame_of_the_profile(kernel, channe
 
 
 def test_without_a_kernel_task_the_thread_sends(channel, monkeypatch):
-    monkeypatch.setattr(wetclutch.Bench, "_new_kernel_task", lambda self, messages: None)
+    monkeypatch.setattr(cyclic, "new_kernel_task", lambda bus, messages, period_s: None)
     seen: list[bytes] = []
     with can.Bus(interface="virtual", channel=channel) as spy, \
             wetclutch.Bench(interface="virtual", channel=channel) as bench:
@@ -138,10 +139,10 @@ def test_without_a_kernel_task_the_thread_sends(channel, monkeypatch):
 
 
 def test_a_refused_kernel_task_falls_back_to_the_thread(channel, monkeypatch):
-    def refuse(self, messages):
+    def refuse(bus, messages, period_s):
         raise can.CanOperationError("BCM: operation not permitted")
 
-    monkeypatch.setattr(wetclutch.Bench, "_new_kernel_task", refuse)
+    monkeypatch.setattr(cyclic, "new_kernel_task", refuse)
     with wetclutch.Bench(interface="virtual", channel=channel) as bench:
         bench.set_pressure(10.0)
         assert bench.cyclic_mode == "python thread"

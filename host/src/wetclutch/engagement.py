@@ -4,10 +4,13 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Callable, Optional
 
 from . import dbc as _dbc
 from .protection import E2EStats
+
+if TYPE_CHECKING:
+    from .link import BusLink
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
@@ -43,6 +46,7 @@ class EngagementResult:
     peak_hot_C: Optional[float]     # peak hot-spot temperature
     faults: tuple[str, ...]         # Status fault bits seen set during the record
     e2e: E2EStats                   # Status frames rejected/lost during the record
+    t0_wall_s: Optional[float] = None   # wall-clock send time of the profile's first frame
     samples: dict[str, list[float]] = field(repr=False, default_factory=dict)
 
     SUMMARY_FIELDS = (
@@ -59,9 +63,8 @@ class EngagementResult:
 
     def faults_text(self) -> str:
         parts = list(self.faults)
-        if self.e2e.rejected or self.e2e.lost:
-            parts.append(f"E2E: {self.e2e.crc_errors} bad CRC, {self.e2e.repeated} repeated, "
-                         f"{self.e2e.lost} lost")
+        if self.e2e.rejected or self.e2e.lost_frames:
+            parts.append(f"E2E: {self.e2e.text()}")
         return ", ".join(parts) if parts else "none"
 
     def as_dict(self) -> dict[str, Any]:
@@ -118,52 +121,53 @@ def series_table(results: list[EngagementResult]) -> str:
 
 
 class EngagementRecorder:
-    """Samples the bench at every trusted Status frame.
+    """Samples a bus link at every trusted Status frame.
 
-    Times come from the frames' own timestamps on the host wall clock (Bench.frame_time: the
+    Times come from the frames' own timestamps on the host wall clock (BusLink.frame_time: the
     ECU's send or the kernel's receive time), so this process's scheduling delays do not enter
     lock-up times or energy integrals. t = 0 is the send time of the profile's first
     PressureCmd; the first sample is the last Status stamped before it (the state at the
     apply). wetclutch-ecu catches up after a stall and then sends one Status for several
     cycles, so the alive counter is not a clock; the timestamps are."""
 
-    def __init__(self, bench: Any, profile: Any, speed_rpm: float, index: int = 1) -> None:
-        self.bench = bench
+    def __init__(self, link: BusLink, profile: Callable[[float], float], speed_rpm: float,
+                 index: int = 1) -> None:
+        self.link = link
         self.profile = profile
         self.speed_rpm = speed_rpm
         self.index = index
-        self.cycle_s = _dbc.cycle_time_s(bench.db.get_message_by_name(_dbc.STATUS)) or 0.01
+        self.cycle_s = _dbc.cycle_time_s(link.db.get_message_by_name(_dbc.STATUS)) or 0.01
         self._lock = threading.Lock()
         self._t0_wall: Optional[float] = None
         self._held: dict[str, float] = {}
         self._rows: list[tuple[float, dict[str, float]]] = []  # (frame time, signals)
         self._fresh: set[str] = set()  # messages already merged into the newest row
-        self._e2e_start = bench.e2e_stats()[_dbc.STATUS]
+        self._e2e_start = link.e2e_stats()[_dbc.STATUS]
         self._temp_start: Optional[float] = None
         for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR):
-            latest = bench.latest(name)
+            latest = link.latest(name)
             if latest is not None:
                 self._held.update(latest.signals)
-        seed = bench.latest(_dbc.STATUS)
+        seed = link.latest(_dbc.STATUS)
         if seed is not None:
             self._add(seed.signals, seed.t_frame_s)
 
     def start(self, t0_wall_s: float) -> None:
         """t0: wall-clock send time of the profile's first PressureCmd."""
         with self._lock:
-            thermal = self.bench.latest(_dbc.THERMAL)
+            thermal = self.link.latest(_dbc.THERMAL)
             self._temp_start = None if thermal is None else thermal.signals["TempBulk_C"]
             self._t0_wall = t0_wall_s
 
-    def _add(self, signals: dict, t_frame_s: float) -> None:
+    def _add(self, signals: dict[str, float], t_frame_s: float) -> None:
         if self._rows and t_frame_s <= self._rows[-1][0]:
             return
         row = dict(self._held)
         row.update(signals)
         self._rows.append((t_frame_s, row))
-        self._fresh: set[str] = set()
+        self._fresh = set()
 
-    def on_decoded(self, message: str, signals: dict, t_frame_s: float) -> None:
+    def on_decoded(self, message: str, signals: dict[str, float], t_frame_s: float) -> None:
         """The ECU sends Status first in each cycle: the Speeds (and Thermal, EnergyWear) frame
         that follows a Status belongs to that Status's row; later ones are held for the next."""
         with self._lock:
@@ -177,7 +181,7 @@ class EngagementRecorder:
 
     def result(self) -> EngagementResult:
         with self._lock:
-            e2e = self.bench.e2e_stats()[_dbc.STATUS].minus(self._e2e_start)
+            e2e = self.link.e2e_stats()[_dbc.STATUS].minus(self._e2e_start)
             t0_wall = self._t0_wall if self._t0_wall is not None else -math.inf
             i0 = 0
             for i, (ts, _) in enumerate(self._rows):
@@ -196,7 +200,8 @@ class EngagementRecorder:
                     samples[name].append(float(row.get(name, math.nan)))
             return summarise(samples, index=self.index,
                              profile=getattr(self.profile, "name", str(self.profile)),
-                             speed_rpm=self.speed_rpm, temp_start_C=self._temp_start, e2e=e2e)
+                             speed_rpm=self.speed_rpm, temp_start_C=self._temp_start, e2e=e2e,
+                             t0_wall_s=self._t0_wall)
 
 
 def _finite(values: list[float]) -> list[float]:
@@ -228,7 +233,8 @@ def engagement_energy_kJ(energy_kJ: list[float], lock_i: Optional[int]) -> Optio
 
 def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str = "",
               speed_rpm: float = math.nan, temp_start_C: Optional[float] = None,
-              e2e: Optional[E2EStats] = None) -> EngagementResult:
+              e2e: Optional[E2EStats] = None,
+              t0_wall_s: Optional[float] = None) -> EngagementResult:
     """The engagement summary from samples (columns ``t_s`` + SAMPLE_SIGNALS)."""
     t = samples.get("t_s", [])
     n = len(t)
@@ -277,4 +283,4 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
         temp_start_C=temp_start_C,
         temp_rise_C=(max(bulk) - temp_start_C) if bulk and temp_start_C is not None else None,
         peak_hot_C=max(hot) if hot else None,
-        faults=faults, e2e=e2e or E2EStats(), samples=samples)
+        faults=faults, e2e=e2e or E2EStats(), t0_wall_s=t0_wall_s, samples=samples)

@@ -1,0 +1,211 @@
+"""The commands a bench gives the ECU and its rig: the cyclic pressure command (a constant or a
+profile over time) and the event-driven rig commands.
+
+Threads and what they own: ``PressureCommand``'s state (the profile, its start, a pending
+mark, ClearFaults cycles, the last commanded pressure) is written by the caller's thread and by
+the cyclic sender's period thread, always under ``_lock``.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from typing import Callable, Optional, Union
+
+from . import dbc as _dbc
+from .cyclic import CyclicSender, Payload, SendMark, start_cyclic
+from .errors import BusError, UsageError
+from .link import BusLink
+from .profile import Profile, check_pressure
+
+log = logging.getLogger("wetclutch")
+
+RIG_HOLD, RIG_SPIN_UP, RIG_COAST, RIG_SPEED_CONTROL = 0, 1, 2, 3
+RIG_MODES = {"hold": RIG_HOLD, "spin_up": RIG_SPIN_UP, "coast": RIG_COAST,
+             "speed_control": RIG_SPEED_CONTROL}
+
+#: pressure against time since the profile's first frame, in kPa
+PressureFn = Callable[[float], float]
+
+
+class PressureCommand:
+    """The cyclic PressureCmd: sent from the first command on, at the DBC period, by the
+    kernel's broadcast manager where the bus has one (``kernel_cyclic``), else by a thread."""
+
+    def __init__(self, link: BusLink, kernel_cyclic: bool = True) -> None:
+        self.link = link
+        msg = link.db.get_message_by_name(_dbc.PRESSURE_CMD)
+        self.period_s = _dbc.cycle_time_s(msg) or 0.01
+        self.limits_kPa = _dbc.signal_range(msg, "Pressure_kPa")
+        self.kernel_cyclic = kernel_cyclic
+        self._lock = threading.Lock()
+        self._fn: Optional[PressureFn] = None
+        self._t0 = 0.0
+        self._pending: Optional[SendMark] = None
+        self._clear_cycles = 0
+        self.pressure_cmd_kPa = 0.0   # the last pressure handed to the sender
+        self.sender: Optional[CyclicSender] = None
+        self._mode = "none"
+        # figures of the senders stopped so far (caller's thread)
+        self._past = {"frames": 0, "kernel_frames": 0, "reload_failures": 0}
+        self._past_worst_late_s = 0.0
+
+    @property
+    def mode(self) -> str:
+        """'kernel BCM' or 'python thread' once commands ran, else 'none'."""
+        return self._mode
+
+    def _figure(self, name: str) -> int:
+        s = self.sender
+        now = 0
+        if s is not None:
+            now = {"frames": s.frames_sent,
+                   "kernel_frames": 0 if s.through_link else s.frames_sent,
+                   "reload_failures": s.reload_failures}[name]
+        return self._past[name] + now
+
+    @property
+    def frames_sent(self) -> int:
+        """PressureCmd frames sent so far."""
+        return self._figure("frames")
+
+    @property
+    def kernel_frames_sent(self) -> int:
+        """... of which the kernel sent (not through BusLink.send)."""
+        return self._figure("kernel_frames")
+
+    @property
+    def reload_failures(self) -> int:
+        return self._figure("reload_failures")
+
+    @property
+    def worst_late_s(self) -> float:
+        """The sender's worst lateness against its period slots."""
+        s = self.sender
+        return max(self._past_worst_late_s, s.worst_late_s if s is not None else 0.0)
+
+    def _source(self, now: float) -> Payload:
+        """The next frame's payload (the sender's period thread)."""
+        with self._lock:
+            mark, self._pending = self._pending, None
+            if mark is not None:   # the profile's t = 0 is this frame
+                self._t0 = now
+            fn, t0 = self._fn, self._t0
+            clear = self._clear_cycles > 0
+            if clear:
+                self._clear_cycles -= 1
+        p = 0.0 if fn is None else fn(now - t0)
+        lo, hi = self.limits_kPa
+        p = min(max(p, lo), hi)
+        with self._lock:
+            self.pressure_cmd_kPa = p
+        return Payload({"Pressure_kPa": p, "ClearFaults": 1 if clear else 0}, mark)
+
+    def _ensure_started(self) -> None:
+        if self.sender is None:
+            self.sender = start_cyclic(self.link, _dbc.PRESSURE_CMD, self.period_s,
+                                       self._source, {"Pressure_kPa": 0.0, "ClearFaults": 0},
+                                       kernel=self.kernel_cyclic)
+            self._mode = self.sender.mode
+
+    def set(self, pressure_kPa: float) -> None:
+        """A constant pressure from the next frame on."""
+        p = check_pressure(pressure_kPa, "pressure", self.limits_kPa)
+        with self._lock:
+            self._fn = lambda _t: p
+            self._t0 = time.monotonic()
+        self._ensure_started()
+
+    def apply(self, profile: Union[Profile, PressureFn]) -> float:
+        """Follows ``profile(t_s)`` (kPa); t = 0 is the next frame. Waits for that frame and
+        returns its wall-clock send time."""
+        if isinstance(profile, Profile):
+            for p in profile.pressures_kPa:
+                check_pressure(p, f"profile {profile.name}: pressure", self.limits_kPa)
+        mark = SendMark()
+        with self._lock:
+            self._fn, self._pending = profile, mark
+        self._ensure_started()
+        t0 = mark.wait(1.0 + 10 * self.period_s)
+        if t0 is not None:
+            return t0
+        self.link.check()
+        if mark.t_loaded_wall_s is None:
+            raise BusError(f"the pressure command stalled on {self.link.channel_info}")
+        # handed over but no send seen (the kernel sends, but no local echo: loopback off):
+        # t = 0 is the reload, at most one period early
+        log.warning("no local echo of the cyclic PressureCmd on %s: profile times count from "
+                    "the reload", self.link.channel_info)
+        return mark.t_loaded_wall_s
+
+    def clear_faults(self, cycles: int = 3) -> None:
+        """Sets ClearFaults in the next ``cycles`` frames."""
+        with self._lock:
+            self._clear_cycles = cycles
+        if self.sender is None:
+            self.set(0.0)
+
+    def release(self, frames: int = 3, timeout_s: float = 0.5) -> None:
+        """Commands 0 kPa and waits (bounded) until ``frames`` frames of it went out."""
+        if self.sender is None:
+            return
+        self.set(0.0)
+        deadline = time.monotonic() + timeout_s
+        while self.pressure_cmd_kPa != 0.0 and time.monotonic() < deadline:
+            time.sleep(0.002)
+        sent = self.frames_sent
+        while self.frames_sent < sent + frames and time.monotonic() < deadline:
+            time.sleep(0.002)
+
+    def stop(self) -> None:
+        """Stops the cyclic frames (the ECU goes to its safe state after its timeout)."""
+        sender = self.sender
+        if sender is not None:
+            sender.stop()
+            for name in self._past:
+                self._past[name] = self._figure(name)
+            self._past_worst_late_s = self.worst_late_s
+            self.sender = None
+
+
+class RigCommands:
+    """RigCmd and RigLoadCmd: event-driven, so each goes out ``repeats`` times with successive
+    counters (a receiver that saw this counter value last, in a previous session, still
+    accepts the second one)."""
+
+    def __init__(self, link: BusLink, repeats: int = 2) -> None:
+        self.link = link
+        self.repeats = repeats
+
+    def _checked(self, message: str, values: dict[str, float], unit: str = "") -> None:
+        m = self.link.db.get_message_by_name(message)
+        for name, v in values.items():
+            lo, hi = _dbc.signal_range(m, name)
+            if not math.isfinite(v) or not lo <= v <= hi:
+                raise UsageError(f"{name} {v:g}{unit} out of range [{lo:g}, {hi:g}]{unit}")
+
+    def _send(self, message: str, signals: dict[str, float]) -> None:
+        for i in range(max(1, self.repeats)):
+            if i:
+                time.sleep(0.002)
+            self.link.send_signals(message, signals)
+
+    def rig(self, mode: Union[int, str], speed_in_rpm: float = 0.0,
+            speed_out_rpm: float = 0.0) -> None:
+        """RigCmd: ``mode`` is a RIG_* value or its name (hold, spin_up, coast, speed_control)."""
+        if isinstance(mode, str):
+            if mode.lower() not in RIG_MODES:
+                raise UsageError(f"unknown rig mode {mode!r} (use {', '.join(RIG_MODES)})")
+            mode = RIG_MODES[mode.lower()]
+        speeds = {"RigSpeedIn_rpm": speed_in_rpm, "RigSpeedOut_rpm": speed_out_rpm}
+        self._checked(_dbc.RIG_CMD, speeds, " rpm")
+        self._send(_dbc.RIG_CMD, {"RigMode": mode, **speeds})
+
+    def load(self, drive_torque_Nm: float = 0.0, load_torque_Nm: float = 0.0,
+             oil_temp_C: float = 40.0) -> None:
+        """RigLoadCmd: drive/load torque of the two-inertia rig, oil temperature."""
+        values = {"DriveTorque_Nm": drive_torque_Nm, "LoadTorque_Nm": load_torque_Nm,
+                  "OilTempCmd_C": oil_temp_C}
+        self._checked(_dbc.RIG_LOAD_CMD, values)
+        self._send(_dbc.RIG_LOAD_CMD, values)

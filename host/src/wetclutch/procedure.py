@@ -1,0 +1,68 @@
+"""The engagement procedure (SAE No. 2 style) as a plain function over the bench's parts."""
+from __future__ import annotations
+
+import math
+import time
+from typing import Optional
+
+from . import dbc as _dbc
+from .commands import RIG_COAST, RIG_SPIN_UP, PressureCommand, RigCommands
+from .engagement import EngagementRecorder, EngagementResult
+from .errors import NoResponseError, UsageError
+from .link import BusLink
+from .profile import Profile
+
+
+def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: Profile,
+           speed_rpm: float, *, timeout_s: float = 10.0, spinup_timeout_s: float = 15.0,
+           post_lock_s: float = 0.2, speed_tolerance_rpm: Optional[float] = None,
+           clear_faults: bool = True, index: int = 1) -> EngagementResult:
+    """One engagement: pressure 0 with the ECU out of its safe state, RigCmd SPIN_UP to
+    ``speed_rpm``, wait for SpeedIn, RigCmd COAST, then the pressure ``profile`` until
+    ClutchState == LOCKED (or ``timeout_s``), ``post_lock_s`` more of recording, pressure back
+    to 0. A missing lock-up is reported in the result, not raised."""
+    if not math.isfinite(speed_rpm) or speed_rpm <= 0:
+        raise UsageError(f"engagement speed {speed_rpm:g} rpm must be positive")
+    tol = speed_tolerance_rpm if speed_tolerance_rpm is not None else max(5.0, 0.01 * speed_rpm)
+
+    # 1. the ECU answers and leaves its safe state under valid pressure commands
+    link.wait_status()
+    pressure.set(0.0)
+    if clear_faults:
+        pressure.clear_faults()
+    t_ready = time.monotonic()
+    ok = link.wait_for(_dbc.STATUS, lambda s: s["SafeState"] == 0 and s["FaultCmdTimeout"] == 0,
+                       max(2.0, link.status_timeout_s), after_s=t_ready + 3 * pressure.period_s)
+    if ok is None:
+        st = link.status() or {}
+        raise NoResponseError(
+            "the ECU stays in its safe state despite valid pressure commands (SafeState="
+            f"{st.get('SafeState')}, FaultCmdTimeout={st.get('FaultCmdTimeout')}); "
+            "check the E2E data IDs / DBC")
+
+    # 2. spin up
+    rig.rig(RIG_SPIN_UP, speed_rpm)
+    reached = link.wait_for(_dbc.SPEEDS, lambda s: abs(s["SpeedIn_rpm"] - speed_rpm) <= tol,
+                            spinup_timeout_s, after_s=time.monotonic())
+    if reached is None:
+        sp = link.latest(_dbc.SPEEDS)
+        now = "no Speeds frame" if sp is None else f"now {sp.signals['SpeedIn_rpm']:g} rpm"
+        raise NoResponseError(f"input speed did not reach {speed_rpm:g} rpm (+-{tol:g}) "
+                              f"within {spinup_timeout_s:g} s ({now})")
+
+    # 3. coast and apply, record until lock-up and a little after
+    recorder = EngagementRecorder(link, profile, speed_rpm, index=index)
+    link.add_decoded_listener(recorder.on_decoded)
+    try:
+        rig.rig(RIG_COAST, 0.0)
+        t_apply = time.monotonic()
+        recorder.start(pressure.apply(profile))
+        locked = link.wait_for(_dbc.STATUS, lambda s: s["ClutchState"] == _dbc.CLUTCH_LOCKED,
+                               timeout_s, after_s=t_apply)
+        if locked is not None:
+            link.sleep(post_lock_s)
+    finally:
+        link.remove_decoded_listener(recorder.on_decoded)
+        if not link.failed:
+            pressure.set(0.0)
+    return recorder.result()
