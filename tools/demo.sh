@@ -2,7 +2,8 @@
 # `make demo`: one SAE No. 2 style engagement against the virtual ECU, from a fresh machine.
 #
 #   1. bash tools/deps.sh   (system packages and the pinned .venv; skipped when VENV is given)
-#   2. make ecu, make venv  (build/ecu/wetclutch-ecu and the `wetclutch` CLI)
+#   2. make all venv     (everything `make` builds: the ECU, the C libraries incl. the one the
+#                           studies load, the Cortex-M4F image; and the `wetclutch` CLI)
 #   3. the ECU on vcan0 where SocketCAN works (vcan0 is created when we are root and it is
 #      missing), on its own socketcand endpoint (127.0.0.1, a free port) otherwise
 #   4. wetclutch engage with firmware_sim/config/default.ini: summary table on stdout,
@@ -66,7 +67,7 @@ PY=$VENV/bin/python
 # ---- 2. build ----
 say "building the ECU and the host tools"
 mkdir -p "$OUT"
-make --no-print-directory -j"$MAKE_JOBS" VENV="$VENV" ecu venv >"$OUT/make.log" 2>&1 \
+make --no-print-directory -j"$MAKE_JOBS" VENV="$VENV" all venv >"$OUT/make.log" 2>&1 \
   || { tail -n 30 "$OUT/make.log" >&2; die "build failed (full log: $OUT/make.log)"; }
 [[ -x $ECU_BIN ]] || die "$ECU_BIN was not built"
 [[ -x $VENV/bin/wetclutch ]] || die "$VENV/bin/wetclutch is missing (host package not installed)"
@@ -121,7 +122,7 @@ case $bus in
     done
     [[ -n $port ]] || { cat "$ECU_LOG" >&2; die "the ECU did not start listening"; }
     say "ECU serving socketcand on 127.0.0.1:$port (python-can: interface=socketcand, channel=vcan0)"
-    bus_args=(-i socketcand -c vcan0 --host 127.0.0.1 --port "$port")
+    bus_args=(-i socketcand -c vcan0 --bus-kwargs host=127.0.0.1 "port=$port")
     ;;
   *) die "WETCLUTCH_DEMO_BUS must be socketcan or socketcand, not '$bus'" ;;
 esac
@@ -131,9 +132,9 @@ LOG=$OUT/engagement.blf
 PLOT=$OUT/engagement.png
 RESULTS=$OUT/engagement.csv
 rm -f "$LOG" "$PLOT" "$RESULTS"
-say "engaging: wetclutch ${bus_args[*]} engage --config ${CONFIG#"$ROOT"/} --profile $PROFILE"
+say "engaging: wetclutch engage ${bus_args[*]} --config ${CONFIG#"$ROOT"/} --profile $PROFILE"
 set +e
-"$VENV/bin/wetclutch" "${bus_args[@]}" engage --config "$CONFIG" --profile "$PROFILE" \
+"$VENV/bin/wetclutch" engage "${bus_args[@]}" --config "$CONFIG" --profile "$PROFILE" \
   --timeout-s 20 --log "$LOG" --plot "$PLOT" --results "$RESULTS"
 rc=$?
 set -e

@@ -1,7 +1,8 @@
 """Test scaffolding: a small, honest stand-in for wetclutch-ecu on python-can's virtual bus.
 
 Physics: an inertia_stop rig (input inertia J spun up by the rig motor, output held at 0), an
-apply pressure with a first-order lag (20 ms, 0 = none), model steps of dt/substeps (1 ms), F = max(0, p A - F_spring), clutch torque
+apply pressure with a first-order lag (20 ms, 0 = none), model steps of dt/substeps (1 ms),
+F = max(0, p A - F_spring), clutch torque
 T = n mu F Rm opposing the slip, Euler steps of dt, a lumped bulk temperature
 m cp dT/dt = P - hA (T - T_oil) and a hot spot T_hot = T_bulk + r_hot P. The command side follows
 the ECU contract: E2E Profile 1 checks (autosar-e2e used directly), safe state after 5 cycles
@@ -297,8 +298,11 @@ class SocketcandBridge:
     TCP clients to a virtual-bus channel, so a CLI subprocess can reach a FakeEcu."""
 
     def __init__(self, channel: str, can_channel_name: str = "vcan0",
-                 spoil_handshakes: int = 0) -> None:
+                 spoil_handshakes: int = 0, inject_after: int = 0,
+                 inject: bytes = b"") -> None:
         self.channel = channel
+        # after this many frames to a client, send it ``inject`` once (a malformed element)
+        self.inject_after, self.inject = inject_after, inject
         # the first N clients get the rawmode "< ok >" glued to a frame in one segment, as a
         # careless server would send it (python-can's client then fails its handshake)
         self.spoil_handshakes = spoil_handshakes
@@ -361,12 +365,16 @@ class SocketcandBridge:
             self.clients += 1
             conn.settimeout(0.0)
             buf = b""
+            sent = 0
             while not self._stop.is_set():
                 msg = bus.recv(timeout=0.005)
                 while msg is not None:
                     line = (f"< frame {msg.arbitration_id:03X} {msg.timestamp:.6f} "
                             f"{bytes(msg.data).hex().upper()} >")
                     conn.sendall(line.encode())
+                    sent += 1
+                    if self.inject and sent == self.inject_after:
+                        conn.sendall(self.inject)
                     msg = bus.recv(timeout=0)
                 try:
                     chunk = conn.recv(4096)

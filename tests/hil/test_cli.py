@@ -13,9 +13,11 @@ from conftest import CHANNEL, DB, DEFAULT_INI, IN_VM, WETCLUTCH_CLI, data_id, in
 CLI_TIMEOUT_S = 240.0 if IN_VM else 60.0   # the emulated guest imports matplotlib slowly
 
 
-def _cli(*args: str, timeout_s: float = CLI_TIMEOUT_S):
+def _cli(command: str, *args: str, timeout_s: float = CLI_TIMEOUT_S):
+    """``wetclutch COMMAND -i socketcan -c CHANNEL ARGS`` (bus options follow the subcommand)."""
     assert WETCLUTCH_CLI.is_file(), f"{WETCLUTCH_CLI} missing (host package not installed in .venv)"
-    return run([str(WETCLUTCH_CLI), "-i", "socketcan", "-c", CHANNEL, *args], timeout_s=timeout_s)
+    return run([str(WETCLUTCH_CLI), command, "-i", "socketcan", "-c", CHANNEL, *args],
+               timeout_s=timeout_s)
 
 
 def _frames(path) -> list[can.Message]:
@@ -117,7 +119,7 @@ def test_wetclutch_log_records_the_bus(ecu, monitor, tmp_path):
     out = tmp_path / "bus.asc"
     duration_s = 3.0
     t0 = time.time()
-    r = _cli("log", str(out), "--duration", f"{duration_s:g}")
+    r = _cli("log", "-o", str(out), "--duration-s", f"{duration_s:g}")
     t1 = time.time()
     assert r.returncode == 0, f"wetclutch log exited {r.returncode}: {r.stderr}"
     assert "Traceback" not in r.stderr

@@ -1,32 +1,72 @@
-"""argparse value types shared by the wetclutch CLIs: each rejects non-numbers, NaN/Inf and
-out-of-range values with a one-line message naming the option."""
+"""argparse value types shared by the wetclutch CLIs: each rejects non-numbers, NaN/Inf,
+out-of-range values and empty file names with a one-line message naming the option; and
+``printable``, which every message passes through before it reaches the terminal."""
 from __future__ import annotations
 
 import argparse
 import math
-from typing import Any, Callable
+from typing import Callable, TypeVar
+
+T = TypeVar("T", int, float)
+
+_MAX_ECHO = 120
 
 
-def positive(kind: Callable[[str], Any], name: str, allow_zero: bool = False):
-    def parse(text: str):
+def printable(text: str, limit: int = 2000) -> str:
+    """``text`` with control characters, NULs and undecodable bytes shown as escapes (so
+    binary junk from a file never reaches the terminal raw), on one line, bounded."""
+    out = []
+    for ch in text:
+        if ch == "\n":
+            out.append(" ")
+        elif ch.isprintable() or ch == " ":
+            out.append(ch)
+        else:
+            out.append(ascii(ch)[1:-1])
+    s = "".join(out)
+    return s if len(s) <= limit else s[: limit - 3] + "..."
+
+
+def echo(text: str, limit: int = _MAX_ECHO) -> str:
+    """A piece of user data quoted for a message: repr-style, escapes for anything not
+    printable, at most ``limit`` characters."""
+    short = text if len(text) <= limit else text[:limit] + "..."
+    return repr(short)
+
+
+def positive(kind: Callable[[str], T], name: str,
+             allow_zero: bool = False) -> Callable[[str], T]:
+    def parse(text: str) -> T:
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {echo(text)}") from None
         if isinstance(value, float) and not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {echo(text)}")
         if value < 0 or (value == 0 and not allow_zero):
             raise argparse.ArgumentTypeError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, "
-                                             f"got {text!r}")
+                                             f"got {echo(text)}")
         return value
     return parse
 
 
-def finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
+def finite(name: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} expects a number, got {echo(text)}") \
+                from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{name} expects a finite number, got {echo(text)}")
+        return value
+    return parse
+
+
+def output_path(name: str) -> Callable[[str], str]:
+    """A file to write: anything but an empty (or blank) name."""
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"{name} needs a file name, got {echo(text)}")
+        return text
+    return parse

@@ -1,7 +1,8 @@
-"""The ``wetclutch`` command line: python-can style bus options, one subcommand per task.
+"""The ``wetclutch`` command line: one subcommand per task; the subcommands that use a bus take
+python-can's own bus options (see wetclutch.bus).
 
-Every error is one line on stderr and a non-zero exit code (2 usage, 1 data, 4 bus,
-5 no answer from the ECU, 130 interrupted); never a traceback.
+Every error is one line on stderr (``--debug`` adds the traceback) and an exit code from
+wetclutch.errors.EXIT_CODES; never a traceback by default.
 """
 from __future__ import annotations
 
@@ -11,172 +12,204 @@ import signal
 import sys
 import threading
 import time
+import traceback
 from pathlib import Path
-from typing import Any, Callable, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Callable, NoReturn, Optional, Sequence
 
-from .argtypes import finite as _finite, positive as _positive
-from .errors import UsageError, WetclutchError
+from . import argtypes
+from .argtypes import finite, output_path, positive
+from .errors import (
+    EXIT_BROKEN_PIPE,
+    EXIT_FAILED,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    InputError,
+    UsageError,
+    WetclutchError,
+)
+
+if TYPE_CHECKING:
+    from .bench import Bench
+    from .engagement import EngagementResult
 
 PROG = "wetclutch"
 EXAMPLES = """examples:
-  wetclutch -i socketcan -c vcan0 engage --profile step:800 --speed-rpm 2000 --log run.blf --plot run.png
-  wetclutch -i socketcand -c vcan0 --host 127.0.0.1 --port 29536 monitor --duration 2
-  wetclutch -i socketcan -c vcan0 send --pressure-kpa 300          (until Ctrl-C)
-  wetclutch -i socketcan -c vcan0 log run.asc                      (until Ctrl-C)
+  wetclutch engage -i socketcan -c vcan0 --profile step:800 --speed-rpm 2000 --log run.blf --plot run.png
+  wetclutch monitor -i socketcand -c vcan0 --bus-kwargs host=127.0.0.1 port=29536 --duration-s 2
+  wetclutch send -i socketcan -c vcan0 --pressure-kPa 300           (until Ctrl-C)
+  wetclutch log -i socketcan -c vcan0 -o run.asc                    (until Ctrl-C)
   wetclutch decode run.blf -o run.csv ; wetclutch plot run.csv -o run.svg
+  wetclutch steady --config firmware_sim/config/default.ini --slip-rpm 100 --pressure-kPa 300
 """
 
-
-def _bus_arg(text: str) -> tuple[str, Any]:
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"--bus-arg expects KEY=VALUE, got {text!r}")
-    key, value = text.split("=", 1)
-    for conv in (int, float):
-        try:
-            return key, conv(value)
-        except ValueError:
-            pass
-    if value.lower() in ("true", "false"):
-        return key, value.lower() == "true"
-    return key, value
+BUS_COMMANDS = ("engage", "send", "log", "monitor")
+STUDY_COMMANDS = ("sweep", "steady", "stribeck")  # wetclutch.studies (imports numpy)
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2 (argparse prints usage too)
-        self.exit(2, f"{self.prog}: error: {message}\n")
+    """One spelling per option (no abbreviations) and one-line errors."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> NoReturn:  # one line, exit 2 (argparse prints usage too)
+        prefix = "unrecognized arguments: "
+        if message.startswith(prefix):
+            message += _suggestion(self, message[len(prefix):].split())
+        self.exit(2, f"{self.prog}: error: {argtypes.printable(message)}\n")
 
 
-def _bus_options(parser: argparse.ArgumentParser, suppress: bool) -> None:
-    d = argparse.SUPPRESS if suppress else None
-    g = parser.add_argument_group("bus (python-can; missing values come from ~/.canrc, can.ini "
-                                  "or CAN_INTERFACE/CAN_CHANNEL)")
-    g.add_argument("-i", "--interface", default=d, help="python-can interface: socketcan, "
-                   "socketcand, virtual, pcan, vector, kvaser, ...")
-    g.add_argument("-c", "--channel", default=d, help="channel, e.g. vcan0")
-    g.add_argument("--bitrate", type=_positive(int, "--bitrate"), default=d, help="bit/s")
-    g.add_argument("--host", default=d, help="socketcand server host (default 127.0.0.1)")
-    g.add_argument("--port", type=_positive(int, "--port"), default=d,
-                   help="socketcand server port (default 29536)")
-    g.add_argument("--bus-arg", action="append", type=_bus_arg, default=d, metavar="KEY=VALUE",
-                   help="extra keyword argument for can.Bus (repeatable)")
-    g.add_argument("--connect-timeout-s", type=_positive(float, "--connect-timeout-s"),
-                   default=d, help="time to open the bus (default 5)")
-    g.add_argument("--status-timeout-s", type=_positive(float, "--status-timeout-s"),
-                   default=d, help="time to wait for the first ECU Status frame (default 2)")
+def _option_strings(parser: argparse.ArgumentParser) -> set[str]:
+    """Every option string of ``parser`` and its subcommands."""
+    out: set[str] = set()
+    for action in parser._actions:
+        out.update(action.option_strings)
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                out |= _option_strings(sub)
+    return out
 
 
-STUDY_COMMANDS = ("sweep", "steady", "stribeck")  # wetclutch.studies (imports numpy)
+def _suggestion(parser: argparse.ArgumentParser, unknown: list[str]) -> str:
+    import difflib
+
+    known = sorted(_option_strings(parser))
+    hints = []
+    for arg in unknown:
+        if arg.startswith("--"):
+            close = difflib.get_close_matches(arg.split("=", 1)[0], known, n=1, cutoff=0.6)
+            if close:
+                hints.append(f"{arg.split('=', 1)[0]} -> {close[0]}")
+    return f" (did you mean: {', '.join(hints)}?)" if hints else ""
 
 
 def _add_study_commands(sub: Any) -> None:
     try:
         from .studies.cli import add_subcommands
-    except ImportError:
+    except ImportError:  # numpy or scipy missing: the other commands still work
         return
     add_subcommands(sub)
 
 
 def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
     from . import __version__
+    from .bus import add_bus_arguments
 
     p = _Parser(prog=PROG, description="Bench tooling for the wetclutch ECU over python-can.",
                 epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     p.add_argument("--dbc", help="DBC file (default: the package's wetclutch.dbc or $WETCLUTCH_DBC)")
     p.add_argument("-v", "--verbose", action="count", default=0, help="log more (repeatable)")
-    _bus_options(p, suppress=False)
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="command", metavar="SUBCOMMAND", parser_class=_Parser)
     sub.required = True
 
-    def add(name: str, help_text: str) -> argparse.ArgumentParser:
-        sp = sub.add_parser(name, help=help_text, description=help_text)
-        _bus_options(sp, suppress=True)
+    def add(name: str, help_text: str, bus: bool = False) -> argparse.ArgumentParser:
+        sp: argparse.ArgumentParser = sub.add_parser(name, help=help_text, description=help_text)
+        if bus:
+            add_bus_arguments(sp)
         return sp
 
+    out = output_path
     e = add("engage", "SAE No. 2-style engagement test(s): spin up, coast, apply pressure "
-                      "until lock-up; summary table, log and plot")
+                      "until lock-up; summary table, log and plot", bus=True)
+    e.add_argument("--status-timeout-s", type=positive(float, "--status-timeout-s"),
+                   default=2.0, help="time to wait for the first ECU Status frame (default 2)")
     e.add_argument("--config", help="the ECU's config INI: default --speed-rpm from [rig] "
                    "speed_in_rpm, pressure limit, 1/2 J w^2 check, mu-v plot in m/s")
     e.add_argument("--profile", default="step:1000",
                    help="step:KPA, ramp:KPA:SECONDS (linear) or FILE.csv of t_s,pressure_kPa "
                         "(each row held until the next, as wetclutch-ecu --offline does; "
                         "default step:1000)")
-    e.add_argument("--speed-rpm", type=_positive(float, "--speed-rpm"),
+    e.add_argument("--speed-rpm", type=positive(float, "--speed-rpm"),
                    help="input speed before the apply")
-    e.add_argument("--timeout-s", type=_positive(float, "--timeout-s"), default=10.0,
+    e.add_argument("--timeout-s", type=positive(float, "--timeout-s"), default=10.0,
                    help="per engagement, from the apply to lock-up (default 10)")
-    e.add_argument("--spinup-timeout-s", type=_positive(float, "--spinup-timeout-s"),
+    e.add_argument("--spinup-timeout-s", type=positive(float, "--spinup-timeout-s"),
                    default=15.0, help="to reach --speed-rpm (default 15)")
-    e.add_argument("--post-lock-s", type=_positive(float, "--post-lock-s", True), default=0.2,
+    e.add_argument("--post-lock-s", type=positive(float, "--post-lock-s", True), default=0.2,
                    help="recording after lock-up (default 0.2)")
-    e.add_argument("--repeat", type=_positive(int, "--repeat"), default=1,
+    e.add_argument("--repeat", type=positive(int, "--repeat"), default=1,
                    help="number of engagements in the series (default 1)")
-    e.add_argument("--pause-s", type=_positive(float, "--pause-s", True), default=0.5,
+    e.add_argument("--pause-s", type=positive(float, "--pause-s", True), default=0.5,
                    help="released time between engagements (default 0.5)")
-    e.add_argument("--log", help="log file of all frames; the suffix picks the format")
-    e.add_argument("--plot", help="plot file (.png, .svg, .pdf)")
-    e.add_argument("--results", help="CSV file of the per-engagement summary")
+    e.add_argument("--log", type=out("--log"),
+                   help="log file of all frames; the suffix picks the format")
+    e.add_argument("--plot", type=out("--plot"), help="plot file (.png, .svg, .pdf)")
+    e.add_argument("--results", type=out("--results"),
+                   help="CSV file of the per-engagement summary")
     e.add_argument("--no-clear-faults", action="store_true",
                    help="do not set ClearFaults before the first engagement")
 
     s = add("send", "cyclic PressureCmd with E2E counter/CRC at the DBC period until Ctrl-C "
-                    "(optionally a RigCmd/RigLoadCmd first)")
+                    "(optionally a RigCmd/RigLoadCmd first)", bus=True)
     grp = s.add_mutually_exclusive_group()
-    grp.add_argument("--pressure-kpa", type=_finite, help="constant pressure (default 0)")
+    grp.add_argument("--pressure-kPa", type=finite("--pressure-kPa"),
+                     help="constant pressure (default 0)")
     grp.add_argument("--profile", help="step:KPA, ramp:KPA:SECONDS or FILE.csv (rows held)")
-    s.add_argument("--duration", type=_positive(float, "--duration"),
+    s.add_argument("--duration-s", type=positive(float, "--duration-s"),
                    help="stop after S seconds instead of Ctrl-C")
     s.add_argument("--clear-faults", action="store_true", help="set ClearFaults for 3 cycles")
     s.add_argument("--rig", choices=("hold", "spin_up", "coast", "speed_control"),
                    help="send this RigCmd first")
-    s.add_argument("--rig-speed-in-rpm", type=_finite, default=0.0)
-    s.add_argument("--rig-speed-out-rpm", type=_finite, default=0.0)
-    s.add_argument("--drive-torque-nm", type=_finite, help="send RigLoadCmd with this drive torque")
-    s.add_argument("--load-torque-nm", type=_finite, help="send RigLoadCmd with this load torque")
-    s.add_argument("--oil-temp-c", type=_finite, help="send RigLoadCmd with this oil temperature")
-    s.add_argument("--log", help="also log all frames to this file")
+    s.add_argument("--rig-speed-in-rpm", type=finite("--rig-speed-in-rpm"), default=0.0)
+    s.add_argument("--rig-speed-out-rpm", type=finite("--rig-speed-out-rpm"), default=0.0)
+    s.add_argument("--drive-torque-Nm", type=finite("--drive-torque-Nm"),
+                   help="send RigLoadCmd with this drive torque")
+    s.add_argument("--load-torque-Nm", type=finite("--load-torque-Nm"),
+                   help="send RigLoadCmd with this load torque")
+    s.add_argument("--oil-temp-C", type=finite("--oil-temp-C"),
+                   help="send RigLoadCmd with this oil temperature")
+    s.add_argument("--log", type=out("--log"), help="also log all frames to this file")
 
     lg = add("log", "record every frame to a file; the suffix picks the format "
-                    "(.asc .blf .csv .db .log .trc .txt, .mf4 with asammdf, + .gz)")
-    lg.add_argument("output", help="log file")
-    lg.add_argument("--duration", type=_positive(float, "--duration"),
+                    "(.asc .blf .csv .db .log .trc .txt, .mf4 with the mdf extra, + .gz)",
+             bus=True)
+    lg.add_argument("-o", "--out", type=out("-o/--out"), required=True, help="log file")
+    lg.add_argument("--duration-s", type=positive(float, "--duration-s"),
                     help="stop after S seconds (default: Ctrl-C)")
-    lg.add_argument("--max-frames", type=_positive(int, "--max-frames"), help="stop after N frames")
+    lg.add_argument("--max-frames", type=positive(int, "--max-frames"), help="stop after N frames")
 
     d = add("decode", "decode a log (any python-can format, candump output) via the DBC")
     d.add_argument("input", help="log file")
-    d.add_argument("-o", "--output", help="decoded CSV file (default: a table on stdout)")
-    d.add_argument("--format", choices=("csv", "table"),
-                   help="output format (default: csv with -o, table otherwise)")
+    d.add_argument("-o", "--out", type=out("-o/--out"),
+                   help="output file: .csv (decoded rows), .mf4 (signals with units, the mdf "
+                        "extra), anything else a table (default: a table on stdout)")
+    d.add_argument("--format", choices=("csv", "table", "mf4"),
+                   help="output format (default: from the -o/--out suffix)")
     d.add_argument("--allow-unknown", action="store_true",
                    help="frames unknown to the DBC are a warning, not an error")
 
     pl = add("plot", "plot a log or decoded CSV: time panels and a mu-v scatter")
     pl.add_argument("input", help="log file or decoded CSV")
-    pl.add_argument("-o", "--output", help="plot file .png/.svg/.pdf (default INPUT.png)")
+    pl.add_argument("-o", "--out", type=out("-o/--out"),
+                    help="plot file .png/.svg/.pdf (default INPUT.png)")
     pl.add_argument("--title")
     pl.add_argument("--config", help="the ECU's config INI: mu over the sliding speed in m/s "
                     "(mean radius from [clutch] r_inner_m, r_outer_m, pressure_law)")
 
-    m = add("monitor", "live decoded view of every signal's latest value, fault bits spelled out")
-    m.add_argument("--duration", type=_positive(float, "--duration"),
-                   help="stop after S seconds (default: Ctrl-C); without a terminal the view "
+    m = add("monitor", "live table of every message: measured period against the DBC cycle "
+                       "time, E2E status, latest signals, fault bits by name", bus=True)
+    m.add_argument("--duration-s", type=positive(float, "--duration-s"),
+                   help="stop after S seconds (default: Ctrl-C); without a terminal the table "
                         "is printed once at the end")
-    m.add_argument("--interval-s", type=_positive(float, "--interval-s"), default=0.25,
+    m.add_argument("--interval-s", type=positive(float, "--interval-s"), default=0.25,
                    help="refresh period (default 0.25)")
     if with_studies:
         _add_study_commands(sub)
     return p
 
 
-def _bench_from_args(args: argparse.Namespace):
+# ------------------------------------------------------------------------------------ helpers
+def _open_bench(args: argparse.Namespace) -> Bench:
     from .bench import Bench
+    from .bus import open_bus_from_args
 
-    kwargs = dict(getattr(args, "bus_arg", None) or [])
-    return Bench(interface=args.interface, channel=args.channel, bitrate=args.bitrate,
-                 host=args.host, port=args.port, dbc=args.dbc,
-                 connect_timeout_s=args.connect_timeout_s or 5.0,
-                 status_timeout_s=args.status_timeout_s or 2.0, **kwargs)
+    bus = open_bus_from_args(args)
+    return Bench(bus=bus, own_bus=True, dbc=args.dbc,
+                 status_timeout_s=getattr(args, "status_timeout_s", 2.0))
 
 
 def _read_ecu_config(path: str) -> dict[str, Any]:
@@ -185,7 +218,7 @@ def _read_ecu_config(path: str) -> dict[str, Any]:
     try:
         cp = ecuconfig.read(path, keep_case=False)   # keys match case-insensitively, as in the ECU
     except ecuconfig.ConfigReadError as exc:
-        raise UsageError(str(exc)) from None
+        raise InputError(str(exc)) from None
 
     def num(section: str, key: str) -> Optional[float]:
         if not cp.has_option(section, key):
@@ -194,8 +227,8 @@ def _read_ecu_config(path: str) -> dict[str, Any]:
         try:
             return float(text)
         except ValueError:
-            raise UsageError(f"bad config {path}: [{section}] {key} = {text!r} is not a number")\
-                from None
+            raise InputError(f"bad config {path}: [{section}] {key} = {text!r} is not a "
+                             "number") from None
 
     ri, ro = num("clutch", "r_inner_m"), num("clutch", "r_outer_m")
     rm = None
@@ -204,12 +237,37 @@ def _read_ecu_config(path: str) -> dict[str, Any]:
         try:
             rm = mean_radius_m(ri, ro, cp.get("clutch", "pressure_law", fallback="uniform_wear"))
         except UsageError as exc:
-            raise UsageError(f"bad config {path}: {exc}") from None
+            raise InputError(f"bad config {path}: {exc}") from None
     return {"speed_in_rpm": num("rig", "speed_in_rpm"), "j_in_kgm2": num("rig", "j_in_kgm2"),
             "rig_type": cp.get("rig", "type", fallback=None),
             "max_pressure_kPa": num("clutch", "max_pressure_kPa"), "mean_radius_m": rm}
 
 
+def _wait(duration_s: Optional[float], tick: Callable[[], bool], period_s: float = 0.1) -> None:
+    """Calls ``tick`` every period until it returns False, ``duration_s`` passes or Ctrl-C."""
+    end = None if duration_s is None else time.monotonic() + duration_s
+    while end is None or time.monotonic() < end:
+        if not tick():
+            return
+        remaining = period_s if end is None else min(period_s, end - time.monotonic())
+        if remaining > 0:
+            time.sleep(remaining)
+
+
+def _write_results(path: str, results: list[EngagementResult]) -> None:
+    import csv
+
+    rows = [r.as_dict() for r in results]
+    try:
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+# ---------------------------------------------------------------------------------- commands
 def cmd_engage(args: argparse.Namespace) -> int:
     from . import engagement, logio, profile
     from . import plot as _plot
@@ -231,7 +289,7 @@ def cmd_engage(args: argparse.Namespace) -> int:
     logger = None
     cyclic = ""
     try:
-        with _bench_from_args(args) as bench:
+        with _open_bench(args) as bench:
             if args.log:
                 logger = logio.FrameLogger(args.log)
                 bench.add_listener(logger)
@@ -242,7 +300,7 @@ def cmd_engage(args: argparse.Namespace) -> int:
                                 file=sys.stderr, disable=None)
             for i in range(1, args.repeat + 1):
                 if i > 1 and args.pause_s:
-                    time.sleep(args.pause_s)
+                    bench.link.sleep(args.pause_s)
                 r = bench.engage(prof, speed, timeout_s=args.timeout_s,
                                  spinup_timeout_s=args.spinup_timeout_s,
                                  post_lock_s=args.post_lock_s,
@@ -283,47 +341,23 @@ def cmd_engage(args: argparse.Namespace) -> int:
         print(f"plot: {args.plot}")
     unlocked = [r.index for r in results if not r.locked]
     if unlocked:
-        print(f"{PROG}: error: no lock-up within {args.timeout_s:g} s in engagement(s) "
+        print(f"{PROG} engage: no lock-up within {args.timeout_s:g} s in engagement(s) "
               f"{', '.join(map(str, unlocked))}", file=sys.stderr)
-        return 3
-    return 0 if len(results) == args.repeat else 130
-
-
-def _write_results(path: str, results: list) -> None:
-    import csv
-
-    rows = [r.as_dict() for r in results]
-    try:
-        with open(path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-    except OSError as exc:
-        raise WetclutchError(f"cannot write {path}: {exc.strerror or exc}") from None
-
-
-def _wait(duration: Optional[float], tick: Callable[[], bool], period_s: float = 0.1) -> None:
-    """Calls ``tick`` every period until it returns False, ``duration`` passes or Ctrl-C."""
-    end = None if duration is None else time.monotonic() + duration
-    while end is None or time.monotonic() < end:
-        if not tick():
-            return
-        remaining = period_s if end is None else min(period_s, end - time.monotonic())
-        if remaining > 0:
-            time.sleep(remaining)
+        return EXIT_FAILED
+    return EXIT_OK if len(results) == args.repeat else EXIT_INTERRUPTED
 
 
 def cmd_send(args: argparse.Namespace) -> int:
     from . import logio, profile
 
     prof = profile.parse(args.profile) if args.profile else None
-    if args.pressure_kpa is not None:
-        profile.check_pressure(args.pressure_kpa)
+    if args.pressure_kPa is not None:
+        profile.check_pressure(args.pressure_kPa)
     if args.log:
         logio.check_writable(args.log)
     logger = None
-    bench = _bench_from_args(args)
     interrupted = False
+    bench = _open_bench(args)
     try:
         bench.open()
         if args.log:
@@ -331,54 +365,55 @@ def cmd_send(args: argparse.Namespace) -> int:
             bench.add_listener(logger)
         if args.rig:
             bench.rig(args.rig, args.rig_speed_in_rpm, args.rig_speed_out_rpm)
-        if any(v is not None for v in (args.drive_torque_nm, args.load_torque_nm, args.oil_temp_c)):
-            bench.rig_load(args.drive_torque_nm or 0.0, args.load_torque_nm or 0.0,
-                           40.0 if args.oil_temp_c is None else args.oil_temp_c)
+        if any(v is not None for v in (args.drive_torque_Nm, args.load_torque_Nm, args.oil_temp_C)):
+            bench.rig_load(args.drive_torque_Nm or 0.0, args.load_torque_Nm or 0.0,
+                           40.0 if args.oil_temp_C is None else args.oil_temp_C)
         if prof is not None:
             bench.apply_profile(prof)
         else:
-            bench.set_pressure(args.pressure_kpa or 0.0)
+            bench.set_pressure(args.pressure_kPa or 0.0)
         if args.clear_faults:
             bench.clear_faults()
         print(f"sending PressureCmd every {bench.pressure_period_s * 1000:g} ms on "
               f"{bench.channel_info} ({bench.cyclic_mode})"
-              + ("" if args.duration else " (Ctrl-C to stop)"),
-              file=sys.stderr)
+              + ("" if args.duration_s else " (Ctrl-C to stop)"), file=sys.stderr)
+        link = bench.link
 
         def tick() -> bool:
-            bench._check_rx()
+            link.check()
             return True
         try:
-            _wait(args.duration, tick)
+            _wait(args.duration_s, tick)
         except KeyboardInterrupt:
             interrupted = True
+        sent, failed = bench.frames_sent, bench.tx_failures
     finally:
-        sent = bench.frames_sent
-        failed = bench.tx_failures
         bench.close()
         if logger is not None:
             logger.close()
     print(f"sent {sent} frames ({failed} failed)" + (", stopped by Ctrl-C" if interrupted else ""),
           file=sys.stderr)
-    return 0 if failed == 0 else 4
+    if failed:
+        from .errors import BusError
+        raise BusError(f"{failed} frame(s) could not be sent")
+    return EXIT_OK
 
 
 def cmd_log(args: argparse.Namespace) -> int:
     from . import logio
-    from .bus import open_bus
+    from .bus import open_bus_from_args
+    from .link import first_line
 
-    out = logio.check_writable(args.output)
-    bus = open_bus(interface=args.interface, channel=args.channel, bitrate=args.bitrate,
-                   host=args.host, port=args.port,
-                   connect_timeout_s=args.connect_timeout_s or 5.0, **dict(args.bus_arg or []))
+    out = logio.check_writable(args.out)
+    bus = open_bus_from_args(args)
     tty = sys.stderr.isatty()
     interrupted = False
     logger = None
     try:
         logger = logio.FrameLogger(out)
-        print(f"logging {bus.channel_info} to {out}" + ("" if args.duration else
+        print(f"logging {bus.channel_info} to {out}" + ("" if args.duration_s else
               " (Ctrl-C to stop)"), file=sys.stderr)
-        end = None if args.duration is None else time.monotonic() + args.duration
+        end = None if args.duration_s is None else time.monotonic() + args.duration_s
         last_show = 0.0
         # Ctrl-C only sets a flag: a KeyboardInterrupt raised inside on_frame could leave a
         # frame half-written, or written but not counted.
@@ -387,8 +422,14 @@ def cmd_log(args: argparse.Namespace) -> int:
         if threading.current_thread() is threading.main_thread():
             old_handler = signal.signal(signal.SIGINT, lambda _sig, _frame: stop.set())
         try:
+            import can
             while (end is None or time.monotonic() < end) and not stop.is_set():
-                msg = bus.recv(timeout=0.05)
+                try:
+                    msg = bus.recv(timeout=0.05)
+                except (can.CanError, OSError, ValueError) as exc:
+                    from .errors import BusError
+                    raise BusError(f"CAN receive failed on {bus.channel_info}: "
+                                   f"{first_line(exc)}") from None
                 if msg is not None:
                     logger.on_frame(msg)
                     if args.max_frames and logger.frames >= args.max_frames:
@@ -410,26 +451,41 @@ def cmd_log(args: argparse.Namespace) -> int:
     frames = logger.frames if logger else 0
     print(f"{frames} frames written to {out}" + (" (stopped by Ctrl-C)" if interrupted else ""),
           file=sys.stderr)
-    return 0
+    return EXIT_OK
+
+
+def _decode_format(args: argparse.Namespace) -> str:
+    if args.format:
+        return str(args.format)
+    suffix = Path(args.out).suffix.lower() if args.out else ""
+    return {".csv": "csv", ".mf4": "mf4"}.get(suffix, "table")
 
 
 def cmd_decode(args: argparse.Namespace) -> int:
     from . import dbc, decode, logio
 
+    fmt = _decode_format(args)
+    if fmt == "mf4" and not args.out:
+        raise UsageError("--format mf4 needs -o/--out FILE.mf4")
+    if fmt == "mf4":
+        from . import mdf
+        mdf.check_available(args.out)
     db = dbc.load(args.dbc)
     decoded = decode.decode_frames(logio.iter_frames(args.input), db)
     if decoded.frames == 0:
-        raise WetclutchError(f"cannot read log {args.input}: no CAN frames in it")
-    fmt = args.format or ("csv" if args.output else "table")
+        raise InputError(f"cannot read log {args.input}: no CAN frames in it")
     if fmt == "csv":
-        decode.write_csv(decoded, args.output or sys.stdout, db)
+        decode.write_csv(decoded, args.out or sys.stdout, db)
+    elif fmt == "mf4":
+        from . import mdf
+        mdf.write_decoded(decoded, args.out, db)
     else:
         text = decode.format_table(decoded, db)
-        if args.output:
+        if args.out:
             try:
-                Path(args.output).write_text(text + "\n", encoding="utf-8")
+                Path(args.out).write_text(text + "\n", encoding="utf-8")
             except OSError as exc:
-                raise WetclutchError(f"cannot write {args.output}: {exc.strerror or exc}") from None
+                raise InputError(f"cannot write {args.out}: {exc.strerror or exc}") from None
         elif text:
             print(text)
     rejected = sum(decoded.rejected.values())
@@ -438,87 +494,144 @@ def cmd_decode(args: argparse.Namespace) -> int:
                                                         sorted(decoded.rejected.items()))
              if rejected else "")
           + (f"; {sum(decoded.malformed.values())} malformed" if decoded.malformed else "")
-          + (f"; written to {args.output}" if args.output else ""), file=sys.stderr)
+          + (f"; written to {args.out}" if args.out else ""), file=sys.stderr)
     if decoded.unknown:
         n = sum(decoded.unknown.values())
         text = f"{n} frame(s) with IDs unknown to the DBC: {decoded.unknown_text()}"
         if not args.allow_unknown:
-            raise WetclutchError(text + " (--allow-unknown to accept)")
-        print(f"{PROG}: warning: {text}", file=sys.stderr)
+            raise InputError(text + " (--allow-unknown to accept)")
+        print(f"{PROG} decode: warning: {text}", file=sys.stderr)
     if decoded.malformed:
-        raise WetclutchError(f"{sum(decoded.malformed.values())} frame(s) could not be decoded "
-                             "(wrong length): " + ", ".join(f"{k} x{v}" for k, v in
-                                                            decoded.malformed.items()))
-    return 0
+        raise InputError(f"{sum(decoded.malformed.values())} frame(s) could not be decoded "
+                         "(wrong length): " + ", ".join(f"{k} x{v}" for k, v in
+                                                        decoded.malformed.items()))
+    return EXIT_OK
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     from . import plot as _plot
 
-    out = args.output or str(Path(args.input).with_suffix(".png"))
+    out = args.out or str(Path(args.input).with_suffix(".png"))
     _plot.check_output(out)
     rm = _read_ecu_config(args.config)["mean_radius_m"] if args.config else None
     series = _plot.series_from_file(args.input)
     _plot.save(series, out, title=args.title or Path(args.input).name, mean_radius_m=rm)
     print(f"plot: {out}", file=sys.stderr)
-    return 0
+    return EXIT_OK
 
 
 def cmd_monitor(args: argparse.Namespace) -> int:
     from . import monitor
+    from .errors import NoResponseError
 
-    tty = sys.stdout.isatty()
-    with _bench_from_args(args) as bench:
-        def tick() -> bool:
-            bench._check_rx()
-            if tty:
-                sys.stdout.write("\x1b[H\x1b[2J" + monitor.render(bench) + "\n")
-                sys.stdout.flush()
-            return True
+    with _open_bench(args) as bench:
+        view = monitor.Monitor(bench.link)
         try:
-            _wait(args.duration, tick, args.interval_s)
+            monitor.run(view, args.duration_s, args.interval_s)
         except KeyboardInterrupt:
             pass
-        if not tty:
-            print(monitor.render(bench))
-        if bench.frames_received == 0:
-            from .errors import NoResponseError
+        if bench.link.frames_received == 0:
             raise NoResponseError(f"no frames received on {bench.channel_info}: is the ECU "
                                   "running on this bus?")
-    return 0
+    return EXIT_OK
 
 
-COMMANDS = {"engage": cmd_engage, "send": cmd_send, "log": cmd_log, "decode": cmd_decode,
-            "plot": cmd_plot, "monitor": cmd_monitor}
+COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "engage": cmd_engage, "send": cmd_send, "log": cmd_log, "decode": cmd_decode,
+    "plot": cmd_plot, "monitor": cmd_monitor}
+
+
+# -------------------------------------------------------------------------------------- main
+def _misplaced_bus_option(argv: list[str]) -> Optional[str]:
+    """A bus option given before the subcommand (they belong to the subcommands that use a
+    bus): the one-line explanation, or None."""
+    from .bus import BUS_FLAGS
+
+    names = set(COMMANDS) | set(STUDY_COMMANDS)
+    for i, a in enumerate(argv):
+        if a in names:
+            return None
+        flag = a.split("=", 1)[0]
+        if flag in BUS_FLAGS:
+            sub = next((x for x in argv[i:] if x in names), None)
+            where = f"{PROG} {sub} {flag} ..." if sub else f"{PROG} monitor {flag} ..."
+            return (f"{flag} is a bus option of the subcommand that uses the bus: give it after "
+                    f"the subcommand ({where}); only {', '.join(BUS_COMMANDS)} take bus options")
+    return None
+
+
+def _configure_logging(verbose: int) -> None:
+    from .bus import SOCKETCAND_LOGGER
+
+    logging.basicConfig(level=logging.WARNING if verbose == 0 else
+                        logging.INFO if verbose == 1 else logging.DEBUG,
+                        format=f"{PROG}: %(levelname)s: %(message)s")
+    # python-can logs (with tracebacks) what is reported here as one line; -v shows it
+    can_level = logging.CRITICAL if verbose == 0 else logging.WARNING if verbose == 1 \
+        else logging.DEBUG
+    logging.getLogger("can").setLevel(can_level)
+    logging.getLogger(SOCKETCAND_LOGGER).setLevel(can_level)
+
+
+def _quiet_unraisable(debug: bool) -> None:
+    """Exceptions in finalizers (asammdf's MDF4.__del__ after a failed open, for instance)
+    print a traceback at exit; the error was already reported in one line. --debug keeps it."""
+    if debug:
+        return
+    log = logging.getLogger(PROG)
+
+    def hook(unraisable: Any) -> None:
+        log.debug("ignored in %r: %r", unraisable.object, unraisable.exc_value)
+    sys.unraisablehook = hook
+
+
+def _error(command: str, message: str) -> None:
+    prefix = f"{PROG} {command}" if command else PROG
+    print(f"{prefix}: error: {argtypes.printable(message)}", file=sys.stderr)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    misplaced = _misplaced_bus_option(args_list)
+    if misplaced is not None:
+        _error("", misplaced)
+        return 2
     # The study subcommands pull in numpy: register them only when they can be meant.
-    first = next((a for a in argv if a in COMMANDS or a in STUDY_COMMANDS), None)
+    first = next((a for a in args_list if a in COMMANDS or a in STUDY_COMMANDS), None)
     parser = build_parser(with_studies=first is None or first in STUDY_COMMANDS)
-    args = parser.parse_args(argv)
-    if args.command not in COMMANDS:
-        return int(args.func(args))
-    for name in ("interface", "channel", "bitrate", "host", "port", "bus_arg",
-                 "connect_timeout_s", "status_timeout_s"):
-        if not hasattr(args, name):
-            setattr(args, name, None)
-    logging.basicConfig(level=logging.WARNING if args.verbose == 0 else
-                        logging.INFO if args.verbose == 1 else logging.DEBUG,
-                        format=f"{PROG}: %(levelname)s: %(message)s")
-    if args.verbose == 0:
-        logging.getLogger("can").setLevel(logging.ERROR)  # e.g. socketcand connect retries
+    args = parser.parse_args(args_list)
+    _configure_logging(args.verbose)
+    _quiet_unraisable(args.debug)
+    handler = COMMANDS.get(args.command) or args.func
     try:
-        return COMMANDS[args.command](args)
+        return int(handler(args))
     except WetclutchError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        _error(args.command, str(exc))
         return exc.exit_code
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
-        return 1
+        # the reader went away: say nothing more, and keep Python from complaining at exit
+        import os
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+    except OSError as exc:   # a file the command writes or reads, not already explained
+        if args.debug:
+            traceback.print_exc()
+        name = f" {exc.filename}" if exc.filename else ""
+        _error(args.command, f"cannot access{name}: {exc.strerror or exc}")
+        return 2
+    except Exception as exc:  # a bug: still one line, the traceback on request
+        if args.debug:
+            traceback.print_exc()
+        from .link import first_line
+        _error(args.command, f"internal error: {type(exc).__name__}: {first_line(exc)} "
+                             "(--debug shows the traceback)")
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

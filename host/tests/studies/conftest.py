@@ -1,8 +1,8 @@
 """Fixtures of the studies tests. They run the real offline ECU (build/ecu/wetclutch-ecu) and the
-real C library (build/lib/libwetclutch_py.so); `make test-studies` builds both first."""
+real C library (build/lib/libwetclutch_py.so), found (and built when missing) as the studies find
+them; `make test-studies` builds both first and names them in WETCLUTCH_ECU/WETCLUTCH_PYLIB."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -28,13 +28,13 @@ def paper_ini() -> Path:
 
 @pytest.fixture(scope="session")
 def ecu() -> Path:
-    path = Path(os.environ.get("WETCLUTCH_ECU", ROOT / "build" / "ecu" / "wetclutch-ecu"))
-    assert path.is_file(), f"{path} missing: run `make ecu` (make test-studies does)"
-    return path
+    from wetclutch.studies.common import find_ecu
+
+    return find_ecu()
 
 
 @pytest.fixture(scope="session")
 def pylib() -> Path:
-    path = Path(os.environ.get("WETCLUTCH_PYLIB", ROOT / "build" / "lib" / "libwetclutch_py.so"))
-    assert path.is_file(), f"{path} missing: run `make pylib` (make test-studies does)"
-    return path
+    from wetclutch.studies.common import find_pylib
+
+    return find_pylib()

@@ -8,9 +8,10 @@ Hook into the main CLI with::
     args = parser.parse_args(argv)
     return args.func(args)               # each handler returns the exit code
 
-Each handler takes the parsed ``argparse.Namespace`` and returns an int exit code: 0 ok, 1 some
-sweep points failed, 2 a usage or input error (printed as one line on stderr, no traceback).
-``python -m wetclutch.studies`` runs the three subcommands on their own.
+Each handler takes the parsed ``argparse.Namespace`` and returns an exit code of
+wetclutch.errors.EXIT_CODES (0 ok, 1 some sweep points failed or no convergence); bad input
+raises StudyError (a WetclutchError), which ``wetclutch.cli.main`` prints as one line (exit 2).
+``python -m wetclutch.studies ARGS`` is ``wetclutch ARGS``.
 """
 from __future__ import annotations
 
@@ -19,27 +20,11 @@ import math
 import sys
 from typing import Callable, Sequence
 
-from ..argtypes import finite, positive
+from ..argtypes import finite, output_path, positive
+from ..errors import EXIT_FAILED, EXIT_OK
 from .common import StudyError
 
 Handler = Callable[[argparse.Namespace], int]
-
-
-def _guard(name: str, fn: Handler) -> Handler:
-    def run(args: argparse.Namespace) -> int:
-        try:
-            return fn(args)
-        except StudyError as exc:
-            print(f"wetclutch {name}: error: {exc}", file=sys.stderr)
-            return 2
-        except KeyboardInterrupt:
-            print(f"wetclutch {name}: interrupted", file=sys.stderr)
-            return 130
-        except OSError as exc:
-            print(f"wetclutch {name}: error: {exc}", file=sys.stderr)
-            return 2
-    run.__name__ = f"cmd_{name}"
-    return run
 
 
 # ------------------------------------------------------------------------------------------ sweep
@@ -75,8 +60,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if res.failed:
         for r in res.failed:
             print(f"wetclutch sweep: point {r['point']} failed: {r['error']}", file=sys.stderr)
-        return 1
-    return 0
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def _print_sweep_table(res) -> None:  # type: ignore[no-untyped-def]
@@ -106,13 +91,13 @@ def _cmd_steady(args: argparse.Namespace) -> int:
                      force_N=args.force_N, oil_temp_C=args.oil_temp_C, tol_C=args.tol_C,
                      max_iter=args.max_iter, relax=args.relax, lib=args.lib)
     print_iterations(run, sys.stdout)
-    return 0 if run.converged else 1
+    return EXIT_OK if run.converged else EXIT_FAILED
 
 
 # --------------------------------------------------------------------------------------- stribeck
 
 def _cmd_stribeck(args: argparse.Namespace) -> int:
-    from .stribeck import parse_temps, stribeck_curves, plot_stribeck, write_curves_csv
+    from .stribeck import parse_temps, plot_stribeck, stribeck_curves, write_curves_csv
 
     temps = parse_temps(args.temps)
     curves = stribeck_curves(args.config, temps, v_max_m_s=args.v_max_m_s, points=args.points,
@@ -124,15 +109,7 @@ def _cmd_stribeck(args: argparse.Namespace) -> int:
         print(f"T = {c.temp_C:6.1f} C: mu {min(c.mu):.4f} .. {max(c.mu):.4f}; "
               + ", ".join(f"{name} {lo:.3g}-{hi:.3g} m/s" for name, lo, hi in c.regime_spans()))
     print(f"wrote {args.out}" + (f" and {args.csv}" if args.csv else ""))
-    return 0
-
-
-def _one_line_errors(parser: argparse.ArgumentParser, name: str) -> None:
-    """Argument errors of this subcommand as one line on stderr (no usage dump), exit 2."""
-    def error(message: str) -> None:  # type: ignore[misc]
-        print(f"wetclutch {name}: error: {message} (see wetclutch {name} --help)", file=sys.stderr)
-        sys.exit(2)
-    parser.error = error  # type: ignore[method-assign,assignment]
+    return EXIT_OK
 
 
 def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -167,13 +144,14 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
     sp.add_argument("--jobs", type=positive(int, "--jobs"), default=None,
                     help="parallel runs (default: the number of CPUs)")
     sp.add_argument("--ecu", default=None, help="path of wetclutch-ecu (default build/ecu/)")
-    sp.add_argument("--keep-traces", metavar="DIR", default=None,
-                    help="copy each point's trace to DIR")
-    sp.add_argument("--out", default="sweep.csv", help="CSV to write (default sweep.csv)")
-    sp.add_argument("--plot", default=None, help="PNG/SVG figure to write")
+    sp.add_argument("--keep-traces", metavar="DIR", type=output_path("--keep-traces"),
+                    default=None, help="copy each point's trace to DIR")
+    sp.add_argument("-o", "--out", type=output_path("-o/--out"), default="sweep.csv",
+                    help="CSV to write (default sweep.csv)")
+    sp.add_argument("--plot", type=output_path("--plot"), default=None,
+                    help="PNG/SVG figure to write")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")
-    sp.set_defaults(func=_guard("sweep", _cmd_sweep))
-    _one_line_errors(sp, "sweep")
+    sp.set_defaults(func=_cmd_sweep)
 
     st = subparsers.add_parser(
         "steady", help="the paper's iterative steady-state method for continuous slip",
@@ -185,12 +163,14 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
         epilog="example:\n  wetclutch steady --config firmware_sim/config/default.ini "
                "--slip-rpm 100 --pressure-kPa 300")
     st.add_argument("--config", required=True, help="ECU INI file")
-    st.add_argument("--slip-rpm", type=finite, required=True, help="imposed slip speed")
+    st.add_argument("--slip-rpm", type=finite("--slip-rpm"), required=True,
+                    help="imposed slip speed")
     grp = st.add_mutually_exclusive_group()
-    grp.add_argument("--pressure-kPa", type=finite, default=None,
+    grp.add_argument("--pressure-kPa", type=finite("--pressure-kPa"), default=None,
                      help="apply pressure (force = p*A_piston - F_spring)")
-    grp.add_argument("--force-N", type=finite, default=None, help="axial force directly")
-    st.add_argument("--oil-temp-C", type=finite, default=None,
+    grp.add_argument("--force-N", type=finite("--force-N"), default=None,
+                     help="axial force directly")
+    st.add_argument("--oil-temp-C", type=finite("--oil-temp-C"), default=None,
                     help="oil temperature (default: [oil] temp_C)")
     st.add_argument("--tol-C", type=positive(float, "--tol-C"), default=1e-4,
                     help="convergence: |T_k - T_k-1| < tol (default 1e-4 K)")
@@ -198,8 +178,7 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
     st.add_argument("--relax", type=positive(float, "--relax"), default=1.0,
                     help="under-relaxation in (0, 1] (default 1: the plain iteration)")
     st.add_argument("--lib", default=None, help="path of libwetclutch_py.so (default build/lib/)")
-    st.set_defaults(func=_guard("steady", _cmd_steady))
-    _one_line_errors(st, "steady")
+    st.set_defaults(func=_cmd_steady)
 
     sb = subparsers.add_parser(
         "stribeck", help="plot the configured mu-v curve at several temperatures",
@@ -216,16 +195,16 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
     sb.add_argument("--points", type=positive(int, "--points"), default=400, help="points per curve")
     sb.add_argument("--pressure-kPa", type=positive(float, "--pressure-kPa"), default=None,
                     help="contact (face) pressure for the regime (default 300 kPa)")
-    sb.add_argument("--out", default="stribeck.png", help="figure to write (PNG/SVG)")
-    sb.add_argument("--csv", default=None, help="also write the curves as CSV")
+    sb.add_argument("-o", "--out", type=output_path("-o/--out"), default="stribeck.png",
+                    help="figure to write (PNG/SVG)")
+    sb.add_argument("--csv", type=output_path("--csv"), default=None,
+                    help="also write the curves as CSV")
     sb.add_argument("--lib", default=None, help="path of libwetclutch_py.so (default build/lib/)")
-    sb.set_defaults(func=_guard("stribeck", _cmd_stribeck))
-    _one_line_errors(sb, "stribeck")
+    sb.set_defaults(func=_cmd_stribeck)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="wetclutch", description="wetclutch studies")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_subcommands(sub)
-    args = parser.parse_args(argv)
-    return int(args.func(args))
+    """``python -m wetclutch.studies ARGS``: the same as ``wetclutch ARGS``."""
+    from ..cli import main as wetclutch_main
+
+    return wetclutch_main(argv)

@@ -10,6 +10,8 @@ import configparser
 import math
 import os
 import shutil
+import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -17,9 +19,10 @@ from typing import Sequence
 import numpy as np
 
 from .. import ecuconfig as _ecuconfig
+from ..errors import InputError
 
 
-class StudyError(Exception):
+class StudyError(InputError):
     """A user-facing error: the CLI prints ``wetclutch <cmd>: error: <message>`` and exits 2."""
 
 
@@ -27,47 +30,91 @@ class StudyError(Exception):
 # Locating build products
 # --------------------------------------------------------------------------------------------
 
-def repo_root() -> Path:
-    """The wetclutch checkout this package lives in (host/src/wetclutch/studies -> 4 levels up),
-    or the current directory when installed elsewhere."""
+def checkout_root() -> Path | None:
+    """The wetclutch checkout this package's files live in (an editable install or
+    PYTHONPATH=host/src), or None for a copy installed elsewhere."""
     here = Path(__file__).resolve()
     for parent in here.parents:
         if (parent / "dbc" / "wetclutch.dbc").is_file() and (parent / "Makefile").is_file():
             return parent
-    return Path.cwd()
+    return None
+
+
+def repo_root() -> Path:
+    """The checkout (see checkout_root), or the current directory when installed elsewhere."""
+    return checkout_root() or Path.cwd()
+
+
+def _build(target: str, product: Path) -> None:
+    """Builds ``product`` with ``make -C <checkout> <target>`` once, when this package runs from
+    a checkout with the sources."""
+    root = checkout_root()
+    if root is None or not (root / "lib").is_dir():
+        return
+    make = shutil.which("make")
+    if make is None:
+        raise StudyError(f"{product} is missing and cannot be built here: `make` is not "
+                         "installed (tools/deps.sh installs what the build needs)")
+    print(f"wetclutch: building {product.relative_to(root)} (make -C {root} {target}) ...",
+          file=sys.stderr, flush=True)
+    proc = subprocess.run([make, "-C", str(root), "--no-print-directory", target],
+                          capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        tail = (proc.stderr.strip().splitlines() or proc.stdout.strip().splitlines()
+                or [f"exit {proc.returncode}"])[-1]
+        raise StudyError(f"building {product} failed (make {target}): {tail}")
+
+
+def _stale(target: str) -> bool:
+    """Whether make would rebuild ``target`` of the checkout (sources newer than it)."""
+    root, make = checkout_root(), shutil.which("make")
+    if root is None or make is None:
+        return False
+    proc = subprocess.run([make, "-q", "-C", str(root), "--no-print-directory", target],
+                          capture_output=True, check=False)
+    return proc.returncode == 1
+
+
+def _built(path: Path, target: str) -> Path:
+    """``path`` in the checkout's build tree, built first if it is missing or older than its
+    sources."""
+    if not path.is_file() or _stale(target):
+        _build(target, path)
+    return path
 
 
 def find_ecu(explicit: str | os.PathLike[str] | None = None) -> Path:
-    """The offline ECU binary: --ecu, $WETCLUTCH_ECU, build/ecu/wetclutch-ecu, or PATH."""
+    """The offline ECU binary: --ecu, $WETCLUTCH_ECU, build/ecu/wetclutch-ecu (built on first use
+    in a checkout), or PATH."""
     candidates: list[Path] = []
     if explicit:
         candidates.append(Path(explicit))
     elif os.environ.get("WETCLUTCH_ECU"):
         candidates.append(Path(os.environ["WETCLUTCH_ECU"]))
     else:
-        candidates.append(repo_root() / "build" / "ecu" / "wetclutch-ecu")
+        candidates.append(_built(repo_root() / "build" / "ecu" / "wetclutch-ecu", "ecu"))
         which = shutil.which("wetclutch-ecu")
         if which:
             candidates.append(Path(which))
     for c in candidates:
         if c.is_file() and os.access(c, os.X_OK):
             return c
-    raise StudyError(f"offline ECU not found at {candidates[0]} (build it with `make ecu`, "
-                     "or pass --ecu PATH / set WETCLUTCH_ECU)")
+    raise StudyError(f"offline ECU not found at {candidates[0]} (pass --ecu PATH or set "
+                     "WETCLUTCH_ECU)")
 
 
 def find_pylib(explicit: str | os.PathLike[str] | None = None) -> Path:
     """The shared build of lib/*.c for ctypes: --lib, $WETCLUTCH_PYLIB or
-    build/lib/libwetclutch_py.so (made by `make pylib`, mk/validate.mk)."""
+    build/lib/libwetclutch_py.so (mk/validate.mk's pylib; built on first use in a checkout)."""
     if explicit:
         path = Path(explicit)
     elif os.environ.get("WETCLUTCH_PYLIB"):
         path = Path(os.environ["WETCLUTCH_PYLIB"])
     else:
-        path = repo_root() / "build" / "lib" / "libwetclutch_py.so"
+        path = _built(repo_root() / "build" / "lib" / "libwetclutch_py.so", "pylib")
     if not path.is_file():
-        raise StudyError(f"C library for Python not found at {path} (build it with `make pylib`, "
-                         "or pass --lib PATH / set WETCLUTCH_PYLIB)")
+        raise StudyError(f"C library for Python not found at {path} (pass --lib PATH or set "
+                         "WETCLUTCH_PYLIB)")
     return path
 
 
