@@ -21,7 +21,7 @@ def sample_frames():
     return frames
 
 
-FORMATS = [".asc", ".blf", ".csv", ".db", ".log", ".trc", ".asc.gz", ".log.gz", ".csv.gz",
+FORMATS = [".asc", ".blf", ".csv", ".db", ".log", ".mf4", ".trc", ".asc.gz", ".log.gz", ".csv.gz",
            ".trc.gz"]
 
 
@@ -91,13 +91,13 @@ def test_unreadable_logs(tmp_path, name, content, fragment):
     assert "\n" not in str(err.value)
 
 
-def test_mf4_without_asammdf_is_a_clear_error(tmp_path):
-    try:
-        import asammdf  # noqa: F401
-        pytest.skip("asammdf installed: .mf4 is supported here")  # not the case in the pinned venv
-    except ImportError:
-        pass
-    with pytest.raises(UsageError, match=r"\.mf4 needs python-can's optional dependency asammdf"):
+def test_mf4_without_the_mdf_extra_is_a_clear_error(tmp_path, monkeypatch):
+    """Where asammdf is not installed (the package without its mdf extra)."""
+    from wetclutch import mdf
+
+    monkeypatch.setattr(mdf, "available", lambda: False)
+    with pytest.raises(UsageError, match=r"\.mf4 needs the optional dependency asammdf: "
+                                         r"pip install './host\[mdf\]'"):
         logio.FrameLogger(tmp_path / "run.mf4")
 
 

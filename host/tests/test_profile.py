@@ -54,3 +54,33 @@ def test_bad_specs(spec, fragment):
     with pytest.raises(UsageError) as err:
         profile.parse(spec)
     assert fragment in str(err.value)
+
+
+def test_a_utf8_byte_order_mark_is_not_part_of_the_header(tmp_path):
+    """Spreadsheets export CSV with a BOM; the header is still t_s,pressure_kPa."""
+    f = tmp_path / "bom.csv"
+    f.write_bytes(b"\xef\xbb\xbft_s,pressure_kPa\n0,100\n0.2,300\n")
+    p = profile.parse(str(f))
+    assert p.times_s == (0.0, 0.2) and p.pressures_kPa == (100.0, 300.0)
+
+
+@pytest.mark.parametrize("data, fragment", [
+    (b"t_s,pressure_kPa\n0,100\x00\n", "line 2: a NUL byte (binary data, not CSV text)"),
+    (b"t_s,pressure_kPa\n0,100\n\xff\xfe,1\n", "line 3: not UTF-8 text (byte 0xFF)"),
+    (b"t_s,pressure_kPa\n0,\x1b[2J\x07\n", "line 2: '\\x1b[2J\\x07' is not a number"),
+])
+def test_binary_profiles_are_named_not_echoed(tmp_path, data, fragment):
+    f = tmp_path / "bin.csv"
+    f.write_bytes(data)
+    with pytest.raises(UsageError) as err:
+        profile.parse(str(f))
+    text = str(err.value)
+    assert fragment in text
+    assert all(ch.isprintable() for ch in text), text
+
+
+def test_a_directory_is_not_a_profile(tmp_path):
+    d = tmp_path / "dir.csv"
+    d.mkdir()
+    with pytest.raises(UsageError, match="is a directory"):
+        profile.parse(str(d))

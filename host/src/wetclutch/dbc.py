@@ -10,9 +10,12 @@ from __future__ import annotations
 import functools
 import os
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
-from .errors import WetclutchError
+from .errors import InputError
+
+if TYPE_CHECKING:
+    from cantools.database import Database, Message
 
 ENV_VAR = "WETCLUTCH_DBC"
 
@@ -56,15 +59,15 @@ def find_dbc(path: Optional[str] = None) -> Path:
     if path is not None:
         p = Path(path)
         if not p.is_file():
-            raise WetclutchError(f"DBC file {path} not found")
+            raise InputError(f"DBC file {path} not found")
         return p
     env = os.environ.get(ENV_VAR)
     if env and not Path(env).is_file():
-        raise WetclutchError(f"{ENV_VAR}={env} does not name a readable DBC file")
+        raise InputError(f"{ENV_VAR}={env} does not name a readable DBC file")
     for p in candidate_paths():
         if p.is_file():
             return p
-    raise WetclutchError(
+    raise InputError(
         "wetclutch.dbc not found (looked in "
         + ", ".join(str(p) for p in candidate_paths())
         + f"); set {ENV_VAR}=/path/to/wetclutch.dbc or pass --dbc"
@@ -72,21 +75,27 @@ def find_dbc(path: Optional[str] = None) -> Path:
 
 
 @functools.lru_cache(maxsize=8)
-def _load(path: str):
+def _load(path: str) -> Database:
     import cantools
+    from cantools.database import Database
 
     try:
-        return cantools.database.load_file(path, database_format="dbc", strict=True)
+        db = cantools.database.load_file(path, database_format="dbc", strict=True)
     except Exception as exc:  # cantools raises several parser error types
-        raise WetclutchError(f"cannot load DBC {path}: {exc}") from exc
+        from .argtypes import printable
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"cannot load DBC {path}: {printable(text, 200)}") from None
+    if not isinstance(db, Database):
+        raise InputError(f"cannot load DBC {path}: not a CAN database")
+    return db
 
 
-def load(path: Optional[str] = None):
+def load(path: Optional[str] = None) -> Database:
     """The cantools database (cached per path)."""
     return _load(str(find_dbc(path)))
 
 
-def e2e_data_id(message) -> Optional[int]:
+def e2e_data_id(message: Message) -> Optional[int]:
     """The message's ``E2E_DataID`` attribute, or None for an unprotected message."""
     attrs = getattr(message.dbc, "attributes", None) or {}
     attr = attrs.get("E2E_DataID")
@@ -95,13 +104,15 @@ def e2e_data_id(message) -> Optional[int]:
     return int(attr.value)
 
 
-def cycle_time_s(message) -> Optional[float]:
+def cycle_time_s(message: Message) -> Optional[float]:
     """The DBC cycle time in seconds (None for event-driven messages)."""
     if not message.cycle_time:
         return None
-    return message.cycle_time / 1000.0
+    return float(message.cycle_time) / 1000.0
 
 
-def signal_range(message, signal_name: str) -> tuple[float, float]:
+def signal_range(message: Message, signal_name: str) -> tuple[float, float]:
     sig = message.get_signal_by_name(signal_name)
+    if sig.minimum is None or sig.maximum is None:
+        raise InputError(f"DBC signal {message.name}.{signal_name} has no range")
     return float(sig.minimum), float(sig.maximum)

@@ -6,21 +6,28 @@ import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Optional
+from typing import TYPE_CHECKING, Any, Iterable, Optional, cast
 
 from . import dbc as _dbc
-from .errors import WetclutchError
+from .errors import InputError
 from .protection import E2EReceiver
 
+if TYPE_CHECKING:
+    import can
+    from cantools.database import Database
+
 DECODED_HEADER = ("timestamp", "arbitration_id", "message", "e2e")
+#: values of the ``e2e`` column of a frame that is trusted (accepted, or not protected)
+TRUSTED_E2E = ("", "OK", "INITIAL", "OKSOMELOST")
 
 
 @dataclass
 class Decoded:
     rows: list[dict[str, Any]] = field(default_factory=list)
-    unknown: collections.Counter = field(default_factory=collections.Counter)    # id -> count
-    malformed: collections.Counter = field(default_factory=collections.Counter)  # name -> count
-    rejected: collections.Counter = field(default_factory=collections.Counter)   # (name, status)
+    unknown: collections.Counter[int] = field(default_factory=collections.Counter)  # id -> n
+    malformed: collections.Counter[str] = field(default_factory=collections.Counter)  # name -> n
+    rejected: collections.Counter[tuple[str, str]] = field(
+        default_factory=collections.Counter)   # (name, status) -> n
     error_frames: int = 0
     frames: int = 0
 
@@ -28,11 +35,11 @@ class Decoded:
         return ", ".join(f"0x{i:X} x{n}" for i, n in sorted(self.unknown.items()))
 
 
-def signal_columns(db) -> list[str]:
+def signal_columns(db: Database) -> list[str]:
     return [s.name for m in db.messages for s in m.signals]
 
 
-def decode_frames(frames: Iterable[Any], db=None) -> Decoded:
+def decode_frames(frames: Iterable[can.Message], db: Optional[Database] = None) -> Decoded:
     db = db if db is not None else _dbc.load()
     by_id = {(m.frame_id, bool(m.is_extended_frame)): m for m in db.messages}
     receivers = {m.name: E2EReceiver(did) for m in db.messages
@@ -55,7 +62,7 @@ def decode_frames(frames: Iterable[Any], db=None) -> Decoded:
             if not st.accepted:
                 out.rejected[(m.name, st.value)] += 1
         try:
-            signals = m.decode(data, decode_choices=False)
+            signals = cast(dict[str, float], m.decode(data, decode_choices=False))
         except Exception:
             out.malformed[m.name] += 1
             continue
@@ -67,7 +74,7 @@ def decode_frames(frames: Iterable[Any], db=None) -> Decoded:
     return out
 
 
-def write_csv(decoded: Decoded, path: Any, db=None) -> None:
+def write_csv(decoded: Decoded, path: Any, db: Optional[Database] = None) -> None:
     """Writes the decoded rows (one per frame, a column per DBC signal) to a path or file."""
     db = db if db is not None else _dbc.load()
     columns = list(DECODED_HEADER) + signal_columns(db)
@@ -85,10 +92,10 @@ def write_csv(decoded: Decoded, path: Any, db=None) -> None:
         with open(path, "w", newline="", encoding="utf-8") as fh:
             write(fh)
     except OSError as exc:
-        raise WetclutchError(f"cannot write {path}: {exc.strerror or exc}") from None
+        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
-def format_table(decoded: Decoded, db=None) -> str:
+def format_table(decoded: Decoded, db: Optional[Database] = None) -> str:
     """One line per frame: time, message, ``signal=value unit`` (choices by name)."""
     db = db if db is not None else _dbc.load()
     lines = []
@@ -110,32 +117,91 @@ def format_table(decoded: Decoded, db=None) -> str:
 
 
 def is_decoded_csv(path: str | Path) -> bool:
+    """Whether ``path`` starts with the header of a decoded CSV (``wetclutch decode -o``)."""
     try:
-        with open(path, encoding="utf-8", errors="replace") as fh:
-            first = fh.readline().strip()
+        with open(path, "rb") as fh:
+            first = fh.readline(4096).decode("utf-8-sig", "replace").strip()
     except OSError:
         return False
     return first.split(",")[: len(DECODED_HEADER)] == list(DECODED_HEADER)
 
 
-def read_decoded_csv(path: str | Path) -> list[dict[str, Any]]:
-    rows = []
+#: the largest |timestamp| a frame can carry (s): wall clock or time since a start
+MAX_ABS_TIMESTAMP_S = 1e11
+
+
+def read_decoded_csv(path: str | Path, db: Any = None) -> list[dict[str, Any]]:
+    """The rows of a decoded CSV, checked: UTF-8 text, the decoded header, finite numbers, each
+    DBC signal within its DBC range (a value outside it cannot come from a frame)."""
+    from .argtypes import echo
+    from .logio import scan_text
+
+    _, problem = scan_text(Path(path))
+    if problem is not None:
+        raise InputError(f"cannot read {path}: {problem}")
+    db = db if db is not None else _dbc.load()
+    ranges = {s.name: (float(s.minimum), float(s.maximum)) for m in db.messages
+              for s in m.signals if s.minimum is not None and s.maximum is not None}
+    rows: list[dict[str, Any]] = []
+    lineno = 1
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            for lineno, raw in enumerate(csv.DictReader(fh), start=2):
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            reader = csv.DictReader(fh)
+            try:
+                header = reader.fieldnames or []
+            except UnicodeDecodeError:
+                raise InputError(f"cannot read {path} line 1: not UTF-8 text") from None
+            missing = [c for c in DECODED_HEADER if c not in header]
+            if missing:
+                raise InputError(f"cannot read {path}: neither a decoded CSV (no column "
+                                 f"{', '.join(missing)}; `wetclutch decode -o X.csv` writes "
+                                 f"{','.join(DECODED_HEADER)},...) nor a python-can CSV log")
+            while True:
+                lineno = reader.line_num + 1
+                try:
+                    raw = next(reader)
+                except StopIteration:
+                    break
                 row: dict[str, Any] = {}
                 for k, v in raw.items():
+                    if k is None:
+                        raise InputError(f"cannot read {path} line {lineno}: more fields "
+                                         "than the header has columns")
                     if k in ("arbitration_id", "message", "e2e"):
                         row[k] = v
-                    elif v not in (None, ""):
-                        try:
-                            row[k] = float(v)
-                        except ValueError:
-                            raise WetclutchError(f"cannot read {path} line {lineno}: column {k} "
-                                                 f"value {v!r} is not a number") from None
+                        continue
+                    if v in (None, ""):
+                        continue
+                    try:
+                        x = float(v)
+                    except ValueError:
+                        raise InputError(f"cannot read {path} line {lineno}: column {echo(k, 40)} "
+                                         f"value {echo(v, 40)} is not a number") from None
+                    if not math.isfinite(x):
+                        raise InputError(f"cannot read {path} line {lineno}: column {echo(k, 40)} "
+                                         f"value {echo(v, 40)} is not finite")
+                    lim = ranges.get(k)
+                    if lim is not None and not lim[0] - 1e-9 * (abs(lim[0]) + abs(lim[1])) \
+                            <= x <= lim[1] + 1e-9 * (abs(lim[0]) + abs(lim[1])):
+                        raise InputError(f"cannot read {path} line {lineno}: {k} = {x:g} outside "
+                                         f"its DBC range [{lim[0]:g}, {lim[1]:g}]")
+                    if k == "timestamp" and abs(x) > MAX_ABS_TIMESTAMP_S:
+                        raise InputError(f"cannot read {path} line {lineno}: timestamp {x:g} s "
+                                         "is not a time")
+                    row[k] = x
+                if "timestamp" not in row:
+                    raise InputError(f"cannot read {path} line {lineno}: no timestamp")
                 rows.append(row)
+    except UnicodeDecodeError as exc:
+        raise InputError(f"cannot read {path} line {lineno}: not UTF-8 text (byte "
+                         f"0x{exc.object[exc.start]:02X})") from None
+    except csv.Error as exc:
+        limit = csv.field_size_limit()
+        why = (f"a field longer than {limit} characters" if "field larger" in str(exc)
+               else f"not CSV ({exc})")
+        raise InputError(f"cannot read {path} line {lineno}: {why}") from None
     except OSError as exc:
-        raise WetclutchError(f"cannot read {path}: {exc.strerror or exc}") from None
+        raise InputError(f"cannot read {path}: {exc.strerror or exc}") from None
     return rows
 
 
@@ -147,7 +213,7 @@ def series(rows: Iterable[dict[str, Any]], t0: Optional[float] = None
     if t0 is None:
         t0 = rows[0]["timestamp"] if rows else 0.0
     for row in rows:
-        if row.get("e2e") not in (None, "", "OK", "INITIAL", "OKSOMELOST"):
+        if (row.get("e2e") or "") not in TRUSTED_E2E:
             continue
         t = row["timestamp"] - t0
         for k, v in row.items():

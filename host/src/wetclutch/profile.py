@@ -11,7 +11,8 @@ import math
 from pathlib import Path
 from typing import Sequence
 
-from .errors import UsageError
+from .argtypes import echo
+from .errors import InputError, UsageError
 
 PRESSURE_MIN_kPa = 0.0
 PRESSURE_MAX_kPa = 3000.0  # DBC PressureCmd.Pressure_kPa range
@@ -78,46 +79,71 @@ def ramp(pressure_kPa: float, ramp_s: float) -> Profile:
     return Profile([0.0, ramp_s], [0.0, pressure_kPa], f"ramp:{pressure_kPa:g}:{ramp_s:g}")
 
 
-def _number(text: str, where: str) -> float:
+def _number(text: str, where: str, error: type[UsageError] = UsageError) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise UsageError(f"{where}: {text.strip()!r} is not a number") from None
+        raise error(f"{where}: {echo(text.strip())} is not a number") from None
     if not math.isfinite(value):
-        raise UsageError(f"{where}: {text.strip()!r} is not a finite number")
+        raise error(f"{where}: {echo(text.strip())} is not a finite number")
     return value
 
 
+#: a profile is a short table; a longer file is not one
+MAX_PROFILE_BYTES = 16 * 1024 * 1024
+
+
 def from_csv(path: str | Path) -> Profile:
-    """Reads ``t_s,pressure_kPa`` rows (an optional header line, ``#`` comments allowed);
-    each pressure holds until the next row."""
+    """Reads ``t_s,pressure_kPa`` rows (an optional header line, ``#`` comments allowed, a
+    UTF-8 byte order mark ignored); each pressure holds until the next row."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UsageError(f"cannot read profile {path}: {getattr(exc, 'strerror', None) or exc}") from None
+        if p.is_dir():
+            raise InputError(f"cannot read profile {path}: is a directory")
+        if p.stat().st_size > MAX_PROFILE_BYTES:
+            raise InputError(f"cannot read profile {path}: larger than "
+                             f"{MAX_PROFILE_BYTES // (1024 * 1024)} MiB, not a profile table")
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read profile {path}: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8-sig")   # a BOM (spreadsheet exports) is not part of the header
+    except UnicodeDecodeError as exc:
+        bad_line = raw[:exc.start].count(b"\n") + 1
+        raise InputError(f"profile {path} line {bad_line}: not UTF-8 text (byte "
+                         f"0x{raw[exc.start]:02X})") from None
     times: list[float] = []
     pressures: list[float] = []
-    for lineno, row in enumerate(csv.reader(text.splitlines()), start=1):
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if "\0" in line:
+            raise InputError(f"profile {path} line {lineno}: a NUL byte (binary data, not CSV "
+                             "text)")
+        row = next(csv.reader([line]), [])
         if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
             continue
         where = f"profile {path} line {lineno}"
         if len(row) != 2:
-            raise UsageError(f"{where}: expected 2 columns t_s,pressure_kPa, got {len(row)}")
+            raise InputError(f"{where}: expected 2 columns t_s,pressure_kPa, got {len(row)}")
         if not times and lineno == 1 and not _looks_numeric(row[0]):
             if [c.strip() for c in row] != ["t_s", "pressure_kPa"]:
-                raise UsageError(f"{where}: header must be 't_s,pressure_kPa', got {','.join(row)!r}")
+                raise InputError(f"{where}: header must be 't_s,pressure_kPa', got "
+                                 f"{echo(','.join(row))}")
             continue
-        t_s, p_kPa = _number(row[0], where), _number(row[1], where)
+        t_s = _number(row[0], where, InputError)
+        p_kPa = _number(row[1], where, InputError)
         if t_s < 0:
-            raise UsageError(f"{where}: time {t_s:g} s is negative")
+            raise InputError(f"{where}: time {t_s:g} s is negative")
         if times and t_s <= times[-1]:
-            raise UsageError(f"{where}: time {t_s:g} s does not increase (previous {times[-1]:g} s)")
-        check_pressure(p_kPa, f"{where}: pressure")
+            raise InputError(f"{where}: time {t_s:g} s does not increase (previous "
+                             f"{times[-1]:g} s)")
+        try:
+            check_pressure(p_kPa, f"{where}: pressure")
+        except UsageError as exc:
+            raise InputError(str(exc)) from None
         times.append(t_s)
         pressures.append(p_kPa)
     if not times:
-        raise UsageError(f"profile {path}: no data rows (expected t_s,pressure_kPa)")
+        raise InputError(f"profile {path}: no data rows (expected t_s,pressure_kPa)")
     return Profile(times, pressures, str(path), hold=True)
 
 
@@ -135,12 +161,13 @@ def parse(spec: str) -> Profile:
     kind = parts[0].lower()
     if kind == "step":
         if len(parts) != 2:
-            raise UsageError(f"bad profile {spec!r}: expected step:KPA")
-        return step(_number(parts[1], f"profile {spec!r}"))
+            raise UsageError(f"bad profile {echo(spec)}: expected step:KPA")
+        return step(_number(parts[1], f"profile {echo(spec)}"))
     if kind == "ramp":
         if len(parts) != 3:
-            raise UsageError(f"bad profile {spec!r}: expected ramp:KPA:SECONDS")
-        return ramp(_number(parts[1], f"profile {spec!r}"), _number(parts[2], f"profile {spec!r}"))
+            raise UsageError(f"bad profile {echo(spec)}: expected ramp:KPA:SECONDS")
+        where = f"profile {echo(spec)}"
+        return ramp(_number(parts[1], where), _number(parts[2], where))
     if spec.lower().endswith(".csv") or Path(spec).exists():
         return from_csv(spec)
-    raise UsageError(f"bad profile {spec!r}: expected step:KPA, ramp:KPA:SECONDS or FILE.csv")
+    raise UsageError(f"bad profile {echo(spec)}: expected step:KPA, ramp:KPA:SECONDS or FILE.csv")
