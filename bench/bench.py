@@ -7,9 +7,10 @@
                         libm) divided by the number of steps. Reported per operating phase; the
                         headline figure is the most expensive phase with a constant oil temperature.
   offline_steps_per_s   wetclutch-ecu --offline on a long generated profile, wall time (best of 3)
-  speedup_vs_python     the same engagement in bench/ref_engage.py (NumPy/SciPy, double, written
-                        from the equations) vs the C library, time per engagement; agreement_* are
-                        the relative differences of the engagement's results
+  speedup_vs_python     the same engagement in the Python reference (wetclutch.reference's
+                        fixed-step loop: NumPy/SciPy, double, written from the equations) vs the C
+                        library, time per engagement; agreement_* are the relative differences of
+                        the engagement's results
   rt_lateness_*         wetclutch-ecu on the socketcand backend for --rt-seconds at 1 ms, driven by a
                         python-can client; wake-up lateness from bench/rt_probe.so (LD_PRELOAD),
                         overruns and worst lateness from the ECU's own DiagRt frame. The same probe on
@@ -157,8 +158,8 @@ def bench_python(args):
     for rings, name in ((8, 'default'), (0, 'lumped')):
         c = subprocess.run([args.bench, 'engage', str(rings), str(args.pressure), str(args.t_end), '200'],
                            check=True, capture_output=True, text=True).stdout
-        p = subprocess.run([py, os.path.join(args.bench_dir, 'ref_engage.py'), '--config', args.config,
-                            '--rings', str(rings), '--pressure-kPa', str(args.pressure), '--t-end', str(args.t_end),
+        p = subprocess.run([py, '-m', 'wetclutch.reference', 'engage', '--config', args.config,
+                            '--rings', str(rings), '--pressure-kPa', str(args.pressure), '--t-end-s', str(args.t_end),
                             '--repeat', '2'], check=True, capture_output=True, text=True).stdout
         c, p = kv(c), kv(p)
         speed = float(p['py_seconds_per_engagement']) / float(c['c_seconds_per_engagement'])
@@ -301,7 +302,6 @@ def bench_rt(args):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--bench', required=True)
-    ap.add_argument('--bench-dir', default=os.path.dirname(os.path.abspath(__file__)))
     ap.add_argument('--valgrind', default='valgrind')
     ap.add_argument('--ecu')
     ap.add_argument('--config', required=True)

@@ -3,7 +3,7 @@
 
 Everything in the report is computed here, now: the offline ECU (build/ecu/wetclutch-ecu, the
 firmware's float model), the C library through ctypes (build/lib/libwetclutch_py.so) and an
-independent double-precision SciPy integration of the same equations (validation/reference.py).
+independent double-precision SciPy integration of the same equations (wetclutch.reference).
 Each claim is a Check with a number and a tolerance; the script exits 1 if any check fails, after
 writing the report (which then says FAIL next to it).
 """
@@ -23,7 +23,6 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "host" / "src"))
 
 import matplotlib  # noqa: E402
@@ -31,7 +30,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-import reference as ref  # noqa: E402
+from wetclutch import reference as ref  # noqa: E402
 from wetclutch.studies import clib  # noqa: E402
 from wetclutch.studies.common import (Profile, copy_config, get_float, get_str,  # noqa: E402
                                       load_config, parse_profile, set_value)
@@ -708,7 +707,8 @@ def section_hotspot(R: Report, E: Env) -> None:
 
 def section_reference(R: Report, E: Env) -> None:
     R.h("4. Agreement with an independent double-precision reference (SciPy)")
-    R.p("`validation/reference.py` integrates the model equations (issue 2 / the paper) with "
+    R.p("`wetclutch.reference` (host/src/wetclutch/reference.py, the project's one Python reference "
+        "model) integrates the model equations (issue 2 / the paper) with "
         "`solve_ivp` (DOP853, rtol 1e-11), one profile segment at a time, with events at the kiss "
         "point, zero slip and breakaway. It shares no code with the C library. The lumped thermal "
         "model (rings = 0) is compared; the ECU runs at the default step in float.")

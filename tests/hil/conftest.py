@@ -69,9 +69,11 @@ def cmd_frame(name: str, counter: int, **signals: float) -> can.Message:
 
 
 def ini(path: Path = DEFAULT_INI) -> configparser.ConfigParser:
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"))
-    assert cp.read(path), f"cannot read ECU config {path}"
-    return cp
+    """The ECU config as wetclutch-ecu reads it (wetclutch.ecuconfig: full-line comments only,
+    keys matched case-insensitively), the one INI reader of the Python side."""
+    from wetclutch import ecuconfig
+
+    return ecuconfig.read(path, keep_case=False)
 
 
 @dataclass

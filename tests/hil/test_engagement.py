@@ -19,17 +19,13 @@ import math
 import statistics
 import time
 
+from wetclutch import reference
+
 from conftest import (DB, DEFAULT_INI, ECU_BIN, IN_VM, SLACK_S, WAIT_S, PressureCycle, cmd_frame, ini,
                       reach_normal, run)
 
 P_STEP_kPa = 400.0
 PERIOD_TOL = 0.25 if IN_VM else 0.03
-
-
-def _walther_eta_Pa_s(cfg, temp_C: float) -> float:
-    a, b = cfg.getfloat("oil", "walther_a"), cfg.getfloat("oil", "walther_b")
-    nu_cSt = 10 ** (10 ** (a - b * math.log10(temp_C + 273.15))) - 0.7
-    return nu_cSt * 1e-6 * cfg.getfloat("oil", "density_kg_m3")
 
 
 def _timeline(monitor, t_from: float, t_to: float) -> list[dict]:
@@ -108,15 +104,12 @@ def test_engagement_status_torque_lockup_and_offline_agreement(ecu, ecu_factory,
     cfg = ini()
     speed0_rpm = cfg.getfloat("rig", "speed_in_rpm")
     j_kgm2 = cfg.getfloat("rig", "j_in_kgm2")
-    faces = cfg.getint("clutch", "faces")
-    ri, ro = cfg.getfloat("clutch", "r_inner_m"), cfg.getfloat("clutch", "r_outer_m")
-    rm = (ri + ro) / 2 if cfg.get("clutch", "pressure_law") == "uniform_wear" else \
-        2.0 / 3.0 * (ro ** 3 - ri ** 3) / (ro ** 2 - ri ** 2)
-    area, spring = cfg.getfloat("clutch", "piston_area_m2"), cfg.getfloat("clutch", "spring_force_N")
-    gap = cfg.getfloat("oil", "drag_gap_m")
-    eta = _walther_eta_Pa_s(cfg, cfg.getfloat("oil", "temp_C"))
+    # the pack from the project's one Python reference model (wetclutch.reference)
+    pack = reference.params_from_config(cfg)
+    faces, rm = pack.faces, pack.rm_m
+    area, spring = pack.piston_area_m2, pack.spring_force_N
     w0 = speed0_rpm * math.pi / 30
-    drag_bound_Nm = faces * math.pi * eta * w0 * (ro ** 4 - ri ** 4) / (2 * gap) if gap > 0 else 0.0
+    drag_bound_Nm = pack.drag_Nm(w0, pack.oil_temp_C)   # full-film drag of the open pack at w0
 
     attempts = 2 if IN_VM else 1
     for attempt in range(1, attempts + 1):

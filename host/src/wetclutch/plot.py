@@ -6,9 +6,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional, Sequence
 
-from .errors import UsageError, WetclutchError
+from .errors import InputError, UsageError, WetclutchError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from .engagement import EngagementResult
 
 Series = dict[str, tuple[list[float], list[float]]]
 
@@ -58,16 +63,16 @@ def _stribeck_points(series: Series) -> tuple[list[float], list[float]]:
 
 
 def mean_radius_m(r_inner_m: float, r_outer_m: float, pressure_law: str = "uniform_wear") -> float:
-    """Rm of the paper: (Ro+Ri)/2 for uniform wear, 2/3 (Ro^3-Ri^3)/(Ro^2-Ri^2) for uniform
-    pressure."""
+    """The pack's mean friction radius (wetclutch.reference.mean_radius_m), radii checked."""
+    from .reference import mean_radius_m as rm
+
     if not 0 <= r_inner_m < r_outer_m:
         raise UsageError(f"friction radii {r_inner_m:g} m / {r_outer_m:g} m: need 0 <= Ri < Ro")
-    if pressure_law == "uniform_pressure":
-        return 2.0 / 3.0 * (r_outer_m ** 3 - r_inner_m ** 3) / (r_outer_m ** 2 - r_inner_m ** 2)
-    return 0.5 * (r_inner_m + r_outer_m)
+    return rm(r_inner_m, r_outer_m, pressure_law)
 
 
-def figure(series: Series, title: Optional[str] = None, mean_radius_m: Optional[float] = None):
+def figure(series: Series, title: Optional[str] = None,
+           mean_radius_m: Optional[float] = None) -> Figure:
     """The matplotlib Figure (Agg) for ``series``: signal -> (t_s, values). With the pack's
     mean friction radius the mu-v scatter is against the sliding speed in m/s, else the slip
     speed in rpm."""
@@ -114,7 +119,7 @@ def figure(series: Series, title: Optional[str] = None, mean_radius_m: Optional[
 
 
 def save(series: Series, path: str | Path, title: Optional[str] = None,
-         mean_radius_m: Optional[float] = None):
+         mean_radius_m: Optional[float] = None) -> Figure:
     p = check_output(path)
     fig = figure(series, title, mean_radius_m)
     try:
@@ -124,7 +129,7 @@ def save(series: Series, path: str | Path, title: Optional[str] = None,
     return fig
 
 
-def series_from_samples(results) -> Series:
+def series_from_samples(results: Sequence[EngagementResult]) -> Series:
     """Engagement samples as a Series; several engagements follow one another 0.5 s apart
     (the first starts at its own t = 0), with line breaks between them."""
     out: Series = {}
@@ -150,14 +155,24 @@ def series_from_samples(results) -> Series:
     return out
 
 
+def _first_line_is(path: Path, text: str) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            return fh.readline(4096).decode("utf-8-sig", "replace").strip() == text
+    except OSError:
+        return False
+
+
 def series_from_file(path: str | Path) -> Series:
     """A decoded CSV (from ``wetclutch decode``) or any log ``wetclutch decode`` reads."""
     from . import decode, logio
 
-    if str(path).lower().endswith(".csv") and decode.is_decoded_csv(path):
-        rows = decode.read_decoded_csv(path)
+    p = Path(path)
+    rows: list[dict[str, object]]
+    if p.suffix.lower() == ".csv" and p.is_file() and not _first_line_is(p, logio.CSV_LOG_HEADER):
+        rows = decode.read_decoded_csv(p)   # a decoded CSV, or an error saying what it lacks
     else:
-        rows = decode.decode_frames(logio.iter_frames(path)).rows
+        rows = decode.decode_frames(logio.iter_frames(p)).rows
     if not rows:
-        raise WetclutchError(f"nothing to plot: {path} holds no frames the DBC knows")
+        raise InputError(f"nothing to plot: {path} holds no frames the DBC knows")
     return decode.series(rows)

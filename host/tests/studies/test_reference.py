@@ -1,17 +1,18 @@
-"""The SciPy reference of validation/ (used by `make validate`) against closed forms, so that the
-report's agreement table compares the ECU with something that is itself right."""
+"""The Python reference model (wetclutch.reference: `make validate`'s SciPy integration and
+`make bench`'s fixed-step loop) against closed forms, so that what is compared with it is compared
+with something that is itself right."""
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "validation"))
-import reference as ref  # noqa: E402
+from wetclutch import reference as ref
+
+ROOT = Path(__file__).resolve().parents[3]
 
 RPM = 2 * math.pi / 60
 BASE = ref.Params(faces=6, r_inner_m=0.06, r_outer_m=0.09, piston_area_m2=0.01, model="constant",
@@ -76,3 +77,32 @@ def test_walther_matches_reference_values(pylib):
         assert BASE.eta_Pa_s(temp) == pytest.approx(eta, rel=0.08)
         assert L.dll.wc_oil_viscosity_Pa_s(C.byref(oil), float(temp)) == pytest.approx(
             BASE.eta_Pa_s(temp), rel=1e-5)
+
+
+def test_fixed_step_loop_closed_forms():
+    """step_engagement (the benchmark's loop) on the same pack: constant torque n mu W Rm, stop
+    after J w0 / T (to a step), all kinetic energy into heat, adiabatic rise E/(m cp) whatever the
+    number of rings."""
+    w0 = 3000 * RPM
+    e_kin = 0.5 * 0.2 * w0 ** 2
+    for rings in (0, 1, 8):
+        p = replace(BASE, rings=rings, dt_s=1e-4)
+        o = ref.step_engagement(p, lambda t: 400.0, 1.0)
+        s = ref.engagement_summary(o)
+        assert s["peak_torque_Nm"] == pytest.approx(144.0, rel=1e-9)
+        assert s["lock_time_s"] == pytest.approx(0.2 * w0 / 144.0, abs=1e-4)
+        assert s["energy_J"] == pytest.approx(e_kin, rel=1e-9)
+        assert s["temp_end_C"] - 80.0 == pytest.approx(e_kin / 920.0, rel=1e-9)
+
+
+def test_the_two_integrators_agree_on_the_default_config():
+    """The SciPy integration and the fixed-step loop from the same config: lock-up within a
+    step, energy within 0.1 % (the loop's heat is torque x mean slip per step)."""
+    from wetclutch import ecuconfig
+
+    p = replace(ref.params_from_config(ecuconfig.read(ROOT / "firmware_sim" / "config" /
+                                                      "default.ini")), rings=0)
+    o = ref.step_engagement(p, lambda t: 500.0, 1.5)
+    r = ref.simulate(p, np.array([0.0]), np.array([500.0]), 1.5)
+    assert ref.engagement_summary(o)["lock_time_s"] == pytest.approx(r.lockup_time_s, abs=2 * p.dt_s)
+    assert o["energy"][-1] == pytest.approx(r.energy_J[-1], rel=1e-3)

@@ -11,8 +11,8 @@ the friction heat equals the convective loss: Q = h*A_cool*(T - T_oil). The pape
     6. repeat until |T_k+1 - T_k| <= tol_C
 
 It is driven here from Python through the library's own helpers so every iteration can be printed,
-then checked against the library's solver wc_steady_solve() (same request) and, for the
-linear-temperature law, against the closed form
+then checked against the library's solver wc_steady_solve() (same request) and, for constant mu and
+the linear-temperature law, against the closed form of wetclutch.reference (steady_closed_form):
     T = (T_oil + G*mu0*(1 + k*T_ref)) / (1 + G*mu0*k),   G = n*W*Rm*omega/(h*A_cool).
 The iteration is a contraction (converges) when |dT_k+1/dT_k| = G*mu0*k < 1; ``relax`` < 1
 under-relaxes (T_k+1 = T_k + relax*(g(T_k) - T_k)) when it is not.
@@ -134,16 +134,13 @@ def run_steady(config: str | os.PathLike[str] | configparser.ConfigParser, slip_
     run.lib_temp_C, run.lib_mu = float(out.temp_C), float(out.mu)
     run.lib_torque_Nm, run.lib_heat_W = float(out.torque_Nm), float(out.heat_W)
     run.lib_iterations, run.lib_converged = int(out.iterations), bool(out.converged)
+    # the closed form of the one Python reference model, from the same config (double)
+    from .. import reference
+
+    rp = reference.params_from_config(cfg)
     if model == "linear_temp":
-        mu0, kc, tref = float(p.friction.mu0), float(p.friction.k_per_C), float(p.friction.t_ref_C)
-        G = n * W * rm * omega / hA
-        run.contraction = G * mu0 * kc
-        cf_T = (oil + G * mu0 * (1.0 + kc * tref)) / (1.0 + G * mu0 * kc)
-        # the closed form holds while the mu_min clamp is inactive
-        if mu0 * (1.0 - kc * (cf_T - tref)) >= float(p.friction.mu_min):
-            run.closed_form_C = cf_T
-    elif model == "constant":
-        run.closed_form_C = oil + n * float(p.friction.mu0) * W * rm * omega / hA
+        run.contraction = n * W * rm * omega / hA * float(p.friction.mu0) * float(p.friction.k_per_C)
+    run.closed_form_C = reference.steady_closed_form(rp, W, slip_rpm, oil)
     return run
 
 
@@ -183,8 +180,8 @@ def print_iterations(run: SteadyRun, out: TextIO) -> None:
     w(f"  axial force W = {run.force_N:.6g} N, slip {run.slip_rpm:g} rpm = {run.omega_rad_s:.6g} rad/s, "
       f"v = {run.v_m_s:.4g} m/s at Rm = {run.rm_m:.5g} m\n")
     w(f"  oil {run.oil_temp_C:g} C, cooling h*A = {run.hA_W_K:.5g} W/K\n")
-    w(f"  method: T_0 = T_oil; mu = mu(v, T_k); T_c = n*mu*W*Rm; Q = T_c*omega; "
-      f"T_k+1 = T_oil + Q/(h*A)" + (f", relaxed by {run.relax:g}" if run.relax != 1 else "") + "\n")
+    w("  method: T_0 = T_oil; mu = mu(v, T_k); T_c = n*mu*W*Rm; Q = T_c*omega; "
+      "T_k+1 = T_oil + Q/(h*A)" + (f", relaxed by {run.relax:g}" if run.relax != 1 else "") + "\n")
     w(f"  converged when |T_k+1 - T_k| <= {run.tol_C:g} K (at most {run.max_iter} iterations)\n")
     w(f"{'iter':>5} {'mu':>10} {'torque_Nm':>12} {'heat_W':>12} {'temp_C':>12} {'|dT|_K':>11}\n")
     for it in run.iterations:

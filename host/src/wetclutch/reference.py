@@ -1,10 +1,16 @@
-"""An independent double-precision reference of the wetclutch model equations.
+"""The one Python reference of the wetclutch model equations (double precision), for the
+validation report, the benchmarks, the studies' closed forms and the tests.
 
-Written from the equations of issue 2 and the seed paper (not from the C code) and integrated with
-SciPy's ``solve_ivp`` at tight tolerances, one profile segment at a time (the profile is piecewise
-constant, so no step straddles a jump), with an event that stops the slip phase exactly at zero
-slip. It covers the lumped (one-node) thermal model and the rigs ``inertia_stop``,
-``two_inertia`` and ``speed_controlled``.
+Written from the model's equations and the seed paper (not from the C code). Two integrators
+share the parameters and formulas below:
+
+* ``simulate``: SciPy's ``solve_ivp`` at tight tolerances, one profile segment at a time (the
+  profile is piecewise constant, so no step straddles a jump), with events that stop the slip
+  phase exactly at zero slip; the lumped (one-node) thermal model and the rigs ``inertia_stop``
+  and ``two_inertia``. ``make validate`` compares the ECU with it.
+* ``step_engagement``: a plain fixed-step loop, the way an analyst writes it in NumPy, with the
+  radial-ring thermal model (backward Euler, a banded solve); ``make bench`` times it against the
+  C library (``python -m wetclutch.reference engage ...`` prints ``key: value`` lines).
 
 Equations (SI units, omega in rad/s):
     Rm       = (Ro + Ri)/2                         uniform wear
@@ -21,17 +27,34 @@ Equations (SI units, omega in rad/s):
     Q        = (T_c + T_drag)*|omega|
     m*cp*dT/dt = Q - h*A_cool*(T - T_oil)
     E        = integral Q dt
+Rings (step_engagement): equal-width rings, each at its own sliding speed and temperature; the
+torque n sum 2 pi r^2 p(r) mu(r) dr, heat by ring in proportion to its torque (open: to its
+drag share), mass and cooling area by ring area, radial conduction k (2 pi r t) dT/dr.
+SciPy is imported when an integration runs; the rest needs NumPy only.
 """
 from __future__ import annotations
 
+import argparse
 import configparser
 import math
-from dataclasses import dataclass, field, replace
+import sys
+import time
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
+Array = np.ndarray[Any, np.dtype[np.float64]]
+
+
+def mean_radius_m(r_inner_m: float, r_outer_m: float, pressure_law: str = "uniform_wear") -> float:
+    """Rm of the paper: (Ro+Ri)/2 for uniform wear, 2/3 (Ro^3-Ri^3)/(Ro^2-Ri^2) for uniform
+    pressure."""
+    ro, ri = r_outer_m, r_inner_m
+    if pressure_law == "uniform_pressure":
+        return 2.0 / 3.0 * (ro**3 - ri**3) / (ro**2 - ri**2)
+    return 0.5 * (ro + ri)
 
 
 @dataclass(frozen=True)
@@ -66,13 +89,14 @@ class Params:
     j_in_kgm2: float = 0.1
     j_out_kgm2: float = 0.1
     speed_in_rpm: float = 0.0
+    rings: int = 0
+    conductivity_W_mK: float = 45.0
+    thickness_m: float = 0.008
+    dt_s: float = 0.001
 
     @property
     def rm_m(self) -> float:
-        ro, ri = self.r_outer_m, self.r_inner_m
-        if self.pressure_law == "uniform_pressure":
-            return 2.0 / 3.0 * (ro**3 - ri**3) / (ro**2 - ri**2)
-        return 0.5 * (ro + ri)
+        return mean_radius_m(self.r_inner_m, self.r_outer_m, self.pressure_law)
 
     @property
     def area_m2(self) -> float:
@@ -89,25 +113,29 @@ class Params:
     def force_cmd_N(self, pressure_kPa: float) -> float:
         return max(0.0, pressure_kPa * 1e3 * self.piston_area_m2 - self.spring_force_N)
 
-    def temp_factor(self, temp_C: float) -> float:
-        return 1.0 - self.k_per_C * (temp_C - self.t_ref_C)
+    def temp_factor(self, temp_C: Any) -> Any:
+        return 1.0 - self.k_per_C * (np.asarray(temp_C, dtype=float) - self.t_ref_C)
 
-    def mu(self, v_m_s: float, temp_C: float) -> float:
-        v = abs(v_m_s)
+    def mu(self, v_m_s: Any, temp_C: Any) -> Any:
+        """mu at sliding speed(s) and temperature(s): a float for scalars, else an array."""
+        v = np.abs(np.asarray(v_m_s, dtype=float))
+        shape = np.broadcast(v, np.asarray(temp_C)).shape
         if self.model == "constant":
-            m = self.mu0
+            m = np.full(shape, self.mu0)
         elif self.model == "linear_temp":
-            m = self.mu0 * self.temp_factor(temp_C)
+            m = np.broadcast_to(self.mu0 * self.temp_factor(temp_C), shape)
         elif self.model == "stribeck":
             mv = (self.mu_kinetic + (self.mu_static - self.mu_kinetic)
-                  * math.exp(-((v / self.v_stribeck_m_s) ** self.delta)) + self.viscous_s_per_m * v)
+                  * np.exp(-((v / self.v_stribeck_m_s) ** self.delta)) + self.viscous_s_per_m * v)
             m = mv * self.temp_factor(temp_C)
         else:
             raise ValueError(f"reference has no friction model '{self.model}'")
-        return max(self.mu_min, m)
+        out = np.maximum(self.mu_min, m)
+        return float(out) if out.ndim == 0 else out
 
     def eta_Pa_s(self, temp_C: float) -> float:
-        nu_cSt = 10.0 ** (10.0 ** (self.walther_A - self.walther_B * math.log10(temp_C + 273.15))) - 0.7
+        nu_cSt = float(10.0 ** (10.0 ** (self.walther_A - self.walther_B
+                                         * math.log10(temp_C + 273.15)))) - 0.7
         return self.oil_density_kg_m3 * nu_cSt * 1e-6
 
     def drag_Nm(self, slip_rad_s: float, temp_C: float) -> float:
@@ -124,8 +152,10 @@ def _f(cfg: configparser.ConfigParser, sec: str, key: str, default: float) -> fl
 
 
 def params_from_config(cfg: configparser.ConfigParser) -> Params:
-    """The reference's parameters from an ECU INI file (read with configparser)."""
-    g = lambda s, k, d=None: cfg.get(s, k).strip() if cfg.has_option(s, k) else d  # noqa: E731
+    """The reference's parameters from an ECU INI file as wetclutch.ecuconfig reads it."""
+    def g(s: str, k: str, d: Optional[str] = None) -> Any:
+        return cfg.get(s, k).strip() if cfg.has_option(s, k) else d
+
     return Params(
         faces=int(g("clutch", "faces")),
         r_inner_m=float(g("clutch", "r_inner_m")),
@@ -154,7 +184,18 @@ def params_from_config(cfg: configparser.ConfigParser) -> Params:
         j_in_kgm2=_f(cfg, "rig", "j_in_kgm2", 0.1),
         j_out_kgm2=_f(cfg, "rig", "j_out_kgm2", 0.1),
         speed_in_rpm=_f(cfg, "rig", "speed_in_rpm", 0.0),
+        rings=int(_f(cfg, "thermal", "rings", 0)),
+        conductivity_W_mK=_f(cfg, "thermal", "conductivity_W_mK", 45.0),
+        thickness_m=_f(cfg, "thermal", "thickness_m", 0.008),
+        dt_s=_f(cfg, "sim", "dt_s", 0.001),
     )
+
+
+def read_params(path: str) -> Params:
+    """The reference's parameters from an ECU INI file, read by wetclutch.ecuconfig."""
+    from . import ecuconfig
+
+    return params_from_config(ecuconfig.read(path))
 
 
 @dataclass
@@ -180,7 +221,7 @@ class RefResult:
         return float(np.max(self.temp_C))
 
     def at(self, name: str, t_s: np.ndarray) -> np.ndarray:
-        return np.interp(t_s, self.t_s, getattr(self, name))
+        return np.asarray(np.interp(t_s, self.t_s, getattr(self, name)), dtype=float)
 
 
 OPEN, SLIPPING, LOCKED = 0, 1, 2
@@ -196,6 +237,8 @@ def simulate(p: Params, profile_t_s: np.ndarray, profile_kPa: np.ndarray, durati
     acts), SLIPPING (friction torque n*mu*W*Rm against the slip), LOCKED (one body; the torque it
     must carry, (J2*T_drive + J1*T_load)/(J1 + J2), stays within n*mu_static*W*Rm). Mode changes are
     located by events: the kiss point, zero slip, breakaway, and every profile breakpoint."""
+    from scipy.integrate import solve_ivp
+
     if p.rig not in ("inertia_stop", "two_inertia"):
         raise ValueError(f"reference rig {p.rig} not supported")
     lag = p.pressure_lag_s
@@ -227,7 +270,7 @@ def simulate(p: Params, profile_t_s: np.ndarray, profile_kPa: np.ndarray, durati
             return math.copysign(p.drag_Nm(slip, oil), slip) if slip != 0.0 else 0.0
         return math.copysign(n * p.mu(rm * slip, y[3]) * W * rm, slip) if slip != 0.0 else 0.0
 
-    def rhs(mode: int, p_cmd: float):
+    def rhs(mode: int, p_cmd: float) -> Callable[[float, np.ndarray], np.ndarray]:
         def f(_t: float, y: np.ndarray) -> np.ndarray:
             dp = (p_cmd - y[2]) / lag if lag > 0 else 0.0
             if mode == LOCKED:
@@ -241,16 +284,16 @@ def simulate(p: Params, profile_t_s: np.ndarray, profile_kPa: np.ndarray, durati
         return f
 
     def ev_slip(_t: float, y: np.ndarray) -> float:
-        return y[0] - y[1]
+        return float(y[0] - y[1])
     ev_slip.terminal = True  # type: ignore[attr-defined]
 
     def ev_kiss(_t: float, y: np.ndarray) -> float:
-        return y[2] - p_kiss
+        return float(y[2] - p_kiss)
     ev_kiss.terminal = True  # type: ignore[attr-defined]
 
     def ev_break(_t: float, y: np.ndarray) -> float:
         cap = n * p.mu(0.0, y[3]) * force(y[2]) * rm
-        return cap - abs(locked_torque())
+        return float(cap - abs(locked_torque()))
     ev_break.terminal = True  # type: ignore[attr-defined]
 
     w_in0 = p.speed_in_rpm * RPM_TO_RAD_S
@@ -348,5 +391,172 @@ def steady_closed_form_linear(p: Params, force_N: float, slip_rpm: float, oil_te
     return (oil_temp_C + G * p.mu0 * (1.0 + p.k_per_C * p.t_ref_C)) / (1.0 + G * p.mu0 * p.k_per_C)
 
 
+def steady_closed_form(p: Params, force_N: float, slip_rpm: float,
+                       oil_temp_C: float) -> Optional[float]:
+    """The steady continuous-slip temperature where a closed form exists: constant mu
+    (T = T_oil + n mu W Rm |omega| / (h A)) and the linear-temperature law while its mu_min clamp
+    is inactive; None otherwise."""
+    if p.model == "constant":
+        mu = max(p.mu_min, p.mu0)
+        return oil_temp_C + p.faces * mu * force_N * p.rm_m * abs(slip_rpm) * RPM_TO_RAD_S \
+            / p.hA_W_K
+    if p.model == "linear_temp":
+        t = steady_closed_form_linear(p, force_N, slip_rpm, oil_temp_C)
+        return t if p.mu0 * float(p.temp_factor(t)) >= p.mu_min else None
+    return None
+
+
 def with_overrides(p: Params, **kw: object) -> Params:
     return replace(p, **kw)  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------------- fixed-step engagement
+
+def step_engagement(p: Params, pressure_kPa: Callable[[float], float], t_end_s: float,
+                    dt_s: Optional[float] = None, rings: Optional[int] = None
+                    ) -> dict[str, Array]:
+    """One inertia_stop engagement as a plain fixed-step loop (the input inertia stopped by the
+    pack, the output held): the applied pressure behind its lag (backward Euler), the torque
+    (lumped, or per ring), lock-up exactly at zero slip inside the step, the heat of each step
+    as torque x mean slip x dt, and the thermal model (lumped, or rings with radial conduction)
+    by backward Euler. ``rings`` None: the config's. Returns the per-step columns t, torque,
+    speed (rpm), temp (mass-weighted), temp_max, energy, state (0 open, 1 slipping, 2 locked).
+    """
+    from scipy.linalg import solve_banded
+
+    dt = p.dt_s if dt_s is None else dt_s
+    n_rings = p.rings if rings is None else rings
+    n_steps = int(round(t_end_s / dt))
+    nr = max(n_rings, 1)
+    ri, ro = p.r_inner_m, p.r_outer_m
+    e = np.linspace(ri, ro, nr + 1)
+    frac = (e[1:] ** 2 - e[:-1] ** 2) / (ro ** 2 - ri ** 2)     # ring area fractions
+    if p.pressure_law == "uniform_pressure":
+        tw = (e[1:] ** 3 - e[:-1] ** 3) / 3.0 * 2.0 / (ro ** 2 - ri ** 2)
+        r_ring = 2.0 / 3.0 * (e[1:] ** 3 - e[:-1] ** 3) / (e[1:] ** 2 - e[:-1] ** 2)
+    else:   # uniform wear: p(r) r = C, W = 2 pi C (Ro - Ri) per face
+        tw = (e[1:] ** 2 - e[:-1] ** 2) / 2.0 / (ro - ri)        # torque per face per unit mu, / W
+        r_ring = (e[1:] + e[:-1]) / 2.0
+    drag_w = (e[1:] ** 4 - e[:-1] ** 4) / (ro ** 4 - ri ** 4)
+    cap = p.mcp_J_K * frac
+    hA = p.hA_W_K * frac
+    centres = (e[1:] + e[:-1]) / 2.0
+    g_cond = p.conductivity_W_mK * 2.0 * math.pi * e[1:-1] * p.thickness_m / np.diff(centres)
+
+    temp = np.full(nr, p.oil_temp_C)
+    w, p_a, energy = p.speed_in_rpm * RPM_TO_RAD_S, 0.0, 0.0
+    locked = False
+    alpha = dt / (p.pressure_lag_s + dt)
+    # the open pack's drag torque per unit slip speed, implicit in omega
+    drag_per_w = p.drag_Nm(1.0, p.oil_temp_C)
+    out = {k: np.zeros(n_steps) for k in ("t", "torque", "speed", "temp", "temp_max", "energy",
+                                          "state")}
+    ab = np.zeros((3, nr))
+    for k in range(n_steps):
+        p_a += alpha * (pressure_kPa(k * dt) - p_a)
+        force = p.force_cmd_N(p_a)
+        if force <= 0.0:
+            locked = False
+            w_new = w / (1.0 + dt * drag_per_w / p.j_in_kgm2)
+            torque = drag_per_w * w_new
+            q_energy = torque * 0.5 * (w + w_new) * dt
+            q_ring = q_energy / dt * drag_w
+            w, state = w_new, 0
+        elif locked or w == 0.0:
+            locked, torque, q_energy, q_ring, state = True, 0.0, 0.0, np.zeros(nr), 2
+            w = 0.0
+        else:
+            if n_rings > 0:
+                t_ring = p.faces * force * tw * p.mu(r_ring * abs(w), temp)
+            else:
+                t_ring = np.array([p.faces * float(p.mu(p.rm_m * abs(w), temp[0])) * force
+                                   * p.rm_m])
+            torque = float(t_ring.sum())
+            dw = torque / p.j_in_kgm2 * dt
+            if dw >= abs(w):
+                t_star = abs(w) * p.j_in_kgm2 / torque
+                q_energy = torque * 0.5 * abs(w) * t_star
+                w, locked, state = 0.0, True, 2
+            else:
+                w_new = w - math.copysign(dw, w)
+                q_energy = torque * 0.5 * (abs(w) + abs(w_new)) * dt
+                w, state = w_new, 1
+            q_ring = q_energy / dt * t_ring / torque
+        energy += q_energy
+        if n_rings > 0:   # backward Euler, tridiagonal in the ring index
+            ab[:] = 0.0
+            ab[1] = cap / dt + hA
+            ab[1, :-1] += g_cond
+            ab[1, 1:] += g_cond
+            ab[0, 1:] = -g_cond
+            ab[2, :-1] = -g_cond
+            temp = solve_banded((1, 1), ab, cap / dt * temp + q_ring + hA * p.oil_temp_C)
+        else:
+            c_tot, ha = p.mcp_J_K, p.hA_W_K
+            temp = np.array([(c_tot / dt * temp[0] + q_energy / dt + ha * p.oil_temp_C)
+                             / (c_tot / dt + ha)])
+        out["t"][k] = (k + 1) * dt
+        out["torque"][k] = torque
+        out["speed"][k] = w / RPM_TO_RAD_S
+        out["temp"][k] = float(np.dot(frac, temp)) if n_rings > 0 else temp[0]
+        out["temp_max"][k] = float(temp.max())
+        out["energy"][k] = energy
+        out["state"][k] = state
+    return out
+
+
+def engagement_summary(o: dict[str, Array]) -> dict[str, float]:
+    lock = np.nonzero(o["state"] == LOCKED)[0]
+    return {
+        "lock_time_s": float(o["t"][lock[0]]) if len(lock) else float("nan"),
+        "energy_J": float(o["energy"][-1]),
+        "peak_torque_Nm": float(o["torque"].max()),
+        "temp_end_C": float(o["temp"][-1]),
+        "temp_max_peak_C": float(o["temp_max"].max()),
+    }
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``python -m wetclutch.reference engage --config ECU.ini ...``: one fixed-step engagement
+    (a pressure step), its figures and the time it took as ``key: value`` lines."""
+    ap = argparse.ArgumentParser(prog="python -m wetclutch.reference")
+    sub = ap.add_subparsers(dest="command", required=True)
+    e = sub.add_parser("engage", help="one fixed-step engagement (step_engagement)")
+    e.add_argument("--config", required=True, help="ECU INI file")
+    e.add_argument("--rings", type=int, help="thermal rings (default: the config's)")
+    e.add_argument("--pressure-kPa", type=float, default=500.0, help="step pressure")
+    e.add_argument("--step-at-s", type=float, default=0.02, help="time of the step")
+    e.add_argument("--t-end-s", type=float, default=1.5, help="simulated time")
+    e.add_argument("--dt-s", type=float, help="step (default: the config's [sim] dt_s)")
+    e.add_argument("--repeat", type=int, default=1, help="runs; the best time is reported")
+    e.add_argument("--prefix", default="py_", help="prefix of the printed keys")
+    args = ap.parse_args(argv)
+    from .ecuconfig import ConfigReadError
+
+    try:
+        p = read_params(args.config)
+    except ConfigReadError as exc:
+        print(f"wetclutch.reference: error: {exc}", file=sys.stderr)
+        return 2
+    step_at, level = args.step_at_s, args.pressure_kPa
+    import scipy.linalg  # noqa: F401  (imported before the clock starts)
+
+    def profile(t: float) -> float:
+        return level if t >= step_at - 1e-12 else 0.0
+
+    best = math.inf
+    out: dict[str, Array] = {}
+    for _ in range(max(1, args.repeat)):
+        t0 = time.perf_counter()
+        out = step_engagement(p, profile, args.t_end_s, args.dt_s, args.rings)
+        best = min(best, time.perf_counter() - t0)
+    for key, val in engagement_summary(out).items():
+        print(f"{args.prefix}{key}: {val:.9g}")
+    print(f"{args.prefix}rings: {p.rings if args.rings is None else args.rings}")
+    print(f"{args.prefix}steps: {len(out['t'])}")
+    print(f"{args.prefix}seconds_per_engagement: {best:.6g}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
