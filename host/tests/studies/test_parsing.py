@@ -6,8 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from wetclutch.studies.common import (StudyError, check_key, load_config, parse_profile,
-                                      parse_values)
+from wetclutch.studies.common import StudyError, check_key, load_config, parse_profile, parse_values
 
 
 def test_linear_range_is_linspace():

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import subprocess
 import sys
-import os
 from pathlib import Path
 
 import numpy as np

@@ -7,8 +7,8 @@ viscosity in the Hersey number), i.e. a steady bath at T."""
 from __future__ import annotations
 
 import configparser
-import ctypes as C
 import csv
+import ctypes as C
 import os
 from dataclasses import dataclass
 

@@ -32,9 +32,21 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .common import (Profile, StudyError, ValueSpec, check_key, copy_config, find_ecu,
-                     is_integer_value, load_config, parse_profile, parse_values, set_value,
-                     split_key, write_config)
+from .common import (
+    Profile,
+    StudyError,
+    ValueSpec,
+    check_key,
+    copy_config,
+    find_ecu,
+    is_integer_value,
+    load_config,
+    parse_profile,
+    parse_values,
+    set_value,
+    split_key,
+    write_config,
+)
 from .trace import METRICS, read_trace, summarise
 
 PSEUDO_KEYS = ("profile.pressure_kPa",)
