@@ -4,8 +4,11 @@ mapping of frame timestamps, and sending single frames.
 Threads and what they own:
   * the receive thread (``wetclutch-rx``) is the only writer of the receive counters
     (``frames_received``, ``unknown_frames``, ``malformed_frames``, ``error_frames``,
-    ``rejected_total``), of ``rejections``, of the clock offset and of ``_rx_error``; the
-    latest trusted signals are written by it under ``_cond`` (read by every waiter);
+    ``rejected_total``), of ``rejections``, of the last E2E state per message and of
+    ``_rx_error``; the latest trusted signals are written by it under ``_cond`` (read by every
+    waiter);
+  * the clock offset is updated by ``frame_time()`` (the receive thread, or a caller) under
+    ``_clock_lock``;
   * ``send()`` may be called from any thread: the bus write and the transmit counters
     (``frames_sent``, ``tx_failures``, ``last_tx_error``) are under ``_tx_lock``;
   * the listener lists are replaced (never mutated) under ``_cond``, so a thread that is
@@ -112,6 +115,7 @@ class BusLink:
         self.error_frames = 0
         self._last_e2e: dict[str, E2EStatus] = {}
         self._rx_error: Optional[BaseException] = None
+        self._clock_lock = threading.Lock()
         self._clock_offset_s: Optional[float] = None
         # written under _tx_lock
         self._tx_lock = threading.Lock()
@@ -211,13 +215,14 @@ class BusLink:
         socketcan, virtual and socketcand on this host stamp frames with the wall clock, so
         the frame's own timestamp (free of this process's scheduling delays) is used. Another
         clock (a remote socketcand, an interface counting from 0) is mapped with the smallest
-        observed reception delay. Called by the receive thread only."""
+        observed reception delay."""
         wall = time.time()
         delay = wall - float(msg.timestamp)
-        est = self._clock_offset_s
-        # running minimum that relaxes slowly (0.1 ms per frame) to follow a changed clock
-        self._clock_offset_s = delay if est is None else min(est + 1e-4, delay)
-        offset = self._clock_offset_s
+        with self._clock_lock:
+            est = self._clock_offset_s
+            # running minimum that relaxes slowly (0.1 ms per frame) to follow a changed clock
+            offset = delay if est is None else min(est + 1e-4, delay)
+            self._clock_offset_s = offset
         return float(msg.timestamp) + (offset if abs(offset) > 0.5 else 0.0)
 
     def _handle(self, msg: can.Message, t_rx_s: float) -> None:

@@ -60,8 +60,9 @@ def _build(target: str, product: Path) -> None:
     proc = subprocess.run([make, "-C", str(root), "--no-print-directory", target],
                           capture_output=True, text=True, check=False)
     if proc.returncode != 0:
-        tail = (proc.stderr.strip().splitlines() or proc.stdout.strip().splitlines()
-                or [f"exit {proc.returncode}"])[-1]
+        lines = proc.stderr.strip().splitlines() or proc.stdout.strip().splitlines()
+        own = [ln for ln in lines if not ln.startswith(("make:", "make["))]   # the cause
+        tail = (own or lines or [f"exit {proc.returncode}"])[-1]
         raise StudyError(f"building {product} failed (make {target}): {tail}")
 
 
