@@ -449,6 +449,7 @@ def test_monitor_over_socketcand_spells_out_faults(endpoint):
     assert "E2E Status:" in p.stdout and "CrcErrors 0" in p.stdout
     cells = next(ln for ln in p.stdout.splitlines() if "Status" in ln and "0x200" in ln).split("│")
     assert [c.strip() for c in cells[1:9]][:3] == ["Status", "0x200", "10"]
+    assert float(cells[6]) >= 0             # the age of the last frame, ms
     assert cells[8].strip() == "OK"         # the E2E state of the last Status frame
 
 

@@ -39,6 +39,7 @@ def link(channel):
 def test_periods_e2e_and_faults(link):
     lk, ecu, db = link
     view = monitor.Monitor(lk)
+    monitor.render_text(view)                 # rich imported before the clock matters
     t_next = time.monotonic()
     for i in range(30):                       # Status every 10 ms (its cycle), Speeds every 20
         ecu.send(frame(db, "Status", i % 15, FaultTempWarn=1, ClutchState=1))
@@ -52,6 +53,7 @@ def test_periods_e2e_and_faults(link):
         time.sleep(0.01)
     text = monitor.render_text(view)
     status = cells(text, "Status")
+    assert 0 <= float(status[5]) < 50         # age of the last frame, ms
     assert status[:3] == ["Status", "0x200", "10"]
     assert float(status[3]) == pytest.approx(10.0, abs=3.0)   # measured, not the DBC value
     assert status[4] == "31" and status[6] == "ok", text

@@ -87,8 +87,8 @@ class Monitor:
                     for k, v in self._timing.items()}
 
     def table(self, now_s: Optional[float] = None) -> RenderableType:
-        """The rich renderable: a header, the fault line and one row per message seen."""
-        now_s = time.monotonic() if now_s is None else now_s
+        """The rich renderable: a header, the fault line and one row per message seen; ages
+        are against ``now_s`` (default: the moment the timing is read)."""
         from rich.console import Group
         from rich.table import Table
         from rich.text import Text
@@ -96,6 +96,7 @@ class Monitor:
         link = self.link
         snap = link.snapshot()
         timing = self.timing()
+        now_s = time.monotonic() if now_s is None else now_s
         head = Text(f"wetclutch monitor on {link.channel_info}: {link.frames_received} frames, "
                     f"{link.unknown_frames} unknown, {link.rejected_total} rejected by E2E, "
                     f"{link.malformed_frames} malformed, {link.error_frames} error frames")
@@ -156,7 +157,6 @@ def _timing_verdict(cycle_s: Optional[float], period_s: Optional[float],
 
 def render_text(view: Monitor, width: int = 200, now_s: Optional[float] = None) -> str:
     """The table as plain text (for files, pipes and tests)."""
-    now_s = time.monotonic() if now_s is None else now_s
     from rich.console import Console
 
     console = Console(record=True, file=io.StringIO(), width=width, color_system=None)
