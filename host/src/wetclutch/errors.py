@@ -26,7 +26,9 @@ EXIT_CODES = {
     EXIT_NO_RESPONSE: "no answer from the ECU (no Status frames, a speed not reached, a safe "
                       "state it does not leave)",
     EXIT_INTERNAL: "an internal error (a bug): one line, --debug shows the traceback",
-    EXIT_INTERRUPTED: "interrupted by Ctrl-C (SIGINT); files written so far are complete",
+    EXIT_INTERRUPTED: "interrupted by Ctrl-C (SIGINT) before the command finished; files written "
+                      "so far are complete (send, log and monitor run until Ctrl-C: for them it "
+                      "is 0)",
     EXIT_BROKEN_PIPE: "stdout was closed by the reader (e.g. piped into `head`)",
 }
 
