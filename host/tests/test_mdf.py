@@ -111,3 +111,25 @@ def test_decode_to_mf4_needs_the_suffix_and_refuses_untrusted_only(tmp_path):
                         str(tmp_path / "x.mf4")], capture_output=True, text=True, env=env,
                        timeout=60)
     assert p.returncode == 2 and "no trusted frames to write" in p.stderr
+
+
+@pytest.mark.parametrize("argv, loaded", [(["decode", "{log}", "-o", "{out}.csv"], False),
+                                          (["decode", "{log}", "-o", "{out}.mf4"], True)])
+def test_asammdf_is_loaded_only_for_a_command_that_names_an_mf4(tmp_path, raw_mf4, argv, loaded):
+    """python-can imports asammdf (and pandas) with can; the program skips that (over a second
+    per start) unless its command line names a .mf4 file."""
+    log = tmp_path / "run.blf"
+    with logio.FrameLogger(log) as w:
+        for f in frames(wdbc.load()):
+            w.on_frame(f)
+    args = [a.format(log=log, out=tmp_path / "out") for a in argv]
+    code = ("import sys; sys.argv = ['wetclutch'] + %r\n"
+            "from wetclutch import cli\n"
+            "try:\n    cli.run()\n"
+            "except SystemExit as e:\n"
+            "    m = sys.modules.get('asammdf')\n"
+            "    print('loaded' if m is not None else 'skipped', e.code)\n") % args
+    env = {k: v for k, v in os.environ.items() if not k.startswith("CAN_")}
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       timeout=60)
+    assert p.stdout.split() == ["loaded" if loaded else "skipped", "0"], p.stderr

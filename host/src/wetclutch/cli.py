@@ -634,5 +634,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return EXIT_INTERNAL
 
 
-if __name__ == "__main__":
+def _skip_mdf_unless_named(argv: Sequence[str]) -> None:
+    """python-can imports asammdf (and pandas with it) when ``can`` is imported, only to offer
+    .mf4 files: over a second of every start here, and tens of seconds in an emulated guest.
+    A command line that names no .mf4 file does not need it, so this process does without
+    (a None in sys.modules makes `import asammdf` raise ImportError)."""
+    if "asammdf" not in sys.modules and not any(a.lower().endswith(".mf4") for a in argv):
+        sys.modules["asammdf"] = None  # type: ignore[assignment]
+
+
+def run() -> None:
+    """The ``wetclutch`` program (console script and ``python -m wetclutch``)."""
+    _skip_mdf_unless_named(sys.argv[1:])
     sys.exit(main())
+
+
+if __name__ == "__main__":
+    run()

@@ -1,5 +1,4 @@
-import sys
+"""``python -m wetclutch.studies ARGS``: the same as ``wetclutch ARGS``."""
+from ..cli import run
 
-from .cli import main
-
-sys.exit(main())
+run()
