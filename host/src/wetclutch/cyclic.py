@@ -191,6 +191,8 @@ class KernelCyclic(CyclicSender):
         if data_id is None:
             raise ValueError(f"{message} has no E2E data ID: the kernel cannot send it cyclically")
         self._data_id = data_id
+        m = link.db.get_message_by_name(message)
+        self._frame_key = (m.frame_id, bool(m.is_extended_frame))
         self._lock = threading.Lock()
         self._task: Any = None
         self._frames: frozenset[bytes] = frozenset()   # the payloads the kernel sends now
@@ -241,6 +243,8 @@ class KernelCyclic(CyclicSender):
     def _on_frame(self, msg: can.Message) -> None:
         """The local echo of a frame (receive thread): counts the kernel's sends of ours and
         marks the first frame of a marked payload sent after it was loaded."""
+        if (msg.arbitration_id, bool(msg.is_extended_id)) != self._frame_key:
+            return
         data = bytes(msg.data)
         with self._lock:
             if data not in self._frames and data not in self._prev:
