@@ -53,6 +53,6 @@ def test_the_seed_and_key_function_is_the_documented_one():
     (("cal", "get", "--a2l", "missing.a2l"), "A2L missing.a2l not found"),
 ])
 def test_usage_errors_are_one_line(tmp_path, args, fragment):
-    p = run_cli("-i", "virtual", "-c", "x", *args, tmp_path=tmp_path)
+    p = run_cli(args[0], "-i", "virtual", "-c", "x", *args[1:], tmp_path=tmp_path)
     assert p.returncode == 2, p.stderr
     assert fragment in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr

@@ -263,7 +263,9 @@ def random_packet(rng: random.Random) -> bytes:
 
 
 def test_random_xcp_packets_are_all_counted_or_answered_and_the_status_period_holds(tmp_path):
-    n_packets, batch, rate = 100_000, 80, 20_000   # the ECU reads up to 128 frames per 1 ms step
+    # Below the socketcand server's fair share (SCD_RX_PER_SERVICE = 16 elements per 1 ms step,
+    # bus_socketcand.c), so every packet is handed to the slave before the summary is read.
+    n_packets, batch, rate = 60_000, 40, 10_000
     rng = random.Random(20261216)
     pkts = [bytes([0xFF, 0]) if i % 50 == 0 else random_packet(rng) for i in range(n_packets)]
     # Raw socketcand `< send >` elements in batches (python-can sends one per call: too slow for
@@ -318,3 +320,48 @@ def test_random_xcp_packets_are_all_counted_or_answered_and_the_status_period_ho
     span = st[-1] - st[0]
     assert len(st) >= 0.95 * span / 0.010 and span > 2.0, (len(st), span)
     assert max(b - a for a, b in zip(st, st[1:])) < 0.1
+
+
+def wetclutch(*argv: str, timeout_s: float = 60.0) -> "subprocess.CompletedProcess[str]":
+    """The installed command line, as a user runs it (python -m wetclutch from this tree)."""
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "host" / "src"), MPLBACKEND="Agg", WETCLUTCH_A2L=str(A2L))
+    return subprocess.run([sys.executable, "-m", "wetclutch", *argv], capture_output=True, text=True,
+                          timeout=timeout_s, env=env)
+
+
+def test_the_cal_and_daq_commands_change_and_record_the_running_ecu(tmp_path):
+    proc = start_ecu(tmp_path, DEFAULT_INI)
+    bus = ["-i", "socketcand", "-c", "vcan0", "--bus-kwargs", "host=127.0.0.1", f"port={proc.port}"]
+    try:
+        r = wetclutch("cal", "get", "friction.mu0", *bus)
+        m = re.fullmatch(r"friction\.mu0 = (\S+)\n", r.stdout)   # a float32 parameter, as stored
+        assert r.returncode == 0 and m and float(m[1]) == pytest.approx(0.12, rel=1e-6), r
+        r = wetclutch("cal", "set", "friction.mu0", "0.13", *bus)
+        m = re.fullmatch(r"friction\.mu0 = (\S+) \(was (\S+)\)\n", r.stdout)
+        assert r.returncode == 0 and m and (float(m[1]), float(m[2])) == pytest.approx((0.13, 0.12), rel=1e-6), r
+        r = wetclutch("cal", "get", "friction.mu0", *bus)
+        assert float(r.stdout.split("=")[1]) == pytest.approx(0.13, rel=1e-6), r
+        # outside the A2L's limits: refused before anything is sent; a set the model refuses (the
+        # table law without a table): refused by the ECU. Exit 2, one line, and nothing changes.
+        r = wetclutch("cal", "set", "friction.mu0", "7", *bus)
+        assert r.returncode == 2 and "outside the A2L range" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r
+        r = wetclutch("cal", "set", "friction.model", "table", *bus)
+        assert r.returncode == 2 and "ERR_OUT_OF_RANGE" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r
+        r = wetclutch("cal", "get", "friction.model", *bus)
+        assert r.stdout.strip() == "friction.model = stribeck", r   # default.ini
+        r = wetclutch("cal", "get", "friction.mu0", *bus)
+        assert float(r.stdout.split("=")[1]) == pytest.approx(0.13, rel=1e-6), r
+        out = tmp_path / "run.csv"
+        r = wetclutch("daq", "--signals", "steps[0],torque_Nm", "--event", "step", "--duration-s", "0.5",
+                      "-o", str(out), *bus)
+        assert r.returncode == 0, r
+        import csv
+        with open(out) as fh:
+            rows = list(csv.reader(fh))
+        steps = [int(float(row[1])) for row in rows[1:]]
+        # every model step of the half second, in order (1 ms steps: one sample each)
+        assert len(steps) >= 450 and steps == list(range(steps[0], steps[0] + len(steps))), (rows[0], len(steps))
+    finally:
+        proc.kill()

@@ -1,16 +1,19 @@
 """The XCP subcommands of ``wetclutch``: ``cal get|set`` and ``daq`` (see wetclutch.xcp).
 
 add_subcommands(sub, add) registers them on the main parser; the main CLI dispatches through
-COMMANDS. The bus options are the main CLI's (-i/-c/--host/--port/--bus-arg).
+COMMANDS. The bus options are python-can's, after the subcommand (wetclutch.bus).
 """
 from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
-from .argtypes import positive as _positive
+from .argtypes import output_path, positive
 from .errors import UsageError
+
+if TYPE_CHECKING:
+    from .xcp import Sample, XcpClient
 
 
 def xcp_options(p: argparse.ArgumentParser) -> None:
@@ -20,13 +23,13 @@ def xcp_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--xcp-key", type=int, help="the ECU's [xcp] key, to unlock CAL/PAG and DAQ by seed and key")
     g.add_argument("--xcp-cmd-id", type=lambda s: int(s, 0), help="CAN ID master -> ECU (e.g. 0x6F0)")
     g.add_argument("--xcp-res-id", type=lambda s: int(s, 0), help="CAN ID ECU -> master (e.g. 0x6F1)")
-    g.add_argument("--xcp-timeout-s", type=_positive(float, "--xcp-timeout-s"), default=2.0,
+    g.add_argument("--xcp-timeout-s", type=positive(float, "--xcp-timeout-s"), default=2.0,
                    help="time to wait for each XCP response (default 2)")
 
 
-def add_subcommands(sub: Any, add: Callable[[str, str], argparse.ArgumentParser]) -> None:
+def add_subcommands(sub: Any, add: Callable[..., argparse.ArgumentParser]) -> None:
     c = add("cal", "read or change a parameter of the running ECU over XCP (checked by the ECU: "
-                   "a value outside its range or an invalid set is refused and nothing changes)")
+                   "a value outside its range or an invalid set is refused and nothing changes)", bus=True)
     c.add_argument("action", choices=("get", "set"))
     c.add_argument("key", nargs="?", help="section.key as in the ECU's INI, e.g. friction.mu0 "
                    "(get without KEY lists every parameter)")
@@ -34,23 +37,23 @@ def add_subcommands(sub: Any, add: Callable[[str, str], argparse.ArgumentParser]
     xcp_options(c)
 
     d = add("daq", "record ECU signals over XCP DAQ at an ECU event (step = every model step, "
-                   "10ms); timestamps are the ECU's model time")
+                   "10ms); timestamps are the ECU's model time", bus=True)
     d.add_argument("--signals", required=True,
                    help="comma-separated A2L measurements, e.g. torque_Nm,temp_max_C,ring_temp_C[7]")
     d.add_argument("--event", default="step", help="step (every model step) or 10ms (default step)")
-    d.add_argument("--duration-s", type=_positive(float, "--duration-s"), required=True)
-    d.add_argument("-o", "--output", required=True, help="output file: .csv, or .mf4 (needs asammdf)")
+    d.add_argument("--duration-s", type=positive(float, "--duration-s"), required=True)
+    d.add_argument("-o", "--out", type=output_path("-o/--out"), required=True,
+                   help="output file: .csv, or .mf4 (needs asammdf)")
     xcp_options(d)
 
 
-def client_from_args(args: argparse.Namespace):
+def client_from_args(args: argparse.Namespace) -> XcpClient:
     from . import xcp
+    from .bus import open_bus_from_args
 
     a2l = xcp.read_a2l(args.a2l)
-    return xcp.XcpClient(a2l, args.interface, args.channel, host=args.host, port=args.port, bitrate=args.bitrate,
-                         key=args.xcp_key,
-                         cmd_id=args.xcp_cmd_id, res_id=args.xcp_res_id, timeout_s=args.xcp_timeout_s,
-                         bus_kwargs=dict(getattr(args, "bus_arg", None) or []))
+    return xcp.XcpClient(a2l, key=args.xcp_key, cmd_id=args.xcp_cmd_id, res_id=args.xcp_res_id,
+                         timeout_s=args.xcp_timeout_s, open_bus=lambda: open_bus_from_args(args))
 
 
 def cmd_cal(args: argparse.Namespace) -> int:
@@ -82,13 +85,13 @@ def cmd_daq(args: argparse.Namespace) -> int:
     names = [s.strip() for s in args.signals.split(",") if s.strip()]
     if not names:
         raise UsageError("--signals: give at least one signal")
-    xcp.check_output(args.output)
+    xcp.check_output(args.out)
     client = client_from_args(args)
     with client:
         samples = client.record(names, args.event, args.duration_s)
-    xcp.write_samples(args.output, names, samples)
+    xcp.write_samples(args.out, names, samples)
     span = f"{samples[-1].t_s - samples[0].t_s:.3f} s" if samples else "no samples"
-    print(f"daq: {len(samples)} samples of {len(names)} signal(s) at event {args.event} ({span}) -> {args.output}",
+    print(f"daq: {len(samples)} samples of {len(names)} signal(s) at event {args.event} ({span}) -> {args.out}",
           file=sys.stderr)
     if not samples:
         from .errors import NoResponseError
@@ -114,7 +117,7 @@ class EngageDaq:
         self.names = list(xcp.ENGAGE_SIGNALS)
         self.client = client_from_args(args)
         self.rec: Any = None
-        self.samples: list = []
+        self.samples: list[Sample] = []
 
     def start(self) -> None:
         from . import xcp
@@ -141,7 +144,7 @@ class EngageDaq:
             xcp.write_samples(self.path, self.names, self.samples)
             print(f"daq: {self.path} ({len(self.samples)} samples at the model step)")
 
-    def series(self) -> dict:
+    def series(self) -> dict[str, tuple[list[float], list[float]]]:
         from . import xcp
 
         cmd = self.names.index("pressure_cmd_kPa")

@@ -63,10 +63,10 @@ def values(cp: configparser.ConfigParser, source: str = "config",
         if sec not in known:
             raise ConfigReadError(f"{source}: [{sec}]: unknown section (known: {', '.join(known)})")
         for key, raw in cp.items(sec):
-            p = t.find(sec, key)
-            if p is None or p.type == "table":
+            found = t.find(sec, key)
+            if found is None or found.type == "table":
                 raise ConfigReadError(f"{source}: [{sec}] {key}: unknown key")
-            out[sec][p.key] = _typed(p, raw.strip(), source)
+            out[sec][found.key] = _typed(found, raw.strip(), source)
     for p in t.params:
         if p.required and not any(p.section == s and cp.has_option(s, p.key) for s in cp.sections()):
             raise ConfigReadError(f"{source}: [{p.section}] {p.key}: missing required key")

@@ -21,7 +21,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator, Optional, Sequence
+from typing import Any, Callable, Iterator, Optional, Sequence
 
 from .errors import NoResponseError, UsageError, WetclutchError
 
@@ -78,7 +78,7 @@ class Item:
         return struct.calcsize(DATATYPES[self.datatype][0])
 
     def decode(self, raw: bytes) -> float:
-        return struct.unpack(DATATYPES[self.datatype][0], raw[:self.size])[0]
+        return float(struct.unpack(DATATYPES[self.datatype][0], raw[:self.size])[0])
 
     def encode(self, value: float) -> bytes:
         fmt = DATATYPES[self.datatype][0]
@@ -132,7 +132,7 @@ class A2lInfo:
         """A MEASUREMENT by name, or one element of an array as NAME[i]."""
         m = re.fullmatch(r"([A-Za-z0-9_.]+)(?:\[(\d+)\])?", spec.strip())
         item = self.measurements.get(m.group(1)) if m else None
-        if item is None:
+        if m is None or item is None:
             raise UsageError(f"unknown signal {spec!r} (known: {', '.join(self.measurements)})")
         if m.group(2) is None:
             if item.count > 1:
@@ -218,13 +218,16 @@ class Sample:
 class XcpClient:
     """One XCP session with the ECU (a context manager): connect, optional unlock, read/write, DAQ."""
 
-    def __init__(self, a2l: A2lInfo, interface: Optional[str], channel: Optional[str], *,
-                 host: Optional[str] = None, port: Optional[int] = None, bitrate: Optional[int] = None,
+    def __init__(self, a2l: A2lInfo, interface: Optional[str] = None, channel: Optional[str] = None, *,
                  key: Optional[int] = None, cmd_id: Optional[int] = None, res_id: Optional[int] = None,
-                 timeout_s: float = 2.0, bus_kwargs: Optional[dict[str, Any]] = None) -> None:
+                 timeout_s: float = 2.0, open_bus: Optional[Callable[[], Any]] = None,
+                 **bus_kwargs: Any) -> None:
+        """The bus is ``open_bus()`` (the CLI's python-can options), or else
+        ``wetclutch.bus.open_bus(interface, channel, **bus_kwargs)``."""
+        from . import bus as _bus
+
         self.a2l = a2l
-        self.bus_args = dict(interface=interface, channel=channel, host=host, port=port, bitrate=bitrate,
-                             **(bus_kwargs or {}))
+        self._open_bus = open_bus or (lambda: _bus.open_bus(interface, channel, **bus_kwargs))
         self.key = key
         self.cmd_id = a2l.can_id_master if cmd_id is None else cmd_id
         self.res_id = a2l.can_id_slave if res_id is None else res_id
@@ -273,11 +276,9 @@ class XcpClient:
 
         for name in ("pyxcp", "pyxcp.master", "pyxcp.transport", "pyxcp.daq_stim"):
             logging.getLogger(name).setLevel(logging.CRITICAL)
-        from .bus import open_bus
-
         app = self._application()
         self._policy = _new_collector() if daq else None
-        self.bus = open_bus(**self.bus_args)
+        self.bus = self._open_bus()
         where = getattr(self.bus, "channel_info", "the bus")
         _large_receive_buffer(self.bus)
         try:
@@ -433,7 +434,7 @@ def _new_collector() -> Any:
         def finalize(self) -> None:
             pass
 
-        def on_daq_list(self, daq_list: int, timestamp0: int, timestamp1: int, payload: list) -> None:
+        def on_daq_list(self, daq_list: int, timestamp0: int, timestamp1: int, payload: list[Any]) -> None:
             # timestamp1: the ECU's timestamp in ns (pyxcp scales the 1 us ticks)
             with self._lock:
                 self._rows.append(Sample(timestamp1 * 1e-9, [float(v) for v in payload]))
@@ -513,7 +514,8 @@ def write_samples(path: str | Path, names: Sequence[str], samples: Sequence[Samp
         raise WetclutchError(f"cannot write {p}: {exc.strerror or exc}") from None
 
 
-def series(names: Sequence[str], samples: Sequence[Sample], t0_s: float = 0.0) -> dict[str, tuple[list[float], list[float]]]:
+def series(names: Sequence[str], samples: Sequence[Sample],
+           t0_s: float = 0.0) -> dict[str, tuple[list[float], list[float]]]:
     """DAQ samples as plot series under the DBC names of the panels (PLOT_SIGNALS)."""
     out: dict[str, tuple[list[float], list[float]]] = {}
     for i, n in enumerate(names):

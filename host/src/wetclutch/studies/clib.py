@@ -137,7 +137,7 @@ class Lib:
 
     def _declare(self) -> None:
         R, P = self.real, C.POINTER(self.Params)
-        F, O = C.POINTER(self.sections["friction"]), C.POINTER(self.sections["oil"])
+        F, Oil = C.POINTER(self.sections["friction"]), C.POINTER(self.sections["oil"])
         d = self.dll
         sig = {
             "wc_params_default": (None, [P]),
@@ -156,7 +156,7 @@ class Lib:
             "wc_mu": (R, [F, R, R]),
             "wc_mu_static": (R, [F, R]),
             "wc_heat_W": (R, [R, R]),
-            "wc_oil_viscosity_Pa_s": (R, [O, R]),
+            "wc_oil_viscosity_Pa_s": (R, [Oil, R]),
             "wc_drag_torque_Nm": (R, [C.c_int, R, R, R, R, R]),
             "wc_hersey": (R, [R, R, R]),
             "wc_regime": (C.c_int, [F, R]),

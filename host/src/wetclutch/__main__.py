@@ -1,0 +1,4 @@
+"""``python -m wetclutch``: the ``wetclutch`` command."""
+from .cli import run
+
+run()
