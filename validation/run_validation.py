@@ -42,8 +42,18 @@ from wetclutch.studies.trace import STATE_CODES, summarise  # noqa: E402
 RPM = 2.0 * math.pi / 60.0
 LOCKED = STATE_CODES["LOCKED"]
 SLIPPING = STATE_CODES["SLIPPING"]
+# The paper's model inside the full one: an ideal actuator after the kiss point (no fill stroke, the
+# centrifugal pressure balanced), one thermal mass (no heat into the friction plates' cores), a fixed
+# h*A (no lube-flow or slip term), a flooded pack (full-film drag, all its heat into the plates) and
+# surface = bulk. The closed forms of sections 2-4 hold for it; the added terms are checked in
+# section 5 and in the C tests (tests/lib).
+CLASSIC: dict[str, object] = {
+    "clutch__stroke_m": 0.0, "clutch__dam_fraction": 1.0,
+    "thermal__lining_rho_cp_J_m3K": 0.0, "thermal__lining_k_W_mK": 0.0,
+    "thermal__h_flow_W_m2K": 0.0, "thermal__h_slip_W_m2K": 0.0, "thermal__plate_thickness_m": 0.0,
+    "oil__flow_l_min": 1.0e6, "oil__drag_heat_to_plates": 1.0,
+}
 ROUNDINGS_PER_STEP = 4     # roundings of a temperature per step (update + tridiagonal solve)
-STEEL_RHO_KG_M3 = 7850.0   # steel density (not a model parameter; used in the limits section)
 
 
 # ------------------------------------------------------------------------------ report plumbing
@@ -142,6 +152,15 @@ class Env:
             sec, key = k.split("__")
             set_value(c, f"{sec}.{key}", v)
         return c
+
+    def classic(self, base: configparser.ConfigParser, **over: object) -> configparser.ConfigParser:
+        """``base`` as the paper's model: the terms added for a transmission controller switched
+        off (see CLASSIC), then ``over``. Rings >= 2 keep the plate thickness they need; the
+        surface then leads the bulk, which moves mu(T) but not the heat balance."""
+        terms: dict[str, object] = dict(CLASSIC)
+        if int(float(str(over.get("thermal__rings", get_str(base, "thermal.rings"))))) >= 2:
+            terms.pop("thermal__plate_thickness_m")
+        return self.cfg(base, **{**terms, **over})
 
     def run(self, cfg: configparser.ConfigParser, profile: str | Profile, duration_s: float,
             every: int = 1) -> dict[str, np.ndarray]:
@@ -258,7 +277,8 @@ def section_exact(R: Report, E: Env) -> None:
                   lock_time_interp(tr), 1e-5),
           R.check("exact", "energy E = ½ J ω0² [J]", e_cf, float(tr["energy_J"][-1]), 1e-5),
           R.check("exact", "adiabatic rise ΔT = E/(m cp) [K] (h = 0)", e_cf / (m * cp),
-                  float(tr["temp_C"][-1] - tr["temp_C"][0]), 1e-5)]
+                  float(tr["temp_C"][-1] - tr["temp_C"][0]),
+                  max(1e-5, float_bound(tr, m * cp) / e_cf), "float rounding bound")]
     R.check_rows(cs)
 
     # 2b two free inertias
@@ -282,7 +302,7 @@ def section_exact(R: Report, E: Env) -> None:
     R.h("2c. Energy conservation and adiabatic rise with the full default model", 3)
     R.p("Default config: Stribeck friction with temperature factor, actuator lag, kiss point, "
         f"open-clutch drag, {get_str(E.default, 'thermal.rings')} radial rings.")
-    cfg = E.cfg(E.default, thermal__h_W_m2K=0.0)
+    cfg = E.classic(E.default, thermal__h_W_m2K=0.0)
     J = get_float(cfg, "rig.j_in_kgm2")
     w0 = get_float(cfg, "rig.speed_in_rpm") * RPM
     m, cp = get_float(cfg, "thermal.mass_kg"), get_float(cfg, "thermal.cp_J_kgK")
@@ -295,7 +315,7 @@ def section_exact(R: Report, E: Env) -> None:
                   float(tr["temp_C"][-1] - tr["temp_C"][0]),
                   float_bound(tr, m * cp) / float(tr["energy_J"][-1]), "float rounding bound")]
     # heat balance with cooling: m cp ΔT + Σ hA (T - T_oil) dt = E (backward Euler sums at step end)
-    cfg = E.cfg(E.default, thermal__rings=0)
+    cfg = E.classic(E.default, thermal__rings=0)
     hA = get_float(cfg, "thermal.h_W_m2K") * get_float(cfg, "thermal.cool_area_m2")
     oil = get_float(cfg, "oil.temp_C")
     tr = E.run(cfg, "step:800", 3.0)
@@ -321,7 +341,7 @@ def section_exact(R: Report, E: Env) -> None:
     lost: dict[int, float] = {}
     bounds: dict[int, float] = {}
     for rings in (0, 1, 2, 4, 8, 16):
-        c = E.cfg(E.default, thermal__h_W_m2K=0.0, thermal__rings=rings)
+        c = E.classic(E.default, thermal__h_W_m2K=0.0, thermal__rings=rings)
         trr = E.run(c, "step:800", 1.5, every=10)
         e_ = float(trr["energy_J"][-1])
         dT_ = float(trr["temp_C"][-1] - trr["temp_C"][0])
@@ -344,7 +364,7 @@ def section_exact(R: Report, E: Env) -> None:
         for rings in (0, 8, 16):
             cells = [str(rings)]
             for L in (E.lib, E.lib_double):
-                c = E.cfg(E.default, thermal__h_W_m2K=0.0, thermal__rings=rings)
+                c = E.classic(E.default, thermal__h_W_m2K=0.0, thermal__rings=rings)
                 model = clib.ClutchModel(L, L.params_from_config(c), E.dt_s)
                 t0_C = get_float(c, "oil.temp_C")
                 for _ in range(int(round(1.5 / E.dt_s))):
@@ -368,7 +388,7 @@ def section_exact(R: Report, E: Env) -> None:
     R.h("2d. Cooling time constant τ = m cp/(h A)", 3)
     rows = []
     for rings in (0, int(get_float(E.default, "thermal.rings"))):
-        cfg = E.cfg(E.default, thermal__rings=rings)
+        cfg = E.classic(E.default, thermal__rings=rings)
         m, cp = get_float(cfg, "thermal.mass_kg"), get_float(cfg, "thermal.cp_J_kgK")
         hA = get_float(cfg, "thermal.h_W_m2K") * get_float(cfg, "thermal.cool_area_m2")
         tau = m * cp / hA
@@ -450,7 +470,9 @@ def section_exact(R: Report, E: Env) -> None:
 
 def section_trends(R: Report, E: Env) -> None:
     R.h("3. The paper's trends, each shown by a sweep")
-    D = E.cfg(E.default)
+    R.p("On default.ini as the paper's model (one thermal mass, fixed h·A, ideal actuator, flooded "
+        "pack: the added terms switched off as in section 2).")
+    D = E.classic(E.default)
     J = get_float(D, "rig.j_in_kgm2")
     w0 = get_float(D, "rig.speed_in_rpm") * RPM
 
@@ -495,12 +517,15 @@ def section_trends(R: Report, E: Env) -> None:
 
     # 3b faces
     R.h("3b. More plates carry more torque and make more heat", 3)
-    res = run_sweep(D, [("clutch.faces", "2:12:6")], profile="step:800", duration_s=2.0,
+    R.p("The paper varies n alone, at the same thermal mass: the lumped model (rings = 0, which "
+        "needs no plate thickness, so the separator mass is not checked against n plates).")
+    Dn = E.cfg(D, thermal__rings=0, thermal__plate_thickness_m=0.0)
+    res = run_sweep(Dn, [("clutch.faces", "2:12:6")], profile="step:800", duration_s=2.0,
                     every=5, ecu=E.ecu, progress=False)
     E.ecu_runs += len(res.rows)
     res.write_csv(R.fig_dir / "sweep_faces.csv")
     plot_sweep(res, R.fig_dir / "sweep_faces.png",
-               "sweep clutch.faces 2..12 (default config, inertia stop, step 800 kPa)")
+               "sweep clutch.faces 2..12 (default config as the paper's model, lumped, inertia stop, step 800 kPa)")
     n = res.column("clutch.faces")
     tq = res.column("peak_torque_Nm")
     q = res.column("peak_heat_W")
@@ -521,7 +546,7 @@ def section_trends(R: Report, E: Env) -> None:
         "engagement under continuous slip, where the proportionality is clean:")
     # continuous slip at an imposed speed
     slip_rpm = 200.0
-    res2 = run_sweep(D, [("clutch.faces", "2:12:6")],
+    res2 = run_sweep(Dn, [("clutch.faces", "2:12:6")],
                      profile=parse_profile("step:800").with_constant(speed_in_rpm=slip_rpm,
                                                                        speed_out_rpm=0.0),
                      duration_s=2.0, every=10, ecu=E.ecu, progress=False)
@@ -550,7 +575,7 @@ def section_trends(R: Report, E: Env) -> None:
 
     # 3d rise then fall
     R.h("3d. Temperature first rises, then falls, during a long slip with cooling", 3)
-    base = E.cfg(E.default, rig__j_in_kgm2=2.0, rig__speed_in_rpm=1500.0)
+    base = E.classic(E.default, rig__j_in_kgm2=2.0, rig__speed_in_rpm=1500.0)
     fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
     rows = []
     import tempfile
@@ -708,12 +733,13 @@ def section_hotspot(R: Report, E: Env) -> None:
 def section_reference(R: Report, E: Env) -> None:
     R.h("4. Agreement with an independent double-precision reference (SciPy)")
     R.p("`wetclutch.reference` (host/src/wetclutch/reference.py, the project's one Python reference "
-        "model) integrates the model equations (issue 2 / the paper) with "
+        "model) integrates the paper's model equations with "
         "`solve_ivp` (DOP853, rtol 1e-11), one profile segment at a time, with events at the kiss "
         "point, zero slip and breakaway. It shares no code with the C library. The lumped thermal "
-        "model (rings = 0) is compared; the ECU runs at the default step in float.")
+        "model (rings = 0) is compared, on default.ini as the paper's model (the terms of section 5 "
+        "switched off, as in section 2); the ECU runs at the default step in float.")
     P = E.paper
-    D = E.default
+    D = E.classic(E.default)
     cases = [
         ("E1 paper example, constant μ", E.cfg(P, thermal__rings=0), "step:400", 1.5),
         ("E2 paper example, linear_temp μ, cooling", E.cfg(
@@ -740,10 +766,14 @@ def section_reference(R: Report, E: Env) -> None:
         s = summarise(tr)
         rise_ref = rr.peak_temp_C - rp.oil_temp_C
         t = tr["t_s"]
-        # the trace's torque of step k is evaluated at the start of the step: sample the
-        # reference at the same instants before comparing the peaks
+        # the trace's torque of step k uses the pressure the actuator reached at the end of the
+        # step (the actuator is stepped first) and the slip at its start: sample the reference
+        # at the same instants before comparing the peaks
         slipping = (tr["state"] == SLIPPING) & (t > 0)
-        ref_peak = float(np.max(np.abs(rr.at("torque_Nm", t[slipping] - E.dt_s))))
+        t1, t0 = t[slipping], t[slipping] - E.dt_s
+        v0 = np.abs(rr.at("speed_in_rpm", t0) - rr.at("speed_out_rpm", t0)) * RPM * rp.rm_m
+        ref_peak = float(np.max(rp.faces * rp.mu(v0, rr.at("temp_C", t0)) * rr.at("force_N", t1)
+                                * rp.rm_m))
         dT = np.max(np.abs(tr["temp_C"] - rr.at("temp_C", t))) / rise_ref
         dw = np.max(np.abs(tr["speed_in_rpm"] - rr.at("speed_in_rpm", t))) / rp.speed_in_rpm
         errs = [abs(lock_time_interp(tr) - rr.lockup_time_s) / rr.lockup_time_s,
@@ -754,10 +784,17 @@ def section_reference(R: Report, E: Env) -> None:
                 dT, dw]
         worst = max(worst, max(errs))
         rows.append([name] + [f"{x:.1e}" for x in errs])
-        tol_lock = 3e-3
+        # The pressure of each step is the one reached at its end, so the apply leads the
+        # continuous one by up to half a step: the lock-up time's first-order error is bounded by
+        # (dt/2)/t_lock (section 4's convergence study shows the order), at least 3e-3.
+        tol_lock = max(3e-3, 0.5 * E.dt_s / rr.lockup_time_s)
+        # A peak sampled once per step is resolved to the torque change of one step; a falling
+        # lining peaks at lock-up, where the torque rises fastest: at least 2e-2.
+        tq_slip = np.abs(tr["torque_Nm"][slipping])
+        tol_peak = max(2e-2, float(np.max(np.abs(np.diff(tq_slip[-3:])))) / s.peak_torque_Nm)
         for label, x, tol in zip(("lock-up time", "energy", "peak torque", "peak temperature rise",
                                   "final temperature", "trace temperature", "trace speed"),
-                                 errs, (tol_lock, 1e-3, 2e-2, 3e-3, 3e-3, 1e-2, 1e-2)):
+                                 errs, (tol_lock, 1e-3, tol_peak, 3e-3, 3e-3, 1e-2, 1e-2)):
             R.check("reference", f"{name}: {label}", 0.0, x, tol)
         if name.startswith("E3"):
             overlay = (tr, rr)
@@ -834,16 +871,18 @@ def section_reference(R: Report, E: Env) -> None:
 
 # ------------------------------------------------------------------------- 5. limits
 
-def slab_surface_rise(t_s: np.ndarray, flux_W_m2: np.ndarray, half_thickness_m: float, k: float,
-                      rho: float, cp: float, nodes: int = 60) -> np.ndarray:
-    """1-D transient conduction through a plate heated equally on both faces (so: half-thickness
-    L, flux q''(t) at x = 0, insulated mid-plane), no cooling; implicit finite volumes. Returns the
-    surface temperature rise at each t."""
+def slab_surface_lead(t_s: np.ndarray, flux_W_m2: np.ndarray, half_thickness_m: float, k: float,
+                      rho: float, cp: float, nodes: int = 200) -> np.ndarray:
+    """1-D transient conduction through a plate heated equally on both faces (half-thickness L,
+    flux q''(t) into x = 0, insulated mid-plane), no cooling; implicit finite volumes on `nodes`
+    cells. Returns the surface temperature minus the plate's mean at each t: what the surface
+    leads the bulk by."""
+    from scipy.linalg import solve_banded
+
     dx = half_thickness_m / nodes
     alpha = k / (rho * cp)
     T = np.zeros(nodes)
     out = np.zeros(t_s.size)
-    from scipy.linalg import solve_banded
     for i in range(1, t_s.size):
         dt = t_s[i] - t_s[i - 1]
         r = alpha * dt / dx**2
@@ -856,105 +895,173 @@ def slab_surface_rise(t_s: np.ndarray, flux_W_m2: np.ndarray, half_thickness_m: 
         rhs = T.copy()
         rhs[0] += flux_W_m2[i] * dt / (rho * cp * dx)
         T = solve_banded((1, 1), ab, rhs)
-        out[i] = T[0] - 0.0
+        # the surface by the half-cell extrapolation of the flux boundary
+        out[i] = T[0] + flux_W_m2[i] * dx / (2 * k) - T.mean()
     return out
 
 
 def section_limits(R: Report, E: Env) -> None:
-    R.h("5. Where the model's assumptions stop holding")
+    R.h("5. Open clutch, surface temperature, and where the model stops")
     L, d = E.lib, E.lib.dll
     D = E.cfg(E.default)
     p = L.params_from_config(D)
     n = int(p.clutch.faces)
     ri, ro, gap = float(p.clutch.r_inner_m), float(p.clutch.r_outer_m), float(p.oil.drag_gap_m)
+    flow = float(p.oil.flow_l_min)
 
-    R.h("5a. Full-film drag is an upper bound", 3)
+    R.h("5a. Open-clutch drag against speed: the rise, the peak and the fall", 3)
+    speeds = [0.0, 250.0, 500.0, 750.0, 1000.0, 1250.0, 1500.0, 2000.0, 2500.0, 3000.0, 4000.0, 5000.0, 6000.0]
+    fine = np.linspace(0.0, 6000.0, 241)
+    curves: dict[float, np.ndarray] = {}
+    films: dict[float, np.ndarray] = {}
     rows = []
-    for T_oil in (20.0, 40.0, 80.0):
+    for T_oil in (40.0, 80.0):
         eta = float(d.wc_oil_viscosity_Pa_s(C.byref(p.oil), T_oil))
-        cells = [f"{T_oil:g}", f"{eta * 1e3:.2f}"]
-        for rpm in (1000.0, 3000.0, 6000.0):
-            w = rpm * RPM
-            td = float(d.wc_drag_torque_Nm(n, eta, w, ri, ro, gap))
-            cells.append(f"{td:.2f} N m / {td * w / 1e3:.2f} kW")
-        rows.append(cells)
-    R.table(["oil [°C]", "η [mPa s]", "1000 rpm", "3000 rpm", "6000 rpm"], rows)
-    eta20 = float(d.wc_oil_viscosity_Pa_s(C.byref(p.oil), 20.0))
-    td20_6000 = float(d.wc_drag_torque_Nm(n, eta20, 6000 * RPM, ri, ro, gap)) * 6000 * RPM / 1e3
-    lin_ratio = (float(d.wc_drag_torque_Nm(n, eta20, 6000 * RPM, ri, ro, gap))
-                 / float(d.wc_drag_torque_Nm(n, eta20, 1000 * RPM, ri, ro, gap)))
-    # share of drag in an engagement: coast-down before the kiss point
-    trd = E.run(D, "step:800", 1.5)
-    open_rows = (trd["state"] == STATE_CODES["OPEN"]) & (trd["t_s"] > 0)
-    e_open = float(np.sum(trd["heat_W"][open_rows] * E.dt_s))
-    R.p(f"The model's open-clutch drag is the Couette shear of a full oil film of gap "
-        f"h = {gap * 1e3:g} mm on all {n} faces, T = n·π·η·ω·(Ro⁴−Ri⁴)/(2h). It is linear in the "
-        f"slip speed without limit (6000 rpm / 1000 rpm = {lin_ratio:.3f} in the table) and grows "
-        "without limit as the gap closes. That is the upper bound the references note names it: "
-        "it assumes the film stays whole and the plates centred. Open packs in service do not "
-        "keep a whole film at high speed (it aerates and the plates wander), which the model "
-        "does not represent — so read the high-speed, cold-oil cells as a bound, not a "
-        f"prediction (the {td20_6000:.0f} kW at 20 °C and 6000 rpm is plainly not what a real open "
-        "pack dissipates). The drag acts only while the clutch is OPEN (force 0): in the default "
-        f"engagement it adds {e_open:.1f} J before the kiss point, "
-        f"{e_open / float(trd['energy_J'][-1]) * 100:.2f} % of the {float(trd['energy_J'][-1]):.0f} J.")
+        film = C.c_float(0.0) if L.real is C.c_float else C.c_double(0.0)
+        tq, fl = [], []
+        for rpm in fine:
+            tq.append(float(d.wc_open_drag_torque_Nm(C.byref(p), eta, rpm * RPM, gap, C.byref(film))))
+            fl.append(float(film.value))
+        curves[T_oil], films[T_oil] = np.array(tq), np.array(fl)
+        for rpm in speeds:
+            i = int(round(rpm / 25.0))
+            full = float(d.wc_drag_torque_Nm(n, eta, rpm * RPM, ri, ro, gap))
+            rows.append([f"{T_oil:g}", f"{rpm:g}", fmt(curves[T_oil][i], 4), fmt(films[T_oil][i], 3),
+                         fmt(full, 4), fmt(curves[T_oil][i] * rpm * RPM, 4)])
+    R.table(["oil [°C]", "slip [rpm]", "drag [N m]", "film share of the face", "full film [N m]",
+             "drag heat [W]"], rows)
+    checks = []
+    for T_oil in (40.0, 80.0):
+        c = curves[T_oil]
+        ipk = int(np.argmax(c))
+        checks.append(R.check("drag", f"{T_oil:g} °C: peak drag within 0.5-15 N m (1 = yes)", 1.0,
+                              1.0 if 0.5 <= c[ipk] <= 15.0 else 0.0, 0.0))
+        checks.append(R.check("drag", f"{T_oil:g} °C: drag at 6000 rpm below 60 % of the peak (1 = yes)", 1.0,
+                              1.0 if c[-1] < 0.6 * c[ipk] else 0.0, 0.0))
+    c40, c80 = curves[40.0], curves[80.0]
+    pk40, pk80 = int(np.argmax(c40)), int(np.argmax(c80))
+    R.check_rows(checks, "{:.0f}")
+    fig, ax = plt.subplots(figsize=(7.0, 3.8))
+    for T_oil, style in ((40.0, "-"), (80.0, "--")):
+        ax.plot(fine, curves[T_oil], style, label=f"{T_oil:g} °C oil")
+    ax.set_xlabel("slip speed [rpm]")
+    ax.set_ylabel("open-clutch drag [N m]")
+    ax.set_title(f"default pack: {n} faces, {ri * 1e3:g}/{ro * 1e3:g} mm, gap {gap * 1e3:g} mm, "
+                 f"lube {flow:g} l/min", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    R.fig(fig, "drag_vs_speed.png", "open-clutch drag of the default pack against slip speed")
+    R.p(f"The open pack's drag is the Couette shear of the oil film, T = n·π·η·ω·(Ro⁴−Ri⁴)/(2h) for a "
+        f"full film, over the part of the face that the lube flow keeps wetted: a film spun outwards "
+        f"needs a flow that grows with the speed, so above a critical speed the supplied "
+        f"{flow:g} l/min wets only an inner ring of the face and the drag falls (the film radius of "
+        "Yuan, Liu, Hill and Zou, 'An improved hydrodynamic model for open wet transmission "
+        "clutches', J. Fluids Eng. 129 (2007), and the aeration that Iqbal et al. (2013) measured in "
+        "high-speed drag tests). The viscosity is taken at the film temperature, midway between "
+        "the plates and the oil. At 40 °C the drag peaks at "
+        f"{c40[pk40]:.2f} N m near {fine[pk40]:.0f} rpm and falls to {c40[-1]:.2f} N m "
+        f"({c40[-1] / c40[pk40] * 100:.0f} % of the peak) at 6000 rpm; at 80 °C, with the thinner oil, "
+        f"the peak is {c80[pk80]:.2f} N m near {fine[pk80]:.0f} rpm. The full-film column is the "
+        "flooded-pack limit (oil.flow_l_min at its maximum); it grows linearly without bound.")
+    R.p("What this is compared with: the shape and the order of magnitude of the drag curves in "
+        "those two papers (a rise with the shear, a peak of a few N m for a car-size pack between "
+        "about 1000 and 2000 rpm, a fall as the film breaks up). Their packs, oils and flows are "
+        "not this one's; no point-by-point comparison with their measurements is claimed, and "
+        "the critical speed here follows from the flow balance alone (no grooves, no "
+        "plate wobble, no surface tension).")
 
-    R.h("5b. The lumped temperature at high power", 3)
-    k_steel = float(p.thermal.conductivity_W_mK)
-    cp = float(p.thermal.cp_J_kgK)
-    thick = float(p.thermal.thickness_m)
-    plates = max(1, n // 2)
-    half = thick / plates / 2.0
-    alpha = k_steel / (STEEL_RHO_KG_M3 * cp)
+    R.h("5b. The open clutch at 3000 rpm slip for 600 s: the temperature a TCU sees", 3)
+    rows = []
+    for T_oil in (40.0, 80.0):
+        cfg = E.cfg(E.default, rig__type="speed_controlled", oil__temp_C=T_oil)
+        prof = parse_profile("step:0").with_constant(speed_in_rpm=3000.0, speed_out_rpm=0.0)
+        tr = E.run(cfg, prof, 600.0, every=1000)
+        end = {k: float(v[-1]) for k, v in tr.items()}
+        warn = float(np.max(tr["temp_max_C"])) >= get_float(D, "thermal.warn_C")
+        rows.append([f"{T_oil:g}", fmt(end["drag_torque_Nm"], 4), fmt(end["heat_W"], 4),
+                     fmt(end["heat_to_oil_W"], 4), fmt(end["oil_out_C"], 4), fmt(end["temp_C"], 4),
+                     fmt(end["temp_surface_C"], 4), fmt(end["temp_max_C"], 4), "yes" if warn else "no"])
+        R.check("open", f"{T_oil:g} °C oil: bulk within 15 K of the oil after 600 s (1 = yes)", 1.0,
+                1.0 if end["temp_C"] - T_oil <= 15.0 and end["temp_max_C"] - T_oil <= 15.0 and not warn else 0.0,
+                0.0)
+        R.check("open", f"{T_oil:g} °C oil: the drag heat leaves with the oil once warm", end["heat_W"],
+                end["heat_to_oil_W"], 1e-3)
+    R.table(["oil [°C]", "drag [N m]", "drag heat [W]", "heat to the oil [W]", "oil outlet [°C]",
+             "bulk [°C]", "surface [°C]", "hot spot [°C]", "warn flag"], rows)
+    R.p("Offline ECU, default.ini with a speed-controlled rig, pressure 0, 3000 rpm slip, 600 s. The "
+        "drag heat goes mostly straight into the oil (oil.drag_heat_to_plates of it into the "
+        "plates), the plates are cooled by the lube flow through the effectiveness of the flow "
+        "(NTU), and the oil's energy balance gives its outlet temperature: in the steady state all "
+        "the drag heat leaves with the oil, and the plates sit a few kelvin above it.")
+
+    R.h("5c. The surface leads the bulk during an engagement: against 1-D conduction", 3)
+    th = p.thermal
+    k_steel = float(th.conductivity_W_mK)
+    rho = float(th.steel_density_kg_m3)
+    cp = float(th.cp_J_kgK)
+    half = 0.5 * float(th.plate_thickness_m)
+    alpha = k_steel / (rho * cp)
+    f_sep = float(d.wc_heat_share_separators(C.byref(th)))
     A = float(d.wc_contact_area_m2(ri, ro))
     rows = []
-    ratios = []
-    cases = [(f"{pk:g} kPa", D, f"step:{pk:g}") for pk in (400.0, 800.0, 1600.0, 3000.0)]
-    short = E.cfg(E.default, clutch__pressure_lag_s=0.0, rig__j_in_kgm2=0.04,
-                  rig__speed_in_rpm=6000.0)
-    cases.append(("3000 kPa, no lag, J 0.04 kg m² from 6000 rpm", short, "step:3000"))
+    worst = 0.0
+    lumped = E.cfg(E.default, thermal__rings=0)
+    cases = [(f"{pk:g} kPa", lumped, f"step:{pk:g}") for pk in (400.0, 700.0, 1500.0, 3000.0)]
+    short = E.cfg(lumped, clutch__pressure_lag_s=0.0, rig__j_in_kgm2=0.04, rig__speed_in_rpm=6000.0)
+    cases.append(("3000 kPa, J 0.04 kg m² from 6000 rpm", short, "step:3000"))
+    fig, ax = plt.subplots(figsize=(7.0, 3.8))
     for label, cfg, prof in cases:
-        tr = E.run(cfg, prof, 1.5)
-        s = summarise(tr)
+        tr = E.run(cfg, prof, 1.2)
         t = tr["t_s"]
-        flux = tr["heat_W"] / (n * A)   # per face, all of it into the steel (see text)
-        surf = slab_surface_rise(t, flux, half, k_steel, STEEL_RHO_KG_M3, cp)
-        bulk = float(tr["temp_C"].max() - tr["temp_C"][0])
-        hot = float(tr["temp_max_C"].max() - tr["temp_C"][0])
+        q = f_sep * np.abs(tr["friction_torque_Nm"] * tr["slip_rpm"] * RPM) / (n * A)
+        ref_lead = slab_surface_lead(t, q, half, k_steel, rho, cp)
+        model_lead = tr["temp_surface_C"] - tr["temp_C"]
+        pk_ref, pk_model = float(ref_lead.max()), float(model_lead.max())
+        s = summarise(tr)
         fo = alpha * s.lockup_time_s / half**2
-        ratios.append(float(surf.max()) / bulk)
-        rows.append([label, fmt(s.lockup_time_s, 3), fmt(s.peak_heat_W / 1e3, 4),
-                     fmt(float(flux.max()) / 1e6, 3), fmt(fo, 3), fmt(bulk, 4), fmt(hot, 4),
-                     fmt(float(surf.max()), 4), fmt(ratios[-1], 3)])
-    R.table(["engagement (default clutch)", "lock-up [s]", "peak Q [kW]", "peak flux [MW/m²]",
-             "Fourier α·t/L²", "bulk ΔT [K]", "hot ring ΔT [K]", "surface ΔT, 1-D slab [K]",
-             "surface ÷ bulk"], rows)
-    R.check("limits", "surface/bulk rise grows as the engagement shortens (1 = yes)", 1.0,
-            1.0 if all(b > a for a, b in zip(ratios, ratios[1:])) else 0.0, 0.0)
-    lin_k, lin_rhoc = 0.2, 1.5e6   # wet paper lining: k from the references note; rho*c [est.]
-    e_ratio = math.sqrt(lin_k * lin_rhoc) / math.sqrt(k_steel * STEEL_RHO_KG_M3 * cp)
-    R.p(f"The model's temperatures are averages over the plate thickness: one lumped node, or "
-        f"radial rings each isothermal through the thickness. A 1-D transient conduction solution "
-        f"through a steel plate heated on both faces (half-thickness L = {half * 1e3:.2g} mm: "
-        f"thermal.thickness_m = {thick * 1e3:g} mm over {plates} plates; k = {k_steel:g} W/(m K), "
-        f"ρ = {STEEL_RHO_KG_M3:g} kg/m³, cp = {cp:g} J/(kg K), α = {alpha:.2e} m²/s, diffusion "
-        f"time L²/α = {half**2 / alpha * 1e3:.0f} ms), driven by the ECU's own heat trace with "
-        "cooling neglected during the engagement, shows how far the friction surface runs ahead "
-        "of that average. All the heat goes into the steel here; the lining's share would be "
-        f"about its effusivity ratio √(kρc)_lining/√(kρc)_steel = {e_ratio:.2f} (lining k = "
-        f"{lin_k:g} W/(m K) from the references note, ρc = {lin_rhoc:.1e} J/(m³ K) assumed).")
-    R.p(f"For the default clutch's normal engagements (0.2–0.5 s, Fourier number > 2) the surface "
-        f"is only {(ratios[1] - 1) * 100:.0f} % above the bulk and the lumped model is adequate. "
-        f"At 3000 kPa (Fo ≈ {alpha * float(rows[3][1]) / half**2:.1f}) the surface runs "
-        f"{(ratios[3] - 1) * 100:.0f} % ahead, and in the short high-power stop of the last row "
-        f"(Fo ≈ {float(rows[4][4]):.2g}) {ratios[4]:.1f}× the bulk rise. There the lumped or "
-        "ring temperature, and the μ(T) evaluated at it, understate the surface (flash) "
-        "temperature that drives lining and oil degradation; the bulk value remains what the "
-        "energy balance gives. A through-thickness node would be needed for such duty.")
+        err = abs(pk_model - pk_ref) / pk_ref
+        worst = max(worst, err)
+        rows.append([label, fmt(s.lockup_time_s, 3), fmt(float(q.max()) / 1e6, 3), fmt(fo, 3),
+                     fmt(pk_ref, 4), fmt(pk_model, 4), f"{err * 100:.1f} %",
+                     fmt(float(tr["temp_C"].max() - tr["temp_C"][0]), 4)])
+        if label.startswith("700"):
+            ax.plot(t, ref_lead, "-", label="1-D conduction (SciPy, 200 cells)")
+            ax.plot(t, model_lead, "--", label="model: surface − bulk")
+    R.table(["engagement (lumped)", "lock-up [s]", "peak flux [MW/m²]", "Fourier α·t/L²",
+             "peak lead, 1-D [K]", "peak lead, model [K]", "difference", "bulk rise [K]"], rows)
+    R.check("surface", "peak surface lead within 25 % of 1-D conduction (worst engagement)", 0.0, worst, 0.25,
+            "one node through the thickness: the early lead of a sudden flux is under-resolved")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("surface − bulk [K]")
+    ax.set_title("default clutch, 700 kPa step (lumped)", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    R.fig(fig, "surface_lead.png", "surface lead over the bulk: model against 1-D conduction")
+    R.p(f"The model's surface temperature is the bulk of the separators plus a lead that follows "
+        f"q·L/(3k) (the parabolic profile of a plate of half-thickness L heated on both faces) with the "
+        f"slab's slowest time constant L²/(π²α); the reference solves the same plate's transient "
+        f"conduction with 200 cells (L = {half * 1e3:.2g} mm, k = {k_steel:g} W/(m K), ρ = {rho:g} kg/m³, "
+        f"cp = {cp:g} J/(kg K)), driven by the model's own friction heat, of which the separators take "
+        f"the effusivity share {f_sep:.3f}. Both are differences to the plate's mean, so cooling "
+        f"(slow against the engagement) drops out. The worst peak difference over these engagements "
+        f"is {worst * 100:.0f} %: one node is a lag, where the real surface responds to a sudden flux "
+        "as √t at first.")
 
-    R.h("5c. Other assumptions, stated", 3)
+    R.h("5d. What has not been compared with measured data", 3)
+    R.p("- No figure in this report is a comparison with a measurement of a real clutch. The checks "
+        "compare the model with closed forms, with an independent SciPy integration of the same "
+        "equations, and with 1-D conduction; the drag curve is compared with the shape the "
+        "literature reports, not with its data.")
+    R.p("- The default parameters (lining, oil, geometry, flows, heat-transfer coefficients) are "
+        "typical values from the literature and handbooks, not measured on one clutch: fit them "
+        "to bench logs before trusting absolute temperatures.")
     R.p("- Uniform wear or uniform pressure are the two limits of the real pressure distribution; "
-        "the real one depends on plate stiffness and thermal distortion, and moves between them.")
+        "the real one depends on plate stiffness and thermal distortion, and moves between them. "
+        "Under uniform wear the contact pressure falls as 1/r, the heat flux p·v per area is the "
+        "same at every radius, and the rings stay flat (no hot spot): that is why the default, a "
+        "new clutch, is uniform pressure, where the outer rings run hotter.")
     R.p("- μ depends only on sliding speed and temperature (and the table model); pressure "
         "dependence, groove patterns, running-in and the ageing of the ATF are not modelled.")
     R.p("- The Hersey-number regime is a label with fixed thresholds; it does not change μ.")
