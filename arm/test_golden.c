@@ -167,6 +167,44 @@ static void clutch_lumped_open(void)
     (void)wc_clutch_step(&probe_clutch, &in, &probe_out);
 }
 
+/* The inverse model on a warm pack: its worst case over targets from 0 to beyond the capacity (the
+ * clamped branch included), each target averaged over a few calls for the tick resolution. */
+static float inverse_target_Nm;
+static float inverse_speed_out_rpm;
+static float inverse_p_kPa;
+
+static void inverse_once(void)
+{
+    (void)wc_pressure_for_torque(&probe_clutch, 0, inverse_target_Nm, 2000.0f, inverse_speed_out_rpm,
+                                 &inverse_p_kPa);
+}
+
+static void report_inverse_instructions(int rings, int locked)
+{
+    wc_params_default(&probe_params);
+    probe_params.thermal.rings = rings;
+    if (wc_clutch_init(&probe_clutch, &probe_params, 0.001f, 0) != WC_OK) {
+        sh_write0("instruction probe: init failed\n");
+        return;
+    }
+    inverse_speed_out_rpm = locked ? 2000.0f : 500.0f;
+    wc_clutch_in_t in = {500.0f, 2000.0f, inverse_speed_out_rpm, 80.0f};
+    for (int k = 0; k < 300; ++k) { /* filled and warm */
+        (void)wc_clutch_step(&probe_clutch, &in, &probe_out);
+    }
+    float worst = 0.0f;
+    for (int k = 0; k <= 40; ++k) {
+        inverse_target_Nm = 40.0f * (float)k; /* 0 .. 1600 N m, past the default's capacity */
+        const float ins = instructions_per_call(inverse_once, 50u);
+        worst = ins > worst ? ins : worst;
+    }
+    sh_write0(rings ? "arm_inverse_instructions_rings16_" : "arm_inverse_instructions_lumped_");
+    sh_write0(locked ? "lock" : "slip");
+    sh_write0(": ");
+    sh_write_u32((uint32_t)(worst + 0.5f));
+    sh_write0("  (Cortex-M4F Thumb-2 -Os, wc_pressure_for_torque, worst over 0..1600 N m, qemu -icount)\n");
+}
+
 static void report_target_instructions(void)
 {
     SYST_RVR = 0xFFFFFFu;
@@ -208,6 +246,10 @@ static void report_target_instructions(void)
         sh_write_u32((uint32_t)(ins + 0.5f));
         sh_write0("  (Cortex-M4F Thumb-2 -Os, wc_clutch_step, qemu -icount)\n");
     }
+    report_inverse_instructions(0, 0);
+    report_inverse_instructions(0, 1);
+    report_inverse_instructions(16, 0);
+    report_inverse_instructions(16, 1);
 }
 
 int main(void);

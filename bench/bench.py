@@ -111,7 +111,7 @@ def bench_arm(args):
         return
     with open(args.arm_log, encoding='utf-8') as fh:
         for line in fh:
-            if line.startswith('arm_step_instructions'):
+            if line.startswith(('arm_step_instructions', 'arm_inverse_instructions')):
                 key, _, val = line.partition(':')
                 emit(key.strip(), val.strip())
 

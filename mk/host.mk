@@ -1,4 +1,4 @@
-# Host Python package and CLI `wetclutch` (HOST engineer).
+# Host Python package and CLI `wetclutch`.
 #   make test-py   pytest of host/ (fake ECU on python-can's virtual bus and a socketcand bridge;
 #                  no real CAN needed). host/tests/studies runs in test-studies.
 .PHONY: test-py

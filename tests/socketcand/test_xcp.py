@@ -266,7 +266,7 @@ def test_random_xcp_packets_are_all_counted_or_answered_and_the_status_period_ho
     # Below the socketcand server's fair share (SCD_RX_PER_SERVICE = 16 elements per 1 ms step,
     # bus_socketcand.c), so every packet is handed to the slave before the summary is read.
     n_packets, batch, rate = 60_000, 40, 10_000
-    rng = random.Random(20261216)
+    rng = random.Random(7310)
     pkts = [bytes([0xFF, 0]) if i % 50 == 0 else random_packet(rng) for i in range(n_packets)]
     # Raw socketcand `< send >` elements in batches (python-can sends one per call: too slow for
     # 10^5 here); a reader thread takes everything the ECU sends back on the same connection.
