@@ -265,7 +265,7 @@ def random_packet(rng: random.Random) -> bytes:
 def test_random_xcp_packets_are_all_counted_or_answered_and_the_status_period_holds(tmp_path):
     # Below the socketcand server's fair share (SCD_RX_PER_SERVICE = 16 elements per 1 ms step,
     # bus_socketcand.c), so every packet is handed to the slave before the summary is read.
-    n_packets, batch, rate = 60_000, 40, 10_000
+    n_packets, batch, rate = 100_000, 40, 10_000
     rng = random.Random(7310)
     pkts = [bytes([0xFF, 0]) if i % 50 == 0 else random_packet(rng) for i in range(n_packets)]
     # Raw socketcand `< send >` elements in batches (python-can sends one per call: too slow for
