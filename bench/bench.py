@@ -10,7 +10,8 @@
   speedup_vs_python     the same engagement in the Python reference (wetclutch.reference's
                         fixed-step loop: NumPy/SciPy, double, written from the equations) vs the C
                         library, time per engagement; agreement_* are the relative differences of
-                        the engagement's results
+                        the engagement's results. Both run the paper's model inside the full one
+                        (the terms the reference does not model at wetclutch.reference.REDUCED)
   rt_lateness_*         wetclutch-ecu on the socketcand backend for --rt-seconds at 1 ms, driven by a
                         python-can client; wake-up lateness from bench/rt_probe.so (LD_PRELOAD),
                         overruns and worst lateness from the ECU's own DiagRt frame. The same probe on
@@ -161,9 +162,12 @@ def kv(text):
 
 
 def bench_python(args):
+    from wetclutch.reference import reduced_terms
+
     py = sys.executable
     for rings, name in ((8, 'default'), (0, 'lumped')):
-        c = subprocess.run([args.bench, 'engage', str(rings), str(args.pressure), str(args.t_end), '200'],
+        over = [f'{k}={v!r}' for k, v in reduced_terms(rings).items()]
+        c = subprocess.run([args.bench, 'engage', str(rings), str(args.pressure), str(args.t_end), '200', *over],
                            check=True, capture_output=True, text=True).stdout
         p = subprocess.run([py, '-m', 'wetclutch.reference', 'engage', '--config', args.config,
                             '--rings', str(rings), '--pressure-kPa', str(args.pressure), '--t-end-s', str(args.t_end),

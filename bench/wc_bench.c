@@ -7,10 +7,11 @@
  *                                     (wc_engage_step through a whole inertia-stop engagement), inverse_slip,
  *                                     inverse_lock (wc_pressure_for_torque on a warm, slipping or locked state,
  *                                     the target torque changing every call).
- *   wc_bench engage RINGS P_kPa T_END_S REPEAT
- *                                     the reference engagement (default parameters, inertia_stop rig,
- *                                     P_kPa step at 20 ms, dt 1 ms), timed over REPEAT runs; prints
- *                                     `c_<key>: value` lines matching bench/ref_engage.py.
+ *   wc_bench engage RINGS P_kPa T_END_S REPEAT [SECTION.KEY=VALUE ...]
+ *                                     the reference engagement (default parameters with the given
+ *                                     real-valued overrides, inertia_stop rig, P_kPa step at 20 ms,
+ *                                     dt 1 ms), timed over REPEAT runs; prints `c_<key>: value` lines
+ *                                     matching `python -m wetclutch.reference engage`.
  * Parameters: wc_params_default() (mirrored by firmware_sim/config/default.ini), with thermal.rings
  * overridden by RINGS (0 = lumped). */
 #define _POSIX_C_SOURCE 200809L
@@ -32,7 +33,7 @@ static double now_s(void)
 static int usage(void)
 {
     fprintf(stderr, "usage: wc_bench count open|slip|lock|slip_oil|engage_step|inverse_slip|inverse_lock RINGS N\n"
-                    "       wc_bench engage RINGS P_kPa T_END_S REPEAT\n");
+                    "       wc_bench engage RINGS P_kPa T_END_S REPEAT [SECTION.KEY=VALUE ...]\n");
     return 2;
 }
 
@@ -144,11 +145,37 @@ static int engage_once(const wc_params_t *p, const wc_rig_params_t *r, float p_k
     return 0;
 }
 
-static int engage(int rings, float p_kpa, double t_end_s, int repeat)
+/* SECTION.KEY=VALUE onto a real-valued parameter of p, through the library's table (name, range). */
+static int set_param(wc_params_t *p, const char *text)
+{
+    char sec[32], key[64];
+    double v = 0.0;
+    char tail = 0;
+    wc_param_info_t info;
+    if (sscanf(text, "%31[^.].%63[^=]=%lf%c", sec, key, &v, &tail) != 3) {
+        fprintf(stderr, "wc_bench: bad override '%s' (SECTION.KEY=VALUE)\n", text);
+        return 0;
+    }
+    const wc_field_t f = wc_param_find(sec, key);
+    if (f == WC_FIELD_NONE || wc_param_info(f, &info) != WC_OK || info.kind != WC_PARAM_REAL ||
+        info.group != WC_GROUP_PARAMS || wc_param_check(f, (wc_real_t)v) != WC_OK) {
+        fprintf(stderr, "wc_bench: '%s': not a real-valued model parameter within its range\n", text);
+        return 0;
+    }
+    memcpy((char *)p + info.offset, &(wc_real_t){(wc_real_t)v}, sizeof(wc_real_t));
+    return 1;
+}
+
+static int engage(int rings, float p_kpa, double t_end_s, int repeat, int n_over, char **over)
 {
     wc_params_t p;
     wc_params_default(&p);
     p.thermal.rings = rings;
+    for (int i = 0; i < n_over; ++i) {
+        if (!set_param(&p, over[i])) {
+            return 2;
+        }
+    }
     wc_rig_params_t r;
     wc_rig_params_default(&r);
     const long n = lround(t_end_s / 0.001);
@@ -204,12 +231,12 @@ int main(int argc, char **argv)
         }
         return count(argv[2], (int)rings, n);
     }
-    if (argc == 6 && strcmp(argv[1], "engage") == 0) {
+    if (argc >= 6 && strcmp(argv[1], "engage") == 0) {
         if (!arg_long(argv[2], 0, WC_MAX_RINGS, &rings) || !arg_double(argv[3], 0.0, 3000.0, &p_kpa) ||
             !arg_double(argv[4], 0.001, 3600.0, &t_end) || !arg_long(argv[5], 1, 100000L, &repeat)) {
             return 2;
         }
-        return engage((int)rings, (float)p_kpa, t_end, (int)repeat);
+        return engage((int)rings, (float)p_kpa, t_end, (int)repeat, argc - 6, argv + 6);
     }
     return usage();
 }

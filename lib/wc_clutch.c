@@ -11,7 +11,11 @@ static void wc__derive(wc_clutch_t *s, const wc_params_t *p) {
     k->lag_decay = wc__lag_decay(s->dt_s, c->pressure_lag_s);
     k->cent_N_s2 = wc__centrifugal_coef(p);
     k->mu_cut = wc__stribeck_cut(&p->friction);
-    k->qfull_coef_m = wc__drag_qfull_coef(p);
+    wc__drag_k_t dk;
+    wc__drag_derive(p, &dk);
+    k->qfull_coef_m = dk.qfull_coef_m;
+    k->drag_supply_m3_s = dk.supply_m3_s;
+    k->drag_scale = dk.scale;
     wc__thermal_derive(p, s->dt_s, k);
 #if WC_RADIAL
     wc__rings_derive(c, p->thermal.rings, &s->rings);

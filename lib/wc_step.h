@@ -137,7 +137,8 @@ static inline wc_real_t wc__drag_step(const wc_clutch_t *s, wc_real_t force_N, w
     const wc_real_t gap = (s->stroke_m > WC_R(0.0))
                               ? h0 - (h0 - p->oil.drag_gap_min_m) * s->stroke_m / p->clutch.stroke_m
                               : h0;
-    return wc__drag_c_Nms(p, s->k.qfull_coef_m, gap, eta, omega_rad_s, film);
+    const wc__drag_k_t dk = {s->k.qfull_coef_m, s->k.drag_supply_m3_s, s->k.drag_scale};
+    return wc__drag_c_Nms(p, &dk, gap, eta, omega_rad_s, film);
 }
 
 // Heat of the step into the thermal model: friction ring_Nm[i] * scale_rad_s (split between separators
@@ -157,7 +158,7 @@ static inline wc_real_t wc__heat(wc_clutch_t *s, const wc_real_t *ring_Nm, wc_re
     }
 #endif
     const wc_real_t fric = ring_Nm[0] * scale_rad_s;
-    wc__thermal_lumped(p, k, s->dt_s, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
+    wc__thermal_lumped(k, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
                        (WC_R(1.0) - k->f_sep) * fric, ua, WC_R(0.0));
     s->lead_K[0] += k->lead_alpha * (k->lead_K_W * k->f_sep * fric - s->lead_K[0]);
     t->bulk = s->rise_K[0];

@@ -42,17 +42,6 @@ from wetclutch.studies.trace import STATE_CODES, summarise  # noqa: E402
 RPM = 2.0 * math.pi / 60.0
 LOCKED = STATE_CODES["LOCKED"]
 SLIPPING = STATE_CODES["SLIPPING"]
-# The paper's model inside the full one: an ideal actuator after the kiss point (no fill stroke, the
-# centrifugal pressure balanced), one thermal mass (no heat into the friction plates' cores), a fixed
-# h*A (no lube-flow or slip term), a flooded pack (full-film drag, all its heat into the plates) and
-# surface = bulk. The closed forms of sections 2-4 hold for it; the added terms are checked in
-# section 5 and in the C tests (tests/lib).
-CLASSIC: dict[str, object] = {
-    "clutch__stroke_m": 0.0, "clutch__dam_fraction": 1.0,
-    "thermal__lining_rho_cp_J_m3K": 0.0, "thermal__lining_k_W_mK": 0.0,
-    "thermal__h_flow_W_m2K": 0.0, "thermal__h_slip_W_m2K": 0.0, "thermal__plate_thickness_m": 0.0,
-    "oil__flow_l_min": 1.0e6, "oil__drag_heat_to_plates": 1.0,
-}
 ROUNDINGS_PER_STEP = 4     # roundings of a temperature per step (update + tridiagonal solve)
 
 
@@ -154,13 +143,12 @@ class Env:
         return c
 
     def classic(self, base: configparser.ConfigParser, **over: object) -> configparser.ConfigParser:
-        """``base`` as the paper's model: the terms added for a transmission controller switched
-        off (see CLASSIC), then ``over``. Rings >= 2 keep the plate thickness they need; the
-        surface then leads the bulk, which moves mu(T) but not the heat balance."""
-        terms: dict[str, object] = dict(CLASSIC)
-        if int(float(str(over.get("thermal__rings", get_str(base, "thermal.rings"))))) >= 2:
-            terms.pop("thermal__plate_thickness_m")
-        return self.cfg(base, **{**terms, **over})
+        """``base`` with ``over``, as the paper's model: the terms added for a transmission
+        controller at the values where the full model reduces to the reference
+        (wetclutch.reference.REDUCED: an ideal actuator after the kiss point, one thermal mass, a
+        fixed h*A, a flooded pack, surface = bulk). The closed forms of sections 2-4 hold for it;
+        the added terms are checked in section 5 and in the C tests (tests/lib)."""
+        return ref.reduced(self.cfg(base, **over))
 
     def run(self, cfg: configparser.ConfigParser, profile: str | Profile, duration_s: float,
             every: int = 1) -> dict[str, np.ndarray]:
@@ -739,18 +727,17 @@ def section_reference(R: Report, E: Env) -> None:
         "model (rings = 0) is compared, on default.ini as the paper's model (the terms of section 5 "
         "switched off, as in section 2); the ECU runs at the default step in float.")
     P = E.paper
-    D = E.classic(E.default)
     cases = [
         ("E1 paper example, constant μ", E.cfg(P, thermal__rings=0), "step:400", 1.5),
         ("E2 paper example, linear_temp μ, cooling", E.cfg(
             P, thermal__rings=0, friction__model="linear_temp", friction__k_per_C=0.003,
             friction__t_ref_C=40.0, friction__mu_min=0.02), "step:400", 2.0),
-        ("E3 default: Stribeck, lag, kiss point, drag", E.cfg(D, thermal__rings=0),
+        ("E3 default: Stribeck, lag, kiss point, drag", E.classic(E.default, thermal__rings=0),
          "step:800", 1.5),
-        ("E4 default, falling μ-v, ramp 0→1000 kPa in 0.3 s", E.cfg(
-            D, thermal__rings=0, friction__mu_static=0.15, friction__mu_kinetic=0.10,
+        ("E4 default, falling μ-v, ramp 0→1000 kPa in 0.3 s", E.classic(
+            E.default, thermal__rings=0, friction__mu_static=0.15, friction__mu_kinetic=0.10,
             friction__viscous_s_per_m=0.0), "ramp:1000:0.3", 1.5),
-        ("E5 default, two_inertia rig", E.cfg(D, thermal__rings=0, rig__type="two_inertia"),
+        ("E5 default, two_inertia rig", E.classic(E.default, thermal__rings=0, rig__type="two_inertia"),
          "step:700", 1.5),
     ]
     rows = []
@@ -784,10 +771,10 @@ def section_reference(R: Report, E: Env) -> None:
                 dT, dw]
         worst = max(worst, max(errs))
         rows.append([name] + [f"{x:.1e}" for x in errs])
-        # The pressure of each step is the one reached at its end, so the apply leads the
-        # continuous one by up to half a step: the lock-up time's first-order error is bounded by
-        # (dt/2)/t_lock (section 4's convergence study shows the order), at least 3e-3.
-        tol_lock = max(3e-3, 0.5 * E.dt_s / rr.lockup_time_s)
+        # The pressure of each step is the one the actuator reached at its end, so the apply
+        # leads the continuous one by up to one step: a first-order error of the lock-up time
+        # bounded by dt/t_lock (at least 3e-3). 4a shows the order: it halves with dt.
+        tol_lock = max(3e-3, E.dt_s / rr.lockup_time_s)
         # A peak sampled once per step is resolved to the torque change of one step; a falling
         # lining peaks at lock-up, where the torque rises fastest: at least 2e-2.
         tq_slip = np.abs(tr["torque_Nm"][slipping])
@@ -829,7 +816,7 @@ def section_reference(R: Report, E: Env) -> None:
 
     # convergence in dt
     R.h("4a. Convergence with the step size", 3)
-    cfg_b = E.cfg(D, thermal__rings=0)
+    cfg_b = E.classic(E.default, thermal__rings=0)
     prof = parse_profile("step:800")
     rp = ref_params(cfg_b)
     rr = ref.simulate(rp, *profile_arrays(prof), 1.0, sample_dt_s=1e-4)

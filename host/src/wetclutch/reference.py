@@ -31,6 +31,12 @@ Rings (step_engagement): equal-width rings, each at its own sliding speed and te
 torque n sum 2 pi r^2 p(r) mu(r) dr, heat by ring in proportion to its torque (open: to its
 drag share), mass and cooling area by ring area, radial conduction k (2 pi r t) dT/dr.
 SciPy is imported when an integration runs; the rest needs NumPy only.
+
+What the reference does not model (REDUCED): the fill stroke, the centrifugal piston pressure, the
+heat into the friction plates' cores, the surface lead over the bulk, cooling by lube flow and
+slip, and the partly filled film of an open pack. The full model reduces to the reference when
+those terms take the values in REDUCED; ``params_from_config`` refuses a config where they do not
+(``reduced()`` gives the config with them set).
 """
 from __future__ import annotations
 
@@ -45,6 +51,17 @@ from typing import Any, Callable, Optional, Sequence
 import numpy as np
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
+
+#: "section.key" -> the value at which the full model reduces to this reference: no stroke to fill,
+#: the centrifugal pressure balanced, one thermal mass, a fixed h*A, a flooded pack (full-film drag,
+#: all its heat into the plates), surface = bulk. plate_thickness_m is the radial conduction's
+#: thickness where rings >= 2 (the reference then has no surface lead: its mu(T) is at the bulk).
+REDUCED: dict[str, float] = {
+    "clutch.stroke_m": 0.0, "clutch.dam_fraction": 1.0,
+    "thermal.lining_rho_cp_J_m3K": 0.0, "thermal.lining_k_W_mK": 0.0,
+    "thermal.h_flow_W_m2K": 0.0, "thermal.h_slip_W_m2K": 0.0, "thermal.plate_thickness_m": 0.0,
+    "oil.flow_l_min": 1.0e6, "oil.drag_heat_to_plates": 1.0,
+}
 Array = np.ndarray[Any, np.dtype[np.float64]]
 
 
@@ -145,49 +162,89 @@ class Params:
                 * (self.r_outer_m**4 - self.r_inner_m**4) / (2.0 * self.drag_gap_m))
 
 
-def _f(cfg: configparser.ConfigParser, sec: str, key: str, default: float) -> float:
-    if cfg.has_option(sec, key):
-        return float(cfg.get(sec, key))
-    return default
+def reduced_terms(rings: int) -> dict[str, float]:
+    """REDUCED for a thermal model of ``rings`` rings (rings >= 2 keep their plate thickness)."""
+    return {k: v for k, v in REDUCED.items() if not (rings >= 2 and k == "thermal.plate_thickness_m")}
+
+
+def reduced(cfg: configparser.ConfigParser, rings: Optional[int] = None) -> configparser.ConfigParser:
+    """A copy of ``cfg`` with the terms the reference does not model set to REDUCED (for the
+    thermal model of ``rings`` rings, default the config's)."""
+    from . import ecuconfig
+
+    out = ecuconfig.new_parser()
+    out.read_dict({s: dict(cfg.items(s)) for s in cfg.sections()})
+    n = int(ecuconfig.values(cfg)["thermal"]["rings"]) if rings is None else rings   # type: ignore[arg-type]
+    for name, value in reduced_terms(n).items():
+        sec, key = name.split(".")
+        if not out.has_section(sec):
+            out.add_section(sec)
+        out.set(sec, key, repr(value))
+    if rings is not None:
+        out.set("thermal", "rings", str(rings))
+    return out
 
 
 def params_from_config(cfg: configparser.ConfigParser) -> Params:
-    """The reference's parameters from an ECU INI file as wetclutch.ecuconfig reads it."""
-    def g(s: str, k: str, d: Optional[str] = None) -> Any:
-        return cfg.get(s, k).strip() if cfg.has_option(s, k) else d
+    """The reference's parameters from an ECU INI file: the file's values, else the parameter
+    table's defaults (wetclutch.ecuconfig, checked as the ECU checks them). A config that uses a
+    term the reference does not model (REDUCED) is refused, naming the keys."""
+    from . import ecuconfig
+
+    v = ecuconfig.values(cfg)
+    c, fr, th, oil, rig = v["clutch"], v["friction"], v["thermal"], v["oil"], v["rig"]
+    terms = reduced_terms(int(th["rings"]))   # type: ignore[arg-type]
+    if float(oil["drag_gap_m"]) == 0.0:   # type: ignore[arg-type]
+        del terms["oil.drag_heat_to_plates"]   # no drag, no drag heat to share
+    beyond = [f"{k} = {v[k.split('.')[0]][k.split('.')[1]]!r} (reduces at {want!r})"
+              for k, want in terms.items()
+              if float(v[k.split(".")[0]][k.split(".")[1]]) != want]   # type: ignore[arg-type]
+    if beyond:
+        raise ecuconfig.ConfigReadError("the reference does not model " + ", ".join(beyond)
+                                        + ": use wetclutch.reference.reduced(cfg)")
+
+    def num(sec: dict[str, Any], key: str) -> float:
+        return float(sec[key])
+
+    def whole(sec: dict[str, Any], key: str) -> int:
+        return int(sec[key])
 
     return Params(
-        faces=int(g("clutch", "faces")),
-        r_inner_m=float(g("clutch", "r_inner_m")),
-        r_outer_m=float(g("clutch", "r_outer_m")),
-        pressure_law=g("clutch", "pressure_law", "uniform_wear"),
-        piston_area_m2=_f(cfg, "clutch", "piston_area_m2", 0.01),
-        spring_force_N=_f(cfg, "clutch", "spring_force_N", 0.0),
-        pressure_lag_s=_f(cfg, "clutch", "pressure_lag_s", 0.0),
-        model=g("friction", "model", "constant"),
-        mu0=_f(cfg, "friction", "mu0", 0.1),
-        k_per_C=_f(cfg, "friction", "k_per_C", 0.0),
-        t_ref_C=_f(cfg, "friction", "t_ref_C", 0.0),
-        mu_min=_f(cfg, "friction", "mu_min", 0.0),
-        mu_static=_f(cfg, "friction", "mu_static", 0.1),
-        mu_kinetic=_f(cfg, "friction", "mu_kinetic", 0.1),
-        v_stribeck_m_s=_f(cfg, "friction", "v_stribeck_m_s", 1.0),
-        delta=_f(cfg, "friction", "delta", 1.0),
-        viscous_s_per_m=_f(cfg, "friction", "viscous_s_per_m", 0.0),
-        mass_kg=_f(cfg, "thermal", "mass_kg", 1.0),
-        cp_J_kgK=_f(cfg, "thermal", "cp_J_kgK", 460.0),
-        h_W_m2K=_f(cfg, "thermal", "h_W_m2K", 0.0),
-        cool_area_m2=_f(cfg, "thermal", "cool_area_m2", 0.0),
-        oil_temp_C=_f(cfg, "oil", "temp_C", 40.0),
-        drag_gap_m=_f(cfg, "oil", "drag_gap_m", 0.0),
-        rig=g("rig", "type", "inertia_stop"),
-        j_in_kgm2=_f(cfg, "rig", "j_in_kgm2", 0.1),
-        j_out_kgm2=_f(cfg, "rig", "j_out_kgm2", 0.1),
-        speed_in_rpm=_f(cfg, "rig", "speed_in_rpm", 0.0),
-        rings=int(_f(cfg, "thermal", "rings", 0)),
-        conductivity_W_mK=_f(cfg, "thermal", "conductivity_W_mK", 45.0),
-        thickness_m=_f(cfg, "thermal", "thickness_m", 0.008),
-        dt_s=_f(cfg, "sim", "dt_s", 0.001),
+        faces=whole(c, "faces"),
+        r_inner_m=num(c, "r_inner_m"),
+        r_outer_m=num(c, "r_outer_m"),
+        pressure_law=str(c["pressure_law"]),
+        piston_area_m2=num(c, "piston_area_m2"),
+        spring_force_N=num(c, "spring_force_N"),
+        pressure_lag_s=num(c, "pressure_lag_s"),
+        model=str(fr["model"]),
+        mu0=num(fr, "mu0"),
+        k_per_C=num(fr, "k_per_C"),
+        t_ref_C=num(fr, "t_ref_C"),
+        mu_min=num(fr, "mu_min"),
+        mu_static=num(fr, "mu_static"),
+        mu_kinetic=num(fr, "mu_kinetic"),
+        v_stribeck_m_s=num(fr, "v_stribeck_m_s"),
+        delta=num(fr, "delta"),
+        viscous_s_per_m=num(fr, "viscous_s_per_m"),
+        mass_kg=num(th, "mass_kg"),
+        cp_J_kgK=num(th, "cp_J_kgK"),
+        h_W_m2K=num(th, "h_W_m2K"),
+        cool_area_m2=num(th, "cool_area_m2"),
+        oil_temp_C=num(oil, "temp_C"),
+        drag_gap_m=num(oil, "drag_gap_m"),
+        walther_A=num(oil, "walther_a"),
+        walther_B=num(oil, "walther_b"),
+        oil_density_kg_m3=num(oil, "density_kg_m3"),
+        rig=str(rig["type"]),
+        j_in_kgm2=num(rig, "j_in_kgm2"),
+        j_out_kgm2=num(rig, "j_out_kgm2"),
+        speed_in_rpm=num(rig, "speed_in_rpm"),
+        rings=whole(th, "rings"),
+        conductivity_W_mK=num(th, "conductivity_W_mK"),
+        # the steel between two rings: faces/2 separator plates of plate_thickness_m
+        thickness_m=whole(c, "faces") * num(th, "plate_thickness_m") / 2.0,
+        dt_s=num(v["sim"], "dt_s"),
     )
 
 
@@ -531,10 +588,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     e.add_argument("--repeat", type=int, default=1, help="runs; the best time is reported")
     e.add_argument("--prefix", default="py_", help="prefix of the printed keys")
     args = ap.parse_args(argv)
+    from . import ecuconfig
     from .ecuconfig import ConfigReadError
 
     try:
-        p = read_params(args.config)
+        cfg = ecuconfig.read(args.config)
+        # the terms beyond the reference switched off, as the benchmark's C run does
+        p = params_from_config(reduced(cfg, args.rings))
     except ConfigReadError as exc:
         print(f"wetclutch.reference: error: {exc}", file=sys.stderr)
         return 2
