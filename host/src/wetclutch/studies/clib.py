@@ -171,6 +171,43 @@ class Lib:
             fn = getattr(d, name)
             fn.restype = res
             fn.argtypes = args
+        self.has_replay = hasattr(d, "wc_py_replay")
+        if self.has_replay:
+            D, Z = C.POINTER(C.c_double), C.POINTER(C.c_size_t)
+            d.wc_py_replay.restype = C.c_int
+            d.wc_py_replay.argtypes = [P, C.c_double, C.c_size_t, D, C.c_size_t, Z, C.c_int,
+                                       C.POINTER(C.c_int), D, C.POINTER(C.c_int), Z]
+        self.output_index = {o.name: i for i, o in enumerate(self.table.outputs)}
+
+    # ------------------------------------------------------------------ replay of logged inputs
+
+    def replay(self, params, dt_s: float, inputs, record, fields):  # type: ignore[no-untyped-def]
+        """Steps a fresh clutch state (pack at params.oil.temp_C) over ``inputs`` (n x 4 float64:
+        pressure_kPa, speed_in_rpm, speed_out_rpm, oil_temp_C, one row per step of dt_s) in one C
+        call (validation/clib_shim.c) and returns the outputs ``fields`` (names of wc_out_t) at the
+        ascending step indices ``record``, as a len(record) x len(fields) float64 array, and the
+        number of steps whose inputs the library clamped or replaced."""
+        import numpy as np
+
+        if not self.has_replay:
+            raise StudyError(f"{self.path} lacks wc_py_replay: rebuild it with `make pylib`")
+        inp = np.ascontiguousarray(inputs, dtype=np.float64)
+        rec = np.ascontiguousarray(record, dtype=np.uintp)
+        try:
+            idx = np.array([self.output_index[f] for f in fields], dtype=np.intc)
+        except KeyError as exc:
+            raise StudyError(f"no output {exc.args[0]!r} in the library's output table") from None
+        out = np.empty((len(rec), len(idx)), dtype=np.float64)
+        bad, faults = C.c_int(0), C.c_size_t(0)
+        D, Z = C.POINTER(C.c_double), C.POINTER(C.c_size_t)
+        st = self.dll.wc_py_replay(C.byref(params), float(dt_s), inp.shape[0], inp.ctypes.data_as(D),
+                                   len(rec), rec.ctypes.data_as(Z), len(idx),
+                                   idx.ctypes.data_as(C.POINTER(C.c_int)), out.ctypes.data_as(D),
+                                   C.byref(bad), C.byref(faults))
+        if st != 0:
+            what = self.dll.wc_field_name(bad.value).decode() if bad.value else "replay arguments"
+            raise StudyError(f"replay: {what} ({self.dll.wc_status_str(st).decode()})")
+        return out, int(faults.value)
 
     # ------------------------------------------------------------------ parameters from an INI
 

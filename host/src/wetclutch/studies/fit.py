@@ -1,0 +1,505 @@
+"""Identifying model parameters from logged engagements (``wetclutch fit``).
+
+The logged inputs (pressure, both speeds, oil temperature) are replayed through the real C library
+(its clutch-only step, the one a TCU runs with measured speeds) in one call per log
+(``wc_py_replay`` of validation/clib_shim.c), and the chosen free parameters are moved by
+``scipy.optimize.least_squares`` within the parameter table's ranges until the replayed torque and
+bulk plate temperature match the logged ones.
+
+What the estimates are worth comes from the Jacobian at the solution: with the residuals weighted
+by each channel's noise (estimated from the residuals themselves, robustly), the covariance is
+(J^T J)^-1 and a 95 % interval is 1.96 standard errors. A parameter the logs do not determine (say
+the temperature coefficient of mu from engagements that all run at one oil temperature) shows as an
+interval wider than half its value or a singular Jacobian: it is reported as not identifiable
+rather than given a number that means nothing.
+
+Replay grid: the model step is the config's ``sim.dt_s``. Step k, ending at t0 + k dt, takes the
+pressure sample held at its end (commands are held until the next one), the speeds interpolated at
+its start (the library's torque is that of the slip at the start of a step, as the ECU's is) and the
+oil temperature interpolated at its end; a logged sample is compared with the step that ends
+nearest to it. A dropped frame widens the gap between two samples and removes one comparison. Torque
+is compared only while the logged clutch slips clearly (|slip| above 1.5 x clutch.lock_slip_rpm, not
+LOCKED): a locked clutch's torque is the drivetrain's, not the clutch model's.
+"""
+from __future__ import annotations
+
+import configparser
+import io
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .. import ecuconfig, paramtable
+from .common import StudyError, copy_config, get_float, load_config, set_value, split_key
+from .fitdata import Log, read_log
+
+LOSSES = ("linear", "soft_l1", "huber", "cauchy")
+#: the 95 % two-sided normal quantile
+Z95 = 1.959963984540054
+#: a parameter whose 95 % half-width exceeds this fraction of |estimate| is not identifiable
+IDENT_REL_HALF_WIDTH = 0.5
+#: residual channels: the output of the library compared with a logged quantity
+CHANNELS = ("torque", "temp")
+#: finite-difference step, relative to the scaled parameter: the library computes in float, as the
+#: ECU does (their replays agree to the bit, where a double build would cross the fill's kiss point
+#: a step apart), so the step must stand well above float's seven digits
+DIFF_STEP = 1e-4
+_OUT_FIELDS = ("torque_Nm", "temp_C", "temp_surface_C", "sliding_speed_m_s", "mu", "state")
+
+
+# ------------------------------------------------------------------------------ free parameters
+
+def free_params(names: Sequence[str], tbl: paramtable.Table | None = None) -> list[paramtable.Param]:
+    """The table rows of the free parameters: real-valued parameters of the library's model."""
+    tbl = tbl or paramtable.table()
+    out: list[paramtable.Param] = []
+    for name in names:
+        split_key(name)
+        try:
+            p = tbl.get(name)
+        except KeyError:
+            raise StudyError(f"unknown parameter '{name}' (the keys of firmware_sim/README.md, "
+                             "e.g. friction.mu_kinetic)") from None
+        if p.scope != "library" or p.struct != "params" or p.type != "real":
+            raise StudyError(f"{name} cannot be fitted: only real-valued clutch-model parameters "
+                             "(sections clutch, friction, thermal, oil, wear) can")
+        if p in out:
+            raise StudyError(f"{name} given twice")
+        out.append(p)
+    if not out:
+        raise StudyError("no free parameters (--free SECTION.KEY,...)")
+    return out
+
+
+# ------------------------------------------------------------------------------ replay problem
+
+@dataclass
+class Prepared:
+    """One log on the replay grid: inputs per step, and the compared samples."""
+    log: Log
+    inputs: np.ndarray            # n x 4
+    record: np.ndarray            # ascending step indices (torque ones, then temperature ones)
+    n_torque: int                 # the first n_torque records are torque samples
+    torque_meas: np.ndarray
+    temp_meas: np.ndarray
+    t_record: np.ndarray          # model time of each record, s from the log's start
+    oil0_C: float
+    order: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+
+    def __post_init__(self) -> None:
+        # the C replay takes its records in step order; results are put back in this order
+        self.order = np.argsort(self.record, kind="stable")
+
+
+def _hold(s_t: np.ndarray, s_v: np.ndarray, t: np.ndarray, tol: float) -> np.ndarray:
+    i = np.searchsorted(s_t, t + tol, side="right") - 1
+    return np.asarray(s_v[np.clip(i, 0, len(s_v) - 1)])
+
+
+def prepare(log: Log, dt_s: float, lock_slip_rpm: float, use_temp: bool = True) -> Prepared:
+    t0, t1 = log.t_start, log.t_end
+    n = int(math.floor((t1 - t0) / dt_s + 1e-6))
+    if n < 2:
+        raise StudyError(f"log {log.name} is shorter than two model steps")
+    k = np.arange(1, n + 1)
+    t_end = t0 + k * dt_s
+    tol = 1e-3 * dt_s
+    p = _hold(log.pressure.t_s, log.pressure.v, t_end, tol)
+    nin = np.interp(t_end - dt_s, log.speed_in.t_s, log.speed_in.v)
+    nout = np.interp(t_end - dt_s, log.speed_out.t_s, log.speed_out.v)
+    oil = np.interp(t_end, log.oil_temp.t_s, log.oil_temp.v)
+    inputs = np.column_stack([p, nin, nout, oil])
+
+    def steps(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        idx = np.rint((t - t0) / dt_s).astype(np.int64)
+        ok = (idx >= 1) & (idx <= n)
+        return idx, ok
+
+    rec_t: list[np.ndarray] = []
+    meas_t = np.empty(0)
+    if log.torque is not None:
+        idx, ok = steps(log.torque.t_s)
+        slip_in = np.zeros(len(idx))
+        slip_in[ok] = (nin - nout)[idx[ok] - 1]
+        ok &= np.abs(slip_in) > 1.5 * lock_slip_rpm
+        if log.state is not None:
+            st = _hold(log.state.t_s, log.state.v, log.torque.t_s, tol)
+            ok &= st != 2.0
+        rec_t.append(idx[ok] - 1)
+        meas_t = log.torque.v[ok]
+    else:
+        rec_t.append(np.empty(0, dtype=np.int64))
+    meas_T = np.empty(0)
+    if log.temp is not None and use_temp:
+        idx, ok = steps(log.temp.t_s)
+        rec_t.append(idx[ok] - 1)
+        meas_T = log.temp.v[ok]
+    else:
+        rec_t.append(np.empty(0, dtype=np.int64))
+    record = np.concatenate(rec_t)
+    return Prepared(log, inputs, record, len(rec_t[0]), meas_t, meas_T,
+                    (record + 1) * dt_s, log.initial_oil_C)
+
+
+@dataclass
+class FitOptions:
+    loss: str = "linear"
+    f_scale: float = 3.0          # robust losses: residuals beyond f_scale sigmas count linearly
+    #: compare the temperature too: None = when a thermal parameter is free (see use_temperature)
+    use_temp: bool | None = None
+    starts: int = 1
+    seed: int = 1
+    max_nfev: int = 200
+
+
+@dataclass
+class ProblemSpec:
+    """Everything a worker needs to solve (picklable: for process and Dask executors)."""
+    config_text: str
+    free: list[str]
+    logs: list[Log]
+    lib: str | None
+    options: FitOptions
+
+
+class Problem:
+    def __init__(self, spec: ProblemSpec):
+        from . import clib
+
+        self.spec = spec
+        self.lib = clib.load(spec.lib)
+        cfg = ecuconfig.new_parser()
+        cfg.read_string(spec.config_text)
+        self.cfg = cfg
+        self.free = free_params(spec.free, self.lib.table)
+        self.dt_s = get_float(cfg, "sim.dt_s", float(self.lib.table.get("sim.dt_s").default or 0.001))
+        lock = get_float(cfg, "clutch.lock_slip_rpm",
+                         float(self.lib.table.get("clutch.lock_slip_rpm").default or 0.0))
+        self.use_temp = use_temperature(spec.options.use_temp, self.free, spec.logs)
+        self.prepared = [prepare(lg, self.dt_s, lock, self.use_temp) for lg in spec.logs]
+        # one parameter struct per log: its pack starts at its oil temperature; a log without the
+        # pressure command replays the applied pressure with the lag off
+        self.params = []
+        for pr in self.prepared:
+            c = copy_config(cfg)
+            set_value(c, "oil.temp_C", pr.oil0_C)
+            if not pr.log.pressure_is_command:
+                set_value(c, "clutch.pressure_lag_s", 0.0)
+            self.params.append(self.lib.params_from_config(c))
+        self.x0 = np.array([float(getattr(getattr(self.params[0], p.section), p.key)) for p in self.free])
+        self.lo = np.array([p.min for p in self.free])
+        self.hi = np.array([p.max for p in self.free])
+        span = self.hi - self.lo
+        self.scale = np.where(np.abs(self.x0) > 1e-3 * span, np.abs(self.x0), 1e-3 * span)
+        n_tq = sum(pr.n_torque for pr in self.prepared)
+        n_tp = sum(len(pr.record) - pr.n_torque for pr in self.prepared)
+        if n_tq + n_tp <= len(self.free):
+            raise StudyError(f"{n_tq + n_tp} compared samples for {len(self.free)} free parameters")
+        self.n_samples = {"torque": n_tq, "temp": n_tp}
+        peak = max((float(np.max(np.abs(pr.torque_meas))) for pr in self.prepared if pr.n_torque), default=1.0)
+        # first weights: 1 % of the peak torque and 0.5 K; replaced by the residuals' own scatter
+        self.sigma = {"torque": max(0.01 * peak, 1e-6), "temp": 0.5}
+
+    def set_x(self, x: np.ndarray) -> None:
+        for prm in self.params:
+            for p, v in zip(self.free, x):
+                setattr(getattr(prm, p.section), p.key, float(v))
+
+    def replay(self, x: np.ndarray) -> list[np.ndarray]:
+        self.set_x(x)
+        outs = []
+        for pr, prm in zip(self.prepared, self.params):
+            out, _ = self.lib.replay(prm, self.dt_s, pr.inputs, pr.record[pr.order], _OUT_FIELDS)
+            back = np.empty_like(out)
+            back[pr.order] = out
+            outs.append(back)
+        return outs
+
+    def raw_residuals(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        outs = self.replay(x)
+        tq = [o[: pr.n_torque, 0] - pr.torque_meas for o, pr in zip(outs, self.prepared)]
+        tp = [o[pr.n_torque:, 1] - pr.temp_meas for o, pr in zip(outs, self.prepared)]
+        return {"torque": np.concatenate(tq), "temp": np.concatenate(tp)}
+
+    def residuals(self, u: np.ndarray) -> np.ndarray:
+        r = self.raw_residuals(u * self.scale)
+        return np.concatenate([r[c] / self.sigma[c] for c in CHANNELS])
+
+
+def use_temperature(choice: bool | None, free: Sequence[paramtable.Param], logs: Sequence[Log]) -> bool:
+    """Whether the bulk temperature is compared. By default only when a thermal parameter is free
+    or no torque is logged: friction reaches the temperature only through the heat, torque times
+    slip, which the torque channel measures directly, while the temperature adds the thermal
+    model's own error (the replay's heat is that of the slip at the start of each step, the ECU's
+    the step's exact energy), which would bias friction estimates beyond their intervals."""
+    if choice is not None:
+        return choice
+    return any(p.section in ("thermal", "oil") for p in free) or all(lg.torque is None for lg in logs)
+
+
+def _robust_sigma(r: np.ndarray) -> float:
+    if len(r) == 0:
+        return 1.0
+    med = float(np.median(r))
+    mad = 1.4826 * float(np.median(np.abs(r - med)))
+    return mad if mad > 0 else float(np.std(r)) or 1e-9
+
+
+@dataclass
+class SolveResult:
+    x: np.ndarray
+    cost: float
+    nfev: int
+    status: int
+    message: str
+    sigma: dict[str, float]
+    start: np.ndarray
+
+
+def solve(spec: ProblemSpec, x_start: np.ndarray | None = None) -> SolveResult:
+    """One bounded least-squares solve from x_start (the config's values when None), reweighted
+    once by the residuals' own scatter per channel and solved again from there."""
+    from scipy.optimize import least_squares
+
+    prob = Problem(spec)
+    opt = spec.options
+    x0 = prob.x0 if x_start is None else np.asarray(x_start, dtype=float)
+    lo_u, hi_u = prob.lo / prob.scale, prob.hi / prob.scale
+    # a start on a bound would make the first difference step leave the range
+    u = np.clip(x0 / prob.scale, lo_u + 1e-9 * (hi_u - lo_u), hi_u - 1e-9 * (hi_u - lo_u))
+    nfev = 0
+    res = None
+    for _ in range(2):
+        res = least_squares(prob.residuals, u, bounds=(lo_u, hi_u), loss=opt.loss, f_scale=opt.f_scale,
+                            x_scale="jac", diff_step=DIFF_STEP, max_nfev=opt.max_nfev, method="trf")
+        nfev += int(res.nfev)
+        u = res.x
+        raw = prob.raw_residuals(u * prob.scale)
+        for c in CHANNELS:
+            if len(raw[c]) > 0:
+                prob.sigma[c] = _robust_sigma(raw[c])
+    assert res is not None
+    final = least_squares(prob.residuals, u, bounds=(lo_u, hi_u), loss=opt.loss, f_scale=opt.f_scale,
+                          x_scale="jac", diff_step=DIFF_STEP, max_nfev=opt.max_nfev, method="trf")
+    nfev += int(final.nfev)
+    return SolveResult(final.x * prob.scale, float(final.cost), nfev, int(final.status), str(final.message),
+                       dict(prob.sigma), x0)
+
+
+# ------------------------------------------------------------------------------ the result
+
+@dataclass
+class Estimate:
+    name: str
+    unit: str
+    start: float
+    value: float
+    std: float
+    half_width: float             # 95 % interval: value +- half_width (inf: not determined)
+    identifiable: bool
+    note: str = ""
+
+    @property
+    def lo(self) -> float:
+        return self.value - self.half_width
+
+    @property
+    def hi(self) -> float:
+        return self.value + self.half_width
+
+
+@dataclass
+class FitResult:
+    estimates: list[Estimate]
+    corr: np.ndarray
+    sigma: dict[str, float]
+    rms: dict[str, float]
+    n_samples: dict[str, int]
+    cost: float
+    nfev: int
+    status: int
+    message: str
+    elapsed_s: float
+    starts: int
+    config: configparser.ConfigParser
+    spec: ProblemSpec
+    warnings: list[str] = field(default_factory=list)
+
+    def value(self, name: str) -> float:
+        return next(e.value for e in self.estimates if e.name == name)
+
+    def estimate(self, name: str) -> Estimate:
+        return next(e for e in self.estimates if e.name == name)
+
+    @property
+    def converged(self) -> bool:
+        return self.status > 0
+
+    def table_text(self) -> str:
+        w = max(len(e.name) for e in self.estimates)
+        lines = [f"{'parameter'.ljust(w)}  {'start':>11}  {'estimate':>11}  {'95 % interval':>27}  unit"]
+        for e in self.estimates:
+            ci = (f"[{e.lo:11.5g}, {e.hi:11.5g}]" if math.isfinite(e.half_width) else f"{'undetermined':>27}")
+            flag = "" if e.identifiable else "  NOT IDENTIFIABLE"
+            lines.append(f"{e.name.ljust(w)}  {e.start:11.5g}  {e.value:11.5g}  {ci}  {e.unit}{flag}")
+        names = [e.name.split(".", 1)[1] for e in self.estimates]
+        cw = max(8, max(len(n) for n in names))
+        lines.append("correlation:")
+        lines.append(" " * cw + "".join(n.rjust(cw + 1) for n in names))
+        for n, row in zip(names, self.corr):
+            lines.append(n.rjust(cw) + "".join(f"{c:{cw + 1}.3f}" for c in row))
+        parts = [f"{c}: {self.n_samples[c]} samples, rms {self.rms[c]:.4g} {('N m' if c == 'torque' else 'K')}"
+                 for c in CHANNELS if self.n_samples[c]]
+        lines.append("residuals: " + "; ".join(parts))
+        lines.append(f"{self.nfev} model evaluations, {self.starts} start(s), {self.elapsed_s:.2f} s; "
+                     f"{self.message}")
+        return "\n".join(lines)
+
+
+def _covariance(prob: Problem, x: np.ndarray, loss: str, f_scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """Covariance of x from the Jacobian of the weighted residuals at x (central differences in the
+    scaled parameters), and the smallest relative singular value of that Jacobian."""
+    u = x / prob.scale
+    m = len(u)
+    r0 = prob.residuals(u)
+    J = np.empty((len(r0), m))
+    for j in range(m):
+        h = DIFF_STEP * max(abs(u[j]), 1e-3)
+        up, dn = u.copy(), u.copy()
+        up[j] += h
+        dn[j] -= h
+        J[:, j] = (prob.residuals(up) - prob.residuals(dn)) / (2 * h)
+    if loss != "linear":
+        # the robust loss down-weights outliers: the Gauss-Newton Hessian of its cost
+        z = (r0 / f_scale) ** 2
+        if loss == "soft_l1":
+            w = (1 + z) ** -0.5
+        elif loss == "huber":
+            w = np.where(z <= 1, 1.0, z ** -0.5)
+        else:
+            w = 1 / (1 + z)
+        J = J * np.sqrt(w)[:, None]
+    s = np.linalg.svd(J, compute_uv=False)
+    rel = float(s[-1] / s[0]) if s[0] > 0 else 0.0
+    JtJ = J.T @ J
+    try:
+        cov_u = np.linalg.inv(JtJ) if rel > 1e-12 else np.full((m, m), np.inf)
+    except np.linalg.LinAlgError:
+        cov_u = np.full((m, m), np.inf)
+    cov = cov_u * np.outer(prob.scale, prob.scale)
+    return cov, np.array([rel])
+
+
+def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathLike[str] | configparser.ConfigParser,
+            free: Sequence[str], options: FitOptions | None = None, lib: str | None = None,
+            executor: Any = None, progress: bool = False) -> FitResult:
+    """Fit ``free`` parameters of ``config`` to ``logs``; multi-start (options.starts > 1) runs its
+    solves on ``executor`` (a concurrent.futures.Executor; in this process when None)."""
+    t_start = time.perf_counter()
+    opt = options or FitOptions()
+    if opt.loss not in LOSSES:
+        raise StudyError(f"unknown loss '{opt.loss}' (one of {', '.join(LOSSES)})")
+    cfg = load_config(config) if not isinstance(config, configparser.ConfigParser) else config
+    buf = io.StringIO()
+    cfg.write(buf)
+    loaded = [lg if isinstance(lg, Log) else read_log(lg) for lg in logs]
+    if not loaded:
+        raise StudyError("no logs to fit")
+    spec = ProblemSpec(buf.getvalue(), list(free), loaded, lib, opt)
+    prob = Problem(spec)
+
+    rng = np.random.default_rng(opt.seed)
+    starts: list[np.ndarray | None] = [None]
+    for _ in range(max(0, opt.starts - 1)):
+        u = prob.x0 / prob.scale * (1 + rng.uniform(-0.3, 0.3, len(prob.x0)))
+        starts.append(np.clip(u * prob.scale, prob.lo, prob.hi))
+    results: list[SolveResult] = []
+    if len(starts) == 1 or executor is None:
+        results = [solve(spec, s) for s in starts]
+    else:
+        from .executor import map_with_progress
+
+        results = map_with_progress(executor, solve, [(spec, s) for s in starts], "fit starts", progress)
+    best = min(results, key=lambda r: r.cost)
+
+    prob.sigma = dict(best.sigma)
+    cov, rel = _covariance(prob, best.x, opt.loss, opt.f_scale)
+    raw = prob.raw_residuals(best.x)
+    rms = {c: float(np.sqrt(np.mean(raw[c] ** 2))) if len(raw[c]) else math.nan for c in CHANNELS}
+    # with the channels weighted by their own scatter the residual variance is 1; left in for the
+    # linear loss, where it also carries a misfit the robust sigma misses
+    m, n = sum(len(raw[c]) for c in CHANNELS), len(best.x)
+    s2 = 1.0
+    if opt.loss == "linear" and m > n:
+        s2 = max(1.0, float(np.sum(prob.residuals(best.x / prob.scale) ** 2)) / (m - n))
+    cov = cov * s2
+    std = np.sqrt(np.clip(np.diag(cov), 0, np.inf))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(std, std)
+    corr = np.where(np.isfinite(corr), corr, np.nan)
+    estimates: list[Estimate] = []
+    warnings: list[str] = []
+    for i, p in enumerate(prob.free):
+        hw = Z95 * std[i]
+        ident, note = True, ""
+        if not math.isfinite(hw) or rel[0] <= 1e-12:
+            ident, note = False, "the Jacobian is singular: the logs carry no information on it"
+        elif hw > IDENT_REL_HALF_WIDTH * abs(best.x[i]):
+            ident = False
+            note = (f"its 95 % interval (+-{hw:.3g}) is wider than {IDENT_REL_HALF_WIDTH:.0%} of the "
+                    "estimate")
+        at_bound = min(best.x[i] - p.min, p.max - best.x[i]) <= 1e-6 * (p.max - p.min)
+        if at_bound:
+            note = (note + "; " if note else "") + "at a bound of its range"
+        if not ident:
+            others = [prob.free[j].name for j in range(n) if j != i and np.isfinite(corr[i, j])
+                      and abs(corr[i, j]) > 0.95]
+            hint = f" (correlated with {', '.join(others)})" if others else ""
+            what = ("e.g. engagements at several oil temperatures" if p.name == "friction.k_per_C"
+                    else "logs that excite it")
+            warnings.append(f"{p.name} is not identifiable from these logs: {note}{hint}; it needs {what}")
+        estimates.append(Estimate(p.name, p.unit, float(best.start[i]), float(best.x[i]), float(std[i]),
+                                  float(hw), ident, note))
+    out_cfg = copy_config(cfg)
+    for e in estimates:
+        set_value(out_cfg, e.name, e.value)
+    if best.status <= 0:
+        warnings.append(f"least_squares did not converge: {best.message}")
+    return FitResult(estimates, corr, best.sigma, rms, dict(prob.n_samples), best.cost,
+                     sum(r.nfev for r in results), best.status, best.message,
+                     time.perf_counter() - t_start, len(starts), out_cfg, spec, warnings)
+
+
+def write_ini_atomic(cfg: configparser.ConfigParser, path: str | os.PathLike[str], header: str = "") -> None:
+    """The INI written to a temporary file beside ``path`` and renamed over it when complete."""
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    if target.is_dir():
+        raise StudyError(f"cannot write {target}: it is a directory")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise StudyError(f"cannot write {target}: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            for line in header.splitlines():
+                fh.write(f"; {line}\n" if line else ";\n")
+            cfg.write(fh, space_around_delimiters=True)
+        os.replace(tmp, target)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise StudyError(f"cannot write {target}: {exc.strerror or exc}") from None
+
+
+def fitted_header(res: FitResult, sources: Sequence[str]) -> str:
+    lines = ["Fitted by `wetclutch fit` from " + ", ".join(sources) + "; 95 % intervals:"]
+    for e in res.estimates:
+        ci = f"[{e.lo:.6g}, {e.hi:.6g}]" if math.isfinite(e.half_width) else "undetermined"
+        lines.append(f"  {e.name} = {e.value:.6g} {ci}" + ("" if e.identifiable else " NOT IDENTIFIABLE"))
+    return "\n".join(lines)

@@ -1,0 +1,173 @@
+"""Logged engagements as the parameter fit reads them.
+
+One log becomes one :class:`Log`: the sample times and, at each, what the model takes as inputs
+(pressure, both speeds, oil temperature) and what it is compared with (torque, bulk plate
+temperature, clutch state). Three kinds of file are read:
+
+* the offline ECU's trace (``wetclutch-ecu --offline ... --out TRACE.csv``) and a DAQ CSV of
+  ``wetclutch daq`` (``t_s`` and one column per output of the library, named as in wc_out_t);
+* a decoded CSV (``wetclutch decode -o``), any python-can log or candump text, decoded with the
+  DBC (Status, Speeds, Thermal and the tester's PressureCmd frames), E2E-rejected frames left out.
+
+The pressure input is the command where the log has it (the trace's ``pressure_cmd_kPa``, the
+PressureCmd frames), which the model lags as the ECU does. Without it the applied pressure
+(``pressure_kPa``, PressureAct_kPa) is replayed with the actuator lag off: it has been lagged
+already. Samples need not be evenly spaced: a dropped frame is a longer gap between two samples.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .common import StudyError
+from .trace import STATE_CODES
+
+#: DBC signals of a CAN log -> the quantities here
+CAN_SIGNALS = {"pressure_cmd_kPa": "Pressure_kPa", "pressure_kPa": "PressureAct_kPa",
+               "speed_in_rpm": "SpeedIn_rpm", "speed_out_rpm": "SpeedOut_rpm",
+               "oil_temp_C": "OilTemp_C", "torque_Nm": "Torque_Nm", "temp_C": "TempBulk_C",
+               "state": "ClutchState"}
+
+
+@dataclass
+class Series:
+    """One quantity sampled at its own times (CAN frames of different messages arrive apart)."""
+    t_s: np.ndarray
+    v: np.ndarray
+
+
+@dataclass
+class Log:
+    name: str
+    pressure: Series
+    pressure_is_command: bool
+    speed_in: Series
+    speed_out: Series
+    oil_temp: Series
+    torque: Series | None
+    temp: Series | None
+    state: Series | None
+
+    @property
+    def t_end(self) -> float:
+        return float(min(self.pressure.t_s[-1], self.speed_in.t_s[-1], self.speed_out.t_s[-1]))
+
+    @property
+    def t_start(self) -> float:
+        return float(max(self.pressure.t_s[0], self.speed_in.t_s[0], self.speed_out.t_s[0],
+                         self.oil_temp.t_s[0]))
+
+    @property
+    def initial_oil_C(self) -> float:
+        return float(np.interp(self.t_start, self.oil_temp.t_s, self.oil_temp.v))
+
+
+def _series(t: np.ndarray, v: np.ndarray, what: str, name: str) -> Series:
+    ok = np.isfinite(t) & np.isfinite(v)
+    t, v = t[ok], v[ok]
+    if len(t) < 2:
+        raise StudyError(f"log {name}: fewer than two samples of {what}")
+    order = np.argsort(t, kind="stable")
+    t, v = t[order], v[order]
+    if np.any(np.diff(t) < 0):
+        raise StudyError(f"log {name}: time of {what} goes backwards")
+    return Series(t, v)
+
+
+def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            reader = csv.reader(fh)
+            header = [h.strip() for h in next(reader, [])]
+            rows = [r for r in reader if r]
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise StudyError(f"cannot read {path}: {exc}") from None
+    cols: dict[str, np.ndarray] = {}
+    for j, h in enumerate(header):
+        vals = []
+        for r in rows:
+            s = r[j].strip() if j < len(r) else ""
+            if h == "state" and s.upper() in STATE_CODES:
+                vals.append(float(STATE_CODES[s.upper()]))
+                continue
+            try:
+                vals.append(float(s) if s else math.nan)
+            except ValueError:
+                vals.append(math.nan)
+        cols[h] = np.array(vals, dtype=float)
+    return cols
+
+
+def _from_columns(name: str, cols: dict[str, np.ndarray]) -> Log:
+    t = cols["t_s"]
+    need = ("speed_in_rpm", "speed_out_rpm", "oil_temp_C")
+    missing = [c for c in need if c not in cols]
+    if "pressure_cmd_kPa" not in cols and "pressure_kPa" not in cols:
+        missing.append("pressure_cmd_kPa or pressure_kPa")
+    if missing:
+        raise StudyError(f"log {name} lacks {', '.join(missing)}")
+    is_cmd = "pressure_cmd_kPa" in cols
+    p = cols["pressure_cmd_kPa"] if is_cmd else cols["pressure_kPa"]
+
+    def opt(col: str) -> Series | None:
+        return _series(t, cols[col], col, name) if col in cols and np.isfinite(cols[col]).sum() >= 2 else None
+
+    torque, temp = opt("torque_Nm"), opt("temp_C")
+    if torque is None and temp is None:
+        raise StudyError(f"log {name} has neither torque_Nm nor temp_C to fit")
+    return Log(name, _series(t, p, "pressure", name), is_cmd,
+               _series(t, cols["speed_in_rpm"], "speed_in_rpm", name),
+               _series(t, cols["speed_out_rpm"], "speed_out_rpm", name),
+               _series(t, cols["oil_temp_C"], "oil_temp_C", name), torque, temp, opt("state"))
+
+
+def _from_can(path: Path) -> Log:
+    from .. import decode, logio
+    from ..errors import WetclutchError
+
+    try:
+        if decode.is_decoded_csv(path):
+            rows = decode.read_decoded_csv(path)
+        else:
+            rows = decode.decode_frames(logio.iter_frames(path)).rows
+    except WetclutchError as exc:
+        raise StudyError(str(exc)) from None
+    ser = decode.series(rows)
+    name = path.name
+    cols: dict[str, Series] = {}
+    for ours, sig in CAN_SIGNALS.items():
+        if sig in ser and len(ser[sig][0]) >= 2:
+            cols[ours] = _series(np.array(ser[sig][0]), np.array(ser[sig][1]), sig, name)
+    missing = [CAN_SIGNALS[c] for c in ("speed_in_rpm", "speed_out_rpm", "oil_temp_C") if c not in cols]
+    if "pressure_cmd_kPa" not in cols and "pressure_kPa" not in cols:
+        missing.append("Pressure_kPa or PressureAct_kPa")
+    if missing:
+        raise StudyError(f"log {name} has no frames with {', '.join(missing)}")
+    if "torque_Nm" not in cols and "temp_C" not in cols:
+        raise StudyError(f"log {name} has neither Torque_Nm nor TempBulk_C to fit")
+    is_cmd = "pressure_cmd_kPa" in cols
+    return Log(name, cols["pressure_cmd_kPa" if is_cmd else "pressure_kPa"], is_cmd,
+               cols["speed_in_rpm"], cols["speed_out_rpm"], cols["oil_temp_C"],
+               cols.get("torque_Nm"), cols.get("temp_C"), cols.get("state"))
+
+
+def read_log(path: str | os.PathLike[str]) -> Log:
+    """A trace, DAQ CSV, decoded CSV or CAN log (the kind is told by its content)."""
+    p = Path(path)
+    if not p.is_file():
+        raise StudyError(f"log {p} not found")
+    first = ""
+    try:
+        with open(p, "rb") as fh:
+            first = fh.readline(4096).decode("utf-8-sig", "replace").strip()
+    except OSError as exc:
+        raise StudyError(f"cannot read {p}: {exc.strerror or exc}") from None
+    head = [h.strip() for h in first.split(",")]
+    if head and head[0] == "t_s":
+        return _from_columns(p.name, _read_csv_columns(p))
+    return _from_can(p)
