@@ -47,7 +47,7 @@ EXAMPLES = """examples:
 """
 
 BUS_COMMANDS = ("engage", "send", "log", "monitor", "cal", "daq")
-STUDY_COMMANDS = ("sweep", "steady", "stribeck")  # wetclutch.studies (imports numpy)
+STUDY_COMMANDS = ("sweep", "fit", "steady", "stribeck")  # wetclutch.studies (imports numpy)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -503,3 +503,229 @@ def fitted_header(res: FitResult, sources: Sequence[str]) -> str:
         ci = f"[{e.lo:.6g}, {e.hi:.6g}]" if math.isfinite(e.half_width) else "undetermined"
         lines.append(f"  {e.name} = {e.value:.6g} {ci}" + ("" if e.identifiable else " NOT IDENTIFIABLE"))
     return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------ mu against temperature
+
+@dataclass
+class TempPoint:
+    oil_C: float                  # the group's oil temperature
+    temp_C: float                 # friction-surface temperature the point's mu belongs to
+    mu: float                     # mu_kinetic level at temp_C
+    half_width: float             # its 95 % interval
+    logs: list[str]
+
+
+@dataclass
+class TempLaw:
+    """mu(T) = mu0 (1 - k T), T in degC, the paper's form, fitted to the points."""
+    points: list[TempPoint]
+    mu0: float
+    mu0_half_width: float
+    k_per_C: float
+    k_half_width: float
+
+    def table_text(self) -> str:
+        lines = [f"{'oil [C]':>8} {'surface [C]':>12} {'mu':>9} {'95 %':>9}  logs"]
+        for p in self.points:
+            lines.append(f"{p.oil_C:8.1f} {p.temp_C:12.2f} {p.mu:9.5f} {p.half_width:9.2g}  {', '.join(p.logs)}")
+        lines.append(f"mu(T) = mu0 (1 - k T): mu0 = {self.mu0:.5f} +- {self.mu0_half_width:.2g}, "
+                     f"k = {self.k_per_C:.4g} +- {self.k_half_width:.2g} 1/degC (95 %)")
+        return "\n".join(lines)
+
+
+def mu_vs_temperature(res: FitResult, group_tol_C: float = 2.0) -> TempLaw:
+    """The paper's study: the friction level at each oil temperature of the series, and the law
+    mu(T) = mu0 (1 - k T) through those points.
+
+    The logs are grouped by their oil temperature (within group_tol_C). In each group the fitted
+    friction curve is scaled by one factor s (mu_static, mu_kinetic and the viscous slope together)
+    with the temperature factor off (k_per_C = 0), fitted to that group's torque alone; its point is
+    mu = s mu_kinetic at the friction-surface temperature averaged over the group's slipping samples
+    with the weights the fit gives them (the model torque squared), at which a law linear in T is
+    exactly what the one factor measures."""
+    from scipy.optimize import least_squares
+
+    spec = res.spec
+    groups: list[list[Log]] = []
+    for lg in spec.logs:
+        for g in groups:
+            if abs(g[0].initial_oil_C - lg.initial_oil_C) <= group_tol_C:
+                g.append(lg)
+                break
+        else:
+            groups.append([lg])
+    if len(groups) < 2:
+        raise StudyError("mu against temperature needs logs at two or more oil temperatures, "
+                         f"these are all at {groups[0][0].initial_oil_C:.1f} C")
+    cfg = copy_config(res.config)
+    set_value(cfg, "friction.k_per_C", 0.0)
+    buf = io.StringIO()
+    cfg.write(buf)
+    scaled = [n for n in ("friction.mu_static", "friction.mu_kinetic", "friction.viscous_s_per_m")]
+    mu_k = get_float(cfg, "friction.mu_kinetic")
+    points: list[TempPoint] = []
+    for g in sorted(groups, key=lambda g: g[0].initial_oil_C):
+        gspec = ProblemSpec(buf.getvalue(), scaled, g, spec.lib,
+                            FitOptions(loss=spec.options.loss, f_scale=spec.options.f_scale, use_temp=False))
+        prob = Problem(gspec)
+        base = prob.x0.copy()
+        sig = prob.sigma["torque"]
+
+        def resid(s: np.ndarray, prob: Problem = prob, base: np.ndarray = base, sig: float = sig) -> np.ndarray:
+            return prob.raw_residuals(base * s[0])["torque"] / sig
+
+        sol = least_squares(resid, np.array([1.0]), loss=gspec.options.loss, f_scale=gspec.options.f_scale,
+                            diff_step=DIFF_STEP, x_scale="jac")
+        s = float(sol.x[0])
+        r = prob.raw_residuals(base * s)["torque"]
+        sig = _robust_sigma(r)
+        h = DIFF_STEP * s
+        col = (prob.raw_residuals(base * (s + h))["torque"] - prob.raw_residuals(base * (s - h))["torque"]) / (2 * h)
+        s_std = sig / float(np.sqrt(np.sum(col ** 2)))
+        outs = prob.replay(base * s)
+        tq = np.concatenate([o[: pr.n_torque, 0] for o, pr in zip(outs, prob.prepared)])
+        ts = np.concatenate([o[: pr.n_torque, 2] for o, pr in zip(outs, prob.prepared)])
+        w = tq ** 2
+        points.append(TempPoint(float(np.mean([lg.initial_oil_C for lg in g])), float(np.sum(w * ts) / np.sum(w)),
+                                s * mu_k, Z95 * s_std * mu_k, [lg.name for lg in g]))
+    T = np.array([p.temp_C for p in points])
+    y = np.array([p.mu for p in points])
+    sd = np.array([p.half_width / Z95 for p in points])
+    X = np.column_stack([np.ones_like(T), T])
+    W = 1 / sd ** 2
+    cov = np.linalg.inv(X.T @ (X * W[:, None]))
+    a, b = cov @ (X.T @ (W * y))
+    if len(points) > 2:
+        chi2 = float(np.sum(W * (y - a - b * T) ** 2)) / (len(points) - 2)
+        cov = cov * max(1.0, chi2)
+    # mu0 = a, k = -b / a: first-order propagation of the covariance of (a, b)
+    k = -b / a
+    g_k = np.array([b / a ** 2, -1 / a])
+    k_sd = float(np.sqrt(g_k @ cov @ g_k))
+    return TempLaw(points, float(a), Z95 * float(np.sqrt(cov[0, 0])), float(k), Z95 * k_sd)
+
+
+# ------------------------------------------------------------------------------ figures
+
+def _mpl():  # type: ignore[no-untyped-def]
+    import matplotlib
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def replay_series(res: FitResult) -> list[dict[str, np.ndarray]]:
+    """Per log: the measured and the fitted torque and temperature over time (every step)."""
+    prob = Problem(ProblemSpec(res.spec.config_text, res.spec.free, res.spec.logs, res.spec.lib,
+                               FitOptions(use_temp=True)))
+    x = np.array([e.value for e in res.estimates])
+    prob.set_x(x)
+    out = []
+    for pr, prm in zip(prob.prepared, prob.params):
+        n = len(pr.inputs)
+        o, _ = prob.lib.replay(prm, prob.dt_s, pr.inputs, np.arange(n), ("torque_Nm", "temp_C", "temp_surface_C"))
+        lg = pr.log
+        t0 = lg.t_start
+        d: dict[str, np.ndarray] = {"t_s": (np.arange(n) + 1) * prob.dt_s, "torque_fit": o[:, 0],
+                                    "temp_fit": o[:, 1], "surface_fit": o[:, 2],
+                                    "t_torque_used": pr.t_record[: pr.n_torque],
+                                    "torque_used": pr.torque_meas}
+        if lg.torque is not None:
+            d["t_torque"], d["torque"] = lg.torque.t_s - t0, lg.torque.v
+        if lg.temp is not None:
+            d["t_temp"], d["temp"] = lg.temp.t_s - t0, lg.temp.v
+        out.append(d)
+    return out
+
+
+def plot_fit(res: FitResult, directory: str | os.PathLike[str], prefix: str = "fit",
+             law: TempLaw | None = None) -> list[Path]:
+    """Figures into ``directory``: measured vs fitted torque (with residuals) and temperature per
+    log, the fitted mu over sliding speed and temperature, and mu against temperature (with law)."""
+    plt = _mpl()
+    from . import clib
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    series = replay_series(res)
+    paths: list[Path] = []
+    fig, axs = plt.subplots(2, 1, figsize=(10, 7), sharex=True, constrained_layout=True,
+                            gridspec_kw={"height_ratios": [3, 1]})
+    for i, (s, lg) in enumerate(zip(series, res.spec.logs)):
+        c = f"C{i % 10}"
+        if "torque" in s:
+            axs[0].plot(s["t_torque"], s["torque"], ".", ms=1.5, color=c, alpha=0.35)
+        axs[0].plot(s["t_s"], s["torque_fit"], "-", lw=1, color=c, label=lg.name)
+        fit_at = np.interp(s["t_torque_used"], s["t_s"], s["torque_fit"])
+        axs[1].plot(s["t_torque_used"], s["torque_used"] - fit_at, ".", ms=1.5, color=c)
+    axs[0].set_ylabel("torque [N m] (dots: log, lines: fit)")
+    axs[1].set_ylabel("residual [N m]")
+    axs[1].set_xlabel("time from the log's start [s]")
+    axs[0].legend(fontsize=7, ncol=2)
+    for a in axs:
+        a.grid(True, alpha=0.3)
+    fig.suptitle("wetclutch fit: measured vs fitted torque (compared samples in the residuals)")
+    paths.append(d / f"{prefix}_torque.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+
+    if any("temp" in s for s in series):
+        fig, ax = plt.subplots(figsize=(10, 4.5), constrained_layout=True)
+        for i, (s, lg) in enumerate(zip(series, res.spec.logs)):
+            c = f"C{i % 10}"
+            if "temp" in s:
+                ax.plot(s["t_temp"], s["temp"], ".", ms=1.5, color=c, alpha=0.35)
+            ax.plot(s["t_s"], s["temp_fit"], "-", lw=1, color=c, label=lg.name)
+        ax.set_xlabel("time from the log's start [s]")
+        ax.set_ylabel("bulk plate temperature [C]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+        ax.set_title("measured (dots) vs fitted (lines) temperature")
+        paths.append(d / f"{prefix}_temperature.png")
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+
+    lib = clib.load(res.spec.lib)
+    prm = lib.params_from_config(res.config)
+    vmax = max(float(np.max(np.abs(lg.speed_in.v - np.interp(lg.speed_in.t_s, lg.speed_out.t_s, lg.speed_out.v))))
+               for lg in res.spec.logs) * 2 * math.pi / 60 * float(lib.dll.wc_mean_radius_m(
+                   prm.clutch.pressure_law, prm.clutch.r_inner_m, prm.clutch.r_outer_m))
+    v = np.linspace(0, max(vmax, 0.1), 120)
+    temps = [float(s["surface_fit"].min()) for s in series] + [float(s["surface_fit"].max()) for s in series]
+    T = np.linspace(min(temps) - 10, max(temps) + 10, 60)
+    mu = np.array([[float(lib.dll.wc_mu(C_byref(prm.friction), vv, tt)) for vv in v] for tt in T])
+    fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
+    cs = ax.contourf(v, T, mu, levels=20, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label="mu")
+    ax.set_xlabel("sliding speed at Rm [m/s]")
+    ax.set_ylabel("friction-surface temperature [C]")
+    ax.set_title("fitted mu(v, T)")
+    paths.append(d / f"{prefix}_mu_surface.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+
+    if law is not None:
+        fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+        Tp = np.array([p.temp_C for p in law.points])
+        ax.errorbar(Tp, [p.mu for p in law.points], yerr=[p.half_width for p in law.points], fmt="o",
+                    label="fitted level per oil temperature (95 %)")
+        Tl = np.linspace(Tp.min() - 10, Tp.max() + 10, 50)
+        ax.plot(Tl, law.mu0 * (1 - law.k_per_C * Tl), "-",
+                label=f"mu = {law.mu0:.4f} (1 - {law.k_per_C:.3g} T)")
+        ax.set_xlabel("friction-surface temperature T [C]")
+        ax.set_ylabel("mu (kinetic level)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        ax.set_title("friction against temperature, the paper's law")
+        paths.append(d / f"{prefix}_mu_temperature.png")
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+    return paths
+
+
+def C_byref(obj: Any) -> Any:
+    import ctypes
+
+    return ctypes.byref(obj)

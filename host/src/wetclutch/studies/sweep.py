@@ -1,8 +1,8 @@
 """Parameter sweeps over the offline ECU.
 
 Each point of a one- or two-key grid gets its own INI file (the base config with the swept keys
-replaced) and its own ``wetclutch-ecu --offline`` run; points run in parallel on the available
-cores. The result is a tidy table, one row per point: the swept values, the engagement summary
+replaced) and its own ``wetclutch-ecu --offline`` run; points run in parallel on local processes or a Dask
+cluster (studies/executor.py). The result is a tidy table, one row per point: the swept values, the engagement summary
 (lock-up time, peak torque, energy, temperature rises ...) and an ``error`` column that is empty
 when the point ran.
 
@@ -23,7 +23,6 @@ import configparser
 import csv
 import math
 import os
-import shutil
 import subprocess
 import tempfile
 from dataclasses import dataclass, field
@@ -148,6 +147,28 @@ def _run_point(ecu: Path, cfg: configparser.ConfigParser, profile: Profile, dura
     return summary, "", out
 
 
+def _point_task(ecu: Path, cfg_text: str, profile: Profile, duration_s: float, every: int, index: int,
+                timeout_s: float, keep: bool) -> tuple[dict[str, float], str, str | None]:
+    """One point where the executor runs it (a local process or a Dask worker): its own temporary
+    directory; the trace comes back as text when it is to be kept."""
+    from .. import ecuconfig
+
+    cfg = ecuconfig.new_parser()
+    cfg.read_string(cfg_text)
+    with tempfile.TemporaryDirectory(prefix="wetclutch-point-") as tmp:
+        summary, err, out = _run_point(ecu, cfg, profile, duration_s, every, Path(tmp), index, timeout_s)
+        text = out.read_text(encoding="utf-8") if keep and out.is_file() else None
+    return summary, err, text
+
+
+def _config_text(cfg: configparser.ConfigParser) -> str:
+    import io
+
+    buf = io.StringIO()
+    cfg.write(buf, space_around_delimiters=True)
+    return buf.getvalue()
+
+
 def run_offline(config: str | os.PathLike[str] | configparser.ConfigParser,
                 profile: str | Profile, duration_s: float, every: int = 1,
                 overrides: Iterable[tuple[str, object]] = (),
@@ -178,13 +199,16 @@ def run_sweep(config: str | os.PathLike[str] | configparser.ConfigParser,
               jobs: int | None = None,
               progress: bool = True,
               keep_traces: str | os.PathLike[str] | None = None,
-              timeout_s: float = 120.0) -> SweepResult:
+              timeout_s: float = 120.0,
+              scheduler: str | None = None) -> SweepResult:
     """Run the offline ECU over a one- or two-key grid and summarise each engagement.
 
     ``axes`` is ``[(key, values)]`` with one or two entries; values are a range string
     (``start:stop:count``, ``lin:...``, ``log:...``, ``a,b,c``) or a sequence. ``overrides`` are
     fixed ``(key, value)`` replacements applied to every point before the swept ones.
-    ``keep_traces`` names a directory that receives ``point####_trace.csv`` per point."""
+    ``keep_traces`` names a directory that receives ``point####_trace.csv`` per point. The points
+    run on local processes (``jobs`` of them), or on the Dask cluster at ``scheduler``
+    (``tcp://HOST:PORT``), whose workers need the ECU at the same path."""
     cfg = load_config(config) if not isinstance(config, configparser.ConfigParser) else config
     if duration_s <= 0 or not math.isfinite(duration_s):
         raise StudyError(f"duration must be > 0 s, got {duration_s}")
@@ -205,46 +229,45 @@ def run_sweep(config: str | os.PathLike[str] | configparser.ConfigParser,
         grid = [{resolved[0][0]: a, resolved[1][0]: b}
                 for a in resolved[0][1].values for b in resolved[1][1].values]
 
-    workers = max(1, min(jobs or os.cpu_count() or 1, len(grid)))
     keep = Path(keep_traces) if keep_traces is not None else None
     if keep is not None:
         keep.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, object]] = [{} for _ in grid]
     traces: dict[int, Path] = {}
-    with tempfile.TemporaryDirectory(prefix="wetclutch-sweep-") as tmp:
-        work = Path(tmp)
+    from .executor import executor
+
+    with executor(scheduler, jobs, len(grid)) as pool:
         futures = {}
-        with cf.ThreadPoolExecutor(max_workers=workers) as pool:
-            for i, point in enumerate(grid):
-                pcfg = copy_config(base)
-                pprof = prof
-                for key, value in point.items():
-                    if key == "profile.pressure_kPa":
-                        pprof = prof.scaled_to(float(value))  # type: ignore[arg-type]
-                    else:
-                        set_value(pcfg, key, value)
-                futures[pool.submit(_run_point, exe, pcfg, pprof, duration_s, every, work, i,
-                                    timeout_s)] = i
-            bar = None
-            if progress:
-                from tqdm import tqdm
-                # disable=None: no bar when stderr is not a terminal (logs, CI)
-                bar = tqdm(total=len(grid), desc="sweep", unit="run", leave=False, disable=None)
-            for fut in cf.as_completed(futures):
-                i = futures[fut]
-                summary, err, trace_path = fut.result()
-                row: dict[str, object] = {"point": i, **grid[i]}
-                row.update({m: summary.get(m, math.nan) for m in METRICS})
-                row["error"] = err
-                rows[i] = row
-                if keep is not None and trace_path.is_file():
-                    dest = keep / trace_path.name
-                    shutil.copyfile(trace_path, dest)
-                    traces[i] = dest
-                if bar is not None:
-                    bar.update(1)
+        for i, point in enumerate(grid):
+            pcfg = copy_config(base)
+            pprof = prof
+            for key, value in point.items():
+                if key == "profile.pressure_kPa":
+                    pprof = prof.scaled_to(float(value))  # type: ignore[arg-type]
+                else:
+                    set_value(pcfg, key, value)
+            futures[pool.submit(_point_task, exe, _config_text(pcfg), pprof, duration_s, every, i,
+                                timeout_s, keep is not None)] = i
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            # disable=None: no bar when stderr is not a terminal (logs, CI)
+            bar = tqdm(total=len(grid), desc="sweep", unit="run", leave=False, disable=None)
+        for fut in cf.as_completed(futures):
+            i = futures[fut]
+            summary, err, trace_text = fut.result()
+            row: dict[str, object] = {"point": i, **grid[i]}
+            row.update({m: summary.get(m, math.nan) for m in METRICS})
+            row["error"] = err
+            rows[i] = row
+            if keep is not None and trace_text is not None:
+                dest = keep / f"point{i:04d}_trace.csv"
+                dest.write_text(trace_text, encoding="utf-8")
+                traces[i] = dest
             if bar is not None:
-                bar.close()
+                bar.update(1)
+        if bar is not None:
+            bar.close()
     return SweepResult([k for k, _ in resolved], rows, [vs.log for _, vs in resolved], traces)
 
 
