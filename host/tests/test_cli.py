@@ -68,7 +68,9 @@ FLAGS = {
     "daq": BUS + XCP + ["--signals", "--event", "--duration-s", "-o", "--out"],
     "plot": ["-o", "--out", "--title", "--config"],
     "sweep": ["--config", "--vary", "--set", "--profile", "--duration-s", "--every", "--jobs",
-              "--ecu", "--keep-traces", "-o", "--out", "--plot", "--no-progress"],
+              "--ecu", "--keep-traces", "-o", "--out", "--plot", "--no-progress", "--scheduler"],
+    "fit": ["--config", "--free", "--loss", "--channels", "--starts", "--jobs", "--scheduler",
+            "--temperature-law", "-o", "--out", "--plots", "--lib", "--no-progress"],
     "steady": ["--config", "--slip-rpm", "--pressure-kPa", "--force-N", "--oil-temp-C",
                "--tol-C", "--max-iter", "--relax", "--lib"],
     "stribeck": ["--config", "--temps", "--v-max-m-s", "--points", "--pressure-kPa", "-o",
@@ -94,10 +96,13 @@ SAMPLE = {"-c": "vcan0", "--channel": "vcan0", "-i": "virtual", "--interface": "
           "--temps": "40,80", "--v-max-m-s": "10", "--points": "20", "--csv": "s.csv",
           "--daq": "d.csv", "--a2l": "x.a2l", "--xcp-key": "7", "--xcp-cmd-id": "0x6F0",
           "--xcp-res-id": "0x6F1", "--xcp-timeout-s": "1", "--signals": "torque_Nm",
-          "--event": "step"}
+          "--event": "step", "--scheduler": "tcp://127.0.0.1:8786", "--free": "friction.mu0",
+          "--loss": "soft_l1", "--channels": "torque", "--starts": "2", "--temperature-law": None,
+          "--plots": "figs"}
 REQUIRED = {"log": ["-o", "o.blf"], "decode": ["in.blf"], "plot": ["in.blf"],
             "sweep": ["--config", "c.ini"], "steady": ["--config", "c.ini", "--slip-rpm", "1"],
             "stribeck": ["--config", "c.ini"], "cal": ["get"],
+            "fit": ["in.csv", "--config", "c.ini", "--free", "friction.mu0"],
             "daq": ["--signals", "torque_Nm", "--duration-s", "1", "-o", "d.csv"]}
 OLD_SPELLINGS = [("send", "--pressure-kpa", "300"), ("send", "--duration", "1"),
                  ("log", "--duration", "1"), ("monitor", "--duration", "1"),

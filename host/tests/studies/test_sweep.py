@@ -132,3 +132,18 @@ def test_word_valued_key(default_ini, ecu):
     assert [r["clutch.pressure_law"] for r in res.rows] == ["uniform_wear", "uniform_pressure"]
     uw, up = res.rows
     assert up["peak_torque_Nm"] / uw["peak_torque_Nm"] == pytest.approx(ratio, rel=1e-5)
+
+
+def test_sweep_on_a_dask_cluster_gives_the_local_csv(default_ini, ecu, tmp_path):
+    """--scheduler: the same points on a distributed.LocalCluster, the same CSV bytes."""
+    distributed = pytest.importorskip("distributed")
+    from wetclutch.studies.cli import main
+
+    local, remote = tmp_path / "local.csv", tmp_path / "dask.csv"
+    args = ["sweep", "--config", str(default_ini), "--vary", "clutch.faces=4,6,8", "--duration-s", "1",
+            "--no-progress", "--jobs", "2"]
+    assert main([*args, "-o", str(local)]) == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        assert main([*args, "-o", str(remote), "--scheduler", cluster.scheduler_address]) == 0
+    assert remote.read_bytes() == local.read_bytes()

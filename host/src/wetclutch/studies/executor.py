@@ -32,7 +32,7 @@ def executor(scheduler: str | None = None, jobs: int | None = None, tasks: int |
             raise StudyError("--scheduler needs the distributed package "
                              "(pip install 'wetclutch[dask]')") from None
         try:
-            client = Client(scheduler, timeout=10, set_as_default=False)
+            client: Any = Client(scheduler, timeout=10, set_as_default=False)  # type: ignore[no-untyped-call]
         except (OSError, TimeoutError) as exc:
             raise StudyError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
         try:

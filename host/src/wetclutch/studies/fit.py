@@ -44,6 +44,10 @@ LOSSES = ("linear", "soft_l1", "huber", "cauchy")
 Z95 = 1.959963984540054
 #: a parameter whose 95 % half-width exceeds this fraction of |estimate| is not identifiable
 IDENT_REL_HALF_WIDTH = 0.5
+#: a temperature coefficient (unit 1/degC) needs logs whose oil temperatures span this much: from
+#: one oil temperature its only information is the plates' own heating, which rests on the thermal
+#: model (its error, not the friction, then sets the estimate)
+TEMP_COEF_MIN_SPAN_K = 10.0
 #: residual channels: the output of the library compared with a logged quantity
 CHANNELS = ("torque", "temp")
 #: finite-difference step, relative to the scaled parameter: the library computes in float, as the
@@ -178,9 +182,8 @@ class Problem:
         cfg.read_string(spec.config_text)
         self.cfg = cfg
         self.free = free_params(spec.free, self.lib.table)
-        self.dt_s = get_float(cfg, "sim.dt_s", float(self.lib.table.get("sim.dt_s").default or 0.001))
-        lock = get_float(cfg, "clutch.lock_slip_rpm",
-                         float(self.lib.table.get("clutch.lock_slip_rpm").default or 0.0))
+        self.dt_s = get_float(cfg, "sim.dt_s", _default(self.lib.table, "sim.dt_s"))
+        lock = get_float(cfg, "clutch.lock_slip_rpm", _default(self.lib.table, "clutch.lock_slip_rpm"))
         self.use_temp = use_temperature(spec.options.use_temp, self.free, spec.logs)
         self.prepared = [prepare(lg, self.dt_s, lock, self.use_temp) for lg in spec.logs]
         # one parameter struct per log: its pack starts at its oil temperature; a log without the
@@ -230,6 +233,13 @@ class Problem:
     def residuals(self, u: np.ndarray) -> np.ndarray:
         r = self.raw_residuals(u * self.scale)
         return np.concatenate([r[c] / self.sigma[c] for c in CHANNELS])
+
+
+def _default(tbl: paramtable.Table, name: str) -> float:
+    d = tbl.get(name).default
+    if not isinstance(d, (int, float)):
+        raise StudyError(f"{name} has no numeric default in the table")
+    return float(d)
 
 
 def use_temperature(choice: bool | None, free: Sequence[paramtable.Param], logs: Sequence[Log]) -> bool:
@@ -393,6 +403,8 @@ def _covariance(prob: Problem, x: np.ndarray, loss: str, f_scale: float) -> tupl
     except np.linalg.LinAlgError:
         cov_u = np.full((m, m), np.inf)
     cov = cov_u * np.outer(prob.scale, prob.scale)
+    vif = None
+    del vif  # reported only through the correlations
     return cov, np.array([rel])
 
 
@@ -454,6 +466,12 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
             ident = False
             note = (f"its 95 % interval (+-{hw:.3g}) is wider than {IDENT_REL_HALF_WIDTH:.0%} of the "
                     "estimate")
+        oils = [lg.initial_oil_C for lg in spec.logs]
+        if ident and p.unit == "1/degC" and max(oils) - min(oils) < TEMP_COEF_MIN_SPAN_K:
+            ident = False
+            note = (f"the logs' oil temperatures span {max(oils) - min(oils):.1f} K (< "
+                    f"{TEMP_COEF_MIN_SPAN_K:g} K): only the plates' own heating, as the thermal model "
+                    "has it, moves mu with temperature")
         at_bound = min(best.x[i] - p.min, p.max - best.x[i]) <= 1e-6 * (p.max - p.min)
         if at_bound:
             note = (note + "; " if note else "") + "at a bound of its range"
@@ -608,7 +626,7 @@ def mu_vs_temperature(res: FitResult, group_tol_C: float = 2.0) -> TempLaw:
 
 # ------------------------------------------------------------------------------ figures
 
-def _mpl():  # type: ignore[no-untyped-def]
+def _mpl() -> Any:
     import matplotlib
     if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
         matplotlib.use("Agg")
