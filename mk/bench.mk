@@ -24,3 +24,8 @@ bench: venv lib ecu test-arm $(BENCH_BIN) $(BENCH_PROBE) $(BENCH_BASELINE)
 	$(PY) $(ROOT)/bench/bench.py --bench $(BENCH_BIN) --ecu $(BUILD)/ecu/wetclutch-ecu \
 	  --config $(BENCH_CONFIG) --dbc $(DBC) --probe $(BENCH_PROBE) --baseline $(BENCH_BASELINE) \
 	  --arm-log $(BUILD)/arm/test-arm.log --work $(BENCH_OUT)/work --only $(BENCH_ONLY) --out $(BUILD)/bench.txt
+
+# `make bench-fit`: the time of a four-parameter fit over five engagements (target: under 30 s).
+.PHONY: bench-fit
+bench-fit: venv ecu pylib
+	$(STUDY_ENV) $(PY) $(ROOT)/bench/bench_fit.py $(BENCH_CONFIG)
