@@ -887,6 +887,28 @@ def slab_surface_lead(t_s: np.ndarray, flux_W_m2: np.ndarray, half_thickness_m: 
     return out
 
 
+def section_fit(R: Report, E: Env) -> None:
+    """One `wetclutch fit` end to end (validation/fit_example.py): recovered against the hidden values."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import fit_example
+
+    R.h("6. A parameter fit from logged engagements, end to end")
+    results: list = []
+    R.lines += fit_example.section(R.fig_dir, results).rstrip().splitlines() + [""]
+    res = results[0]
+    cs = []
+    for e in res.estimates:
+        hidden = fit_example.HIDDEN[e.name]
+        cs.append(R.check("fit", f"{e.name}: hidden value inside the 95 % interval (1 = yes)", 1.0,
+                          1.0 if e.lo <= hidden <= e.hi else 0.0, 0.0))
+        if e.name in ("friction.mu_static", "friction.mu_kinetic"):
+            cs.append(R.check("fit", f"{e.name}: estimate against the hidden value", hidden, e.value, 0.03))
+        cs.append(R.check("fit", f"{e.name}: flagged identifiable (1 = yes)", 1.0, 1.0 if e.identifiable else 0.0,
+                          0.0))
+    R.check_rows(cs)
+    E.ecu_runs += 5
+
+
 def section_limits(R: Report, E: Env) -> None:
     R.h("5. Open clutch, surface temperature, and where the model stops")
     L, d = E.lib, E.lib.dll
@@ -1068,7 +1090,7 @@ def main(argv: list[str] | None = None) -> int:
     R = Report(out_dir)
     E = Env(args.ecu, args.lib)
     body = Report(out_dir)
-    for sec in (section_paper, section_exact, section_trends, section_reference, section_limits):
+    for sec in (section_paper, section_exact, section_trends, section_reference, section_limits, section_fit):
         sec(body, E)
         print(f"validate: {sec.__name__} done ({time.monotonic() - t0:.0f} s)", file=sys.stderr)
     R.checks = body.checks
@@ -1095,7 +1117,7 @@ def main(argv: list[str] | None = None) -> int:
         "4. agreement with a SciPy reference · 5. where the assumptions stop holding · "
         "6. all checks.")
     R.lines += body.lines
-    R.h("6. All checks")
+    R.h("7. All checks")
     R.table(["section", "check", "expected", "got", "rel. error", "tolerance", ""],
             [[c.section, c.name, f"{c.expected:.6g}", f"{c.got:.6g}", f"{c.err:.1e}",
               f"{c.tol_rel:.0e}", "ok" if c.ok else "**FAIL**"] for c in R.checks])

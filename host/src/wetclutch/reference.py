@@ -35,8 +35,9 @@ SciPy is imported when an integration runs; the rest needs NumPy only.
 What the reference does not model (REDUCED): the fill stroke, the centrifugal piston pressure, the
 heat into the friction plates' cores, the surface lead over the bulk, cooling by lube flow and
 slip, and the partly filled film of an open pack. The full model reduces to the reference when
-those terms take the values in REDUCED; ``params_from_config`` refuses a config where they do not
-(``reduced()`` gives the config with them set).
+those terms take the values in REDUCED; the integrations (``simulate``, ``step_engagement``) and the
+steady closed form refuse parameters read from a config where they do not (``reduced()`` gives the
+config with them set).
 """
 from __future__ import annotations
 
@@ -110,6 +111,9 @@ class Params:
     conductivity_W_mK: float = 45.0
     thickness_m: float = 0.008
     dt_s: float = 0.001
+    #: the config's terms beyond this reference (REDUCED keys at other values): its integrations
+    #: refuse such parameters, its formulas (mu, viscosity, drag) still hold
+    beyond: tuple[str, ...] = ()
 
     @property
     def rm_m(self) -> float:
@@ -187,8 +191,8 @@ def reduced(cfg: configparser.ConfigParser, rings: Optional[int] = None) -> conf
 
 def params_from_config(cfg: configparser.ConfigParser) -> Params:
     """The reference's parameters from an ECU INI file: the file's values, else the parameter
-    table's defaults (wetclutch.ecuconfig, checked as the ECU checks them). A config that uses a
-    term the reference does not model (REDUCED) is refused, naming the keys."""
+    table's defaults (wetclutch.ecuconfig, checked as the ECU checks them). The terms of the config
+    that the reference does not model (REDUCED) are listed in ``beyond``."""
     from . import ecuconfig
 
     v = ecuconfig.values(cfg)
@@ -199,9 +203,6 @@ def params_from_config(cfg: configparser.ConfigParser) -> Params:
     beyond = [f"{k} = {v[k.split('.')[0]][k.split('.')[1]]!r} (reduces at {want!r})"
               for k, want in terms.items()
               if float(v[k.split(".")[0]][k.split(".")[1]]) != want]   # type: ignore[arg-type]
-    if beyond:
-        raise ecuconfig.ConfigReadError("the reference does not model " + ", ".join(beyond)
-                                        + ": use wetclutch.reference.reduced(cfg)")
 
     def num(sec: dict[str, Any], key: str) -> float:
         return float(sec[key])
@@ -245,7 +246,14 @@ def params_from_config(cfg: configparser.ConfigParser) -> Params:
         # the steel between two rings: faces/2 separator plates of plate_thickness_m
         thickness_m=whole(c, "faces") * num(th, "plate_thickness_m") / 2.0,
         dt_s=num(v["sim"], "dt_s"),
+        beyond=tuple(beyond),
     )
+
+
+def _require_reduced(p: Params) -> None:
+    if p.beyond:
+        raise ValueError("the reference does not model " + ", ".join(p.beyond)
+                         + ": read the config through wetclutch.reference.reduced(cfg)")
 
 
 def read_params(path: str) -> Params:
@@ -294,6 +302,7 @@ def simulate(p: Params, profile_t_s: np.ndarray, profile_kPa: np.ndarray, durati
     acts), SLIPPING (friction torque n*mu*W*Rm against the slip), LOCKED (one body; the torque it
     must carry, (J2*T_drive + J1*T_load)/(J1 + J2), stays within n*mu_static*W*Rm). Mode changes are
     located by events: the kiss point, zero slip, breakaway, and every profile breakpoint."""
+    _require_reduced(p)
     from scipy.integrate import solve_ivp
 
     if p.rig not in ("inertia_stop", "two_inertia"):
@@ -452,7 +461,9 @@ def steady_closed_form(p: Params, force_N: float, slip_rpm: float,
                        oil_temp_C: float) -> Optional[float]:
     """The steady continuous-slip temperature where a closed form exists: constant mu
     (T = T_oil + n mu W Rm |omega| / (h A)) and the linear-temperature law while its mu_min clamp
-    is inactive; None otherwise."""
+    is inactive; None otherwise, and for a config beyond the reference (``p.beyond``)."""
+    if p.beyond:
+        return None
     if p.model == "constant":
         mu = max(p.mu_min, p.mu0)
         return oil_temp_C + p.faces * mu * force_N * p.rm_m * abs(slip_rpm) * RPM_TO_RAD_S \
@@ -479,6 +490,7 @@ def step_engagement(p: Params, pressure_kPa: Callable[[float], float], t_end_s: 
     by backward Euler. ``rings`` None: the config's. Returns the per-step columns t, torque,
     speed (rpm), temp (mass-weighted), temp_max, energy, state (0 open, 1 slipping, 2 locked).
     """
+    _require_reduced(p)
     from scipy.linalg import solve_banded
 
     dt = p.dt_s if dt_s is None else dt_s

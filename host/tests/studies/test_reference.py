@@ -100,8 +100,8 @@ def test_the_two_integrators_agree_on_the_default_config():
     step, energy within 0.1 % (the loop's heat is torque x mean slip per step)."""
     from wetclutch import ecuconfig
 
-    p = replace(ref.params_from_config(ecuconfig.read(ROOT / "firmware_sim" / "config" /
-                                                      "default.ini")), rings=0)
+    cfg = ref.reduced(ecuconfig.read(ROOT / "firmware_sim" / "config" / "default.ini"), rings=0)
+    p = ref.params_from_config(cfg)
     o = ref.step_engagement(p, lambda t: 500.0, 1.5)
     r = ref.simulate(p, np.array([0.0]), np.array([500.0]), 1.5)
     assert ref.engagement_summary(o)["lock_time_s"] == pytest.approx(r.lockup_time_s, abs=2 * p.dt_s)
