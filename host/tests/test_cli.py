@@ -55,10 +55,12 @@ BUS = ["-c", "--channel", "-i", "--interface", "-b", "--bitrate", "--fd", "--dat
        "--timing", "--filter", "--bus-kwargs", "--connect-timeout-s"]
 XCP = ["--a2l", "--xcp-key", "--xcp-cmd-id", "--xcp-res-id", "--xcp-timeout-s"]
 FLAGS = {
-    "engage": BUS + ["--status-timeout-s", "--config", "--profile", "--speed-rpm", "--timeout-s",
-                     "--spinup-timeout-s", "--post-lock-s", "--repeat", "--pause-s", "--log",
-                     "--plot", "--results", "--no-clear-faults", "--daq"] + XCP,
-    "send": BUS + ["--pressure-kPa", "--profile", "--duration-s", "--clear-faults", "--rig",
+    "engage": BUS + ["--status-timeout-s", "--config", "--profile", "--torque-profile", "--adapt",
+                     "--speed-rpm", "--timeout-s", "--spinup-timeout-s", "--post-lock-s",
+                     "--repeat", "--pause-s", "--log", "--plot", "--results", "--no-clear-faults",
+                     "--daq"] + XCP,
+    "send": BUS + ["--pressure-kPa", "--profile", "--torque-Nm", "--adapt", "--duration-s",
+                   "--clear-faults", "--rig",
                    "--rig-speed-in-rpm", "--rig-speed-out-rpm", "--drive-torque-Nm",
                    "--load-torque-Nm", "--oil-temp-C", "--log"],
     "log": BUS + ["-o", "--out", "--duration-s", "--max-frames"],
@@ -80,7 +82,8 @@ SAMPLE = {"-c": "vcan0", "--channel": "vcan0", "-i": "virtual", "--interface": "
           "-b": "500000", "--bitrate": "500000", "--fd": None, "--data-bitrate": "2000000",
           "--timing": None, "--filter": "200:7F0", "--bus-kwargs": "host=h",
           "--connect-timeout-s": "2", "--status-timeout-s": "1", "--config": "c.ini",
-          "--profile": "step:100", "--speed-rpm": "900", "--timeout-s": "3",
+          "--profile": "step:100", "--torque-profile": "ramp:80:0.2", "--adapt": "freeze",
+          "--torque-Nm": "60", "--speed-rpm": "900", "--timeout-s": "3",
           "--spinup-timeout-s": "4", "--post-lock-s": "0", "--repeat": "2", "--pause-s": "0",
           "--log": "x.blf", "--plot": "x.png", "--results": "x.csv", "--no-clear-faults": None,
           "--pressure-kPa": "300", "--duration-s": "1", "--clear-faults": None,

@@ -6,7 +6,8 @@
 
 Each part has one job and can be used on its own: ``bench.link`` (wetclutch.link.BusLink: the
 bus, receive checks, latest signals, waits), ``bench.pressure`` (commands.PressureCommand: the
-cyclic PressureCmd), ``bench.rig_commands`` (commands.RigCommands), and
+cyclic PressureCmd), ``bench.torque`` (commands.TorqueCommand: the cyclic TorqueCmd),
+``bench.rig_commands`` (commands.RigCommands), and
 ``wetclutch.procedure.engage`` (the engagement over those). The methods here are short
 cuts to them.
 """
@@ -17,11 +18,11 @@ from typing import TYPE_CHECKING, Any, Callable, Optional, Union
 from . import dbc as _dbc
 from . import procedure
 from .bus import DEFAULT_CONNECT_TIMEOUT_S, open_bus
-from .commands import PressureCommand, PressureFn, RigCommands
+from .commands import PressureCommand, PressureFn, RigCommands, TorqueCommand
 from .engagement import EngagementResult
 from .errors import BusError
 from .link import BusLink, DecodedListener, FrameListener, Latest, Rejection, Signals
-from .profile import Profile
+from .profile import TORQUE, Profile
 from .protection import E2EStats
 
 if TYPE_CHECKING:
@@ -61,6 +62,7 @@ class Bench:
         # the parts of the last open(); kept after close() so its figures stay readable
         self._link: Optional[BusLink] = None
         self._pressure: Optional[PressureCommand] = None
+        self._torque: Optional[TorqueCommand] = None
         self._rig: Optional[RigCommands] = None
         self._is_open = False
 
@@ -78,6 +80,12 @@ class Bench:
         return self._pressure
 
     @property
+    def torque(self) -> TorqueCommand:
+        if self._torque is None:
+            raise BusError("bench is not open")
+        return self._torque
+
+    @property
     def rig_commands(self) -> RigCommands:
         if self._rig is None:
             raise BusError("bench is not open")
@@ -92,6 +100,7 @@ class Bench:
             self._link = BusLink(bus, db=self.db, own_bus=self._own_bus,
                                  status_timeout_s=self.status_timeout_s).start()
             self._pressure = PressureCommand(self._link, kernel_cyclic=self.kernel_cyclic)
+            self._torque = TorqueCommand(self._link, kernel_cyclic=self.kernel_cyclic)
             self._rig = RigCommands(self._link)
             self._is_open = True
         return self
@@ -102,6 +111,13 @@ class Bench:
         if not self._is_open or self._link is None:
             return
         self._is_open = False
+        if self._torque is not None and self._torque.sender is not None:
+            self._torque.stop()   # the pack opens under PressureCmd 0, as after a pressure
+            if self._pressure is not None and not self._link.failed:
+                try:
+                    self._pressure.set(0.0)
+                except Exception:  # closing must not fail on a broken bus
+                    pass
         if self._pressure is not None:
             if not self._link.failed:
                 try:
@@ -124,7 +140,7 @@ class Bench:
 
     @property
     def cyclic_mode(self) -> str:
-        return self.pressure.mode
+        return self.pressure.mode if self.pressure.mode != "none" else self.torque.mode
 
     @property
     def pressure_period_s(self) -> float:
@@ -133,16 +149,17 @@ class Bench:
     @property
     def frames_sent(self) -> int:
         """Frames this bench sent: through the link, plus those the kernel sent for it."""
-        return self.link.frames_sent + self.pressure.kernel_frames_sent
+        return (self.link.frames_sent + self.pressure.kernel_frames_sent
+                + self.torque.kernel_frames_sent)
 
     @property
     def tx_failures(self) -> int:
-        return self.link.tx_failures + self.pressure.reload_failures
+        return self.link.tx_failures + self.pressure.reload_failures + self.torque.reload_failures
 
     @property
     def tx_worst_late_s(self) -> float:
-        """The cyclic sender's worst lateness against its period slots."""
-        return self.pressure.worst_late_s
+        """The cyclic senders' worst lateness against their period slots."""
+        return max(self.pressure.worst_late_s, self.torque.worst_late_s)
 
     @property
     def rejections(self) -> collections.deque[Rejection]:
@@ -191,12 +208,29 @@ class Bench:
         """A constant pressure, sent cyclically at the DBC period from now on."""
         self.pressure.set(pressure_kPa)
 
+    def set_torque(self, torque_Nm: float, adapt_mode: Optional[str] = None) -> None:
+        """A constant torque target (TorqueCmd, cyclic at the DBC period) from now on, in place
+        of the PressureCmd; ``adapt_mode`` LEARN, FREEZE or RESET (default: as before, LEARN at
+        first)."""
+        if adapt_mode is not None:
+            self.torque.adapt_mode = adapt_mode
+        self.pressure.stop()
+        self.torque.set(torque_Nm)
+
     def apply_profile(self, profile: Union[Profile, PressureFn]) -> float:
-        """Follows ``profile(t_s)`` (kPa); returns the wall-clock send time of its t = 0."""
+        """Follows ``profile(t_s)`` (kPa; a torque Profile: N m, as TorqueCmd in place of the
+        PressureCmd); returns the wall-clock send time of its t = 0."""
+        if isinstance(profile, Profile) and profile.quantity is TORQUE:
+            self.pressure.stop()
+            return self.torque.apply(profile)
         return self.pressure.apply(profile)
 
     def clear_faults(self, cycles: int = 3) -> None:
-        self.pressure.clear_faults(cycles)
+        """ClearFaults in the next ``cycles`` frames of the clutch command being sent."""
+        if self.torque.sender is not None:
+            self.torque.clear_faults(cycles)
+        else:
+            self.pressure.clear_faults(cycles)
 
     def stop_pressure(self) -> None:
         """Stops the cyclic PressureCmd (the ECU goes to its safe state after 50 ms)."""
@@ -222,4 +256,4 @@ class Bench:
                                 speed_rpm, timeout_s=timeout_s,
                                 spinup_timeout_s=spinup_timeout_s, post_lock_s=post_lock_s,
                                 speed_tolerance_rpm=speed_tolerance_rpm,
-                                clear_faults=clear_faults, index=index)
+                                clear_faults=clear_faults, index=index, torque=self.torque)

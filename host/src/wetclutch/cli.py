@@ -32,6 +32,7 @@ from .errors import (
 
 if TYPE_CHECKING:
     from .bench import Bench
+    from .commands import ClutchCommand
     from .engagement import EngagementResult
 
 PROG = "wetclutch"
@@ -47,6 +48,8 @@ EXAMPLES = """examples:
 """
 
 BUS_COMMANDS = ("engage", "send", "log", "monitor", "cal", "daq")
+DEFAULT_PROFILE = "step:1000"
+ADAPT_MODES = ("learn", "freeze", "reset")   # TorqueCmd AdaptMode (the DBC's value names)
 STUDY_COMMANDS = ("sweep", "steady", "stribeck")  # wetclutch.studies (imports numpy)
 
 
@@ -88,6 +91,13 @@ def _suggestion(parser: argparse.ArgumentParser, unknown: list[str]) -> str:
     return f" (did you mean: {', '.join(hints)}?)" if hints else ""
 
 
+def _adapt_option(sp: argparse.ArgumentParser) -> None:
+    sp.add_argument("--adapt", choices=ADAPT_MODES, default=None,
+                    help="TorqueCmd AdaptMode: learn (adapt the friction scale and kiss point "
+                         "while slipping; the default), freeze (keep them), reset (back to the "
+                         "model's, then learn); torque commands only")
+
+
 def _add_study_commands(sub: Any) -> None:
     try:
         from .studies.cli import add_subcommands
@@ -122,10 +132,16 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
                    default=2.0, help="time to wait for the first ECU Status frame (default 2)")
     e.add_argument("--config", help="the ECU's config INI: default --speed-rpm from [rig] "
                    "speed_in_rpm, pressure limit, 1/2 J w^2 check, mu-v plot in m/s")
-    e.add_argument("--profile", default="step:1000",
-                   help="step:KPA, ramp:KPA:SECONDS (linear) or FILE.csv of t_s,pressure_kPa "
-                        "(each row held until the next, as wetclutch-ecu --offline does; "
-                        "default step:1000)")
+    eg = e.add_mutually_exclusive_group()
+    eg.add_argument("--profile",
+                    help="step:KPA, ramp:KPA:SECONDS (linear) or FILE.csv of t_s,pressure_kPa "
+                         "(each row held until the next, as wetclutch-ecu --offline does; "
+                         f"default {DEFAULT_PROFILE})")
+    eg.add_argument("--torque-profile",
+                    help="step:NM, ramp:NM:SECONDS (linear) or FILE.csv of t_s,torque_Nm (rows "
+                         "held): TorqueCmd from the apply on, turned into pressure by the ECU's "
+                         "inverse model, instead of a pressure profile")
+    _adapt_option(e)
     e.add_argument("--speed-rpm", type=positive(float, "--speed-rpm"),
                    help="input speed before the apply")
     e.add_argument("--timeout-s", type=positive(float, "--timeout-s"), default=10.0,
@@ -156,9 +172,13 @@ def build_parser(with_studies: bool = True) -> argparse.ArgumentParser:
     grp.add_argument("--pressure-kPa", type=finite("--pressure-kPa"),
                      help="constant pressure (default 0)")
     grp.add_argument("--profile", help="step:KPA, ramp:KPA:SECONDS or FILE.csv (rows held)")
+    grp.add_argument("--torque-Nm", type=finite("--torque-Nm"),
+                     help="constant torque target: TorqueCmd (E2E, DBC period) instead of "
+                          "PressureCmd")
     s.add_argument("--duration-s", type=positive(float, "--duration-s"),
                    help="stop after S seconds instead of Ctrl-C")
     s.add_argument("--clear-faults", action="store_true", help="set ClearFaults for 3 cycles")
+    _adapt_option(s)
     s.add_argument("--rig", choices=("hold", "spin_up", "coast", "speed_control"),
                    help="send this RigCmd first")
     s.add_argument("--rig-speed-in-rpm", type=finite("--rig-speed-in-rpm"), default=0.0)
@@ -280,10 +300,15 @@ def cmd_engage(args: argparse.Namespace) -> int:
     from . import engagement, logio, profile
     from . import plot as _plot
 
-    prof = profile.parse(args.profile)
+    if args.torque_profile is not None:
+        prof = profile.parse(args.torque_profile, profile.TORQUE)
+    else:
+        prof = profile.parse(args.profile or DEFAULT_PROFILE)
+        if args.adapt is not None:
+            raise UsageError("--adapt goes with --torque-profile (a TorqueCmd field)")
     cfg = _read_ecu_config(args.config) if args.config else {}
     max_p = cfg.get("max_pressure_kPa")
-    if max_p is not None and prof.peak_kPa > max_p:
+    if max_p is not None and prof.quantity is profile.PRESSURE and prof.peak_kPa > max_p:
         raise UsageError(f"profile {prof.name}: pressure {prof.peak_kPa:g} kPa above the ECU's "
                          f"[clutch] max_pressure_kPa {max_p:g} kPa ({args.config})")
     speed = args.speed_rpm if args.speed_rpm is not None else cfg.get("speed_in_rpm")
@@ -299,6 +324,8 @@ def cmd_engage(args: argparse.Namespace) -> int:
     daq = _xcp.EngageDaq(args) if args.daq is not None else None
     try:
         with _open_bench(args) as bench:
+            if args.adapt is not None:
+                bench.torque.adapt_mode = args.adapt
             if daq is not None:
                 daq.start()
             if args.log:
@@ -324,6 +351,9 @@ def cmd_engage(args: argparse.Namespace) -> int:
             if progress is not None:
                 progress.close()
             cyclic = f"PressureCmd every {bench.pressure_period_s * 1000:g} ms by {bench.cyclic_mode}"
+            if prof.quantity is profile.TORQUE:
+                cyclic += (f"; TorqueCmd (AdaptMode {bench.torque.adapt_mode.upper()}) every "
+                           f"{bench.torque.period_s * 1000:g} ms by {bench.torque.mode}")
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted after {len(results)} engagement(s)", file=sys.stderr)
         if not results:
@@ -369,6 +399,10 @@ def cmd_send(args: argparse.Namespace) -> int:
     prof = profile.parse(args.profile) if args.profile else None
     if args.pressure_kPa is not None:
         profile.check_pressure(args.pressure_kPa)
+    if args.torque_Nm is not None:
+        profile.TORQUE.check(args.torque_Nm, "--torque-Nm")
+    elif args.adapt is not None:
+        raise UsageError("--adapt goes with --torque-Nm (a TorqueCmd field)")
     if args.log:
         logio.check_writable(args.log)
     logger = None
@@ -384,14 +418,20 @@ def cmd_send(args: argparse.Namespace) -> int:
         if any(v is not None for v in (args.drive_torque_Nm, args.load_torque_Nm, args.oil_temp_C)):
             bench.rig_load(args.drive_torque_Nm or 0.0, args.load_torque_Nm or 0.0,
                            40.0 if args.oil_temp_C is None else args.oil_temp_C)
+        command: ClutchCommand = bench.pressure
         if prof is not None:
             bench.apply_profile(prof)
+        elif args.torque_Nm is not None:
+            bench.set_torque(args.torque_Nm, args.adapt)
+            command = bench.torque
         else:
             bench.set_pressure(args.pressure_kPa or 0.0)
         if args.clear_faults:
             bench.clear_faults()
-        print(f"sending PressureCmd every {bench.pressure_period_s * 1000:g} ms on "
-              f"{bench.channel_info} ({bench.cyclic_mode})"
+        what = command.message + ("" if command is bench.pressure else
+                                  f" (AdaptMode {bench.torque.adapt_mode.upper()})")
+        print(f"sending {what} every {command.period_s * 1000:g} ms on "
+              f"{bench.channel_info} ({command.mode})"
               + ("" if args.duration_s else " (Ctrl-C to stop)"), file=sys.stderr)
         link = bench.link
 

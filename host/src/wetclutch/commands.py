@@ -1,9 +1,10 @@
-"""The commands a bench gives the ECU and its rig: the cyclic pressure command (a constant or a
-profile over time) and the event-driven rig commands.
+"""The commands a bench gives the ECU and its rig: the cyclic clutch commands, pressure
+(PressureCmd) or torque (TorqueCmd), each a constant or a profile over time, and the
+event-driven rig commands.
 
-Threads and what they own: ``PressureCommand``'s state (the profile, its start, a pending
-mark, ClearFaults cycles, the last commanded pressure) is written by the caller's thread and by
-the cyclic sender's period thread, always under ``_lock``.
+Threads and what they own: a ``ClutchCommand``'s state (the profile, its start, a pending
+mark, ClearFaults cycles, the AdaptMode, the last set point) is written by the caller's thread
+and by the cyclic sender's period thread, always under ``_lock``.
 """
 from __future__ import annotations
 
@@ -16,8 +17,8 @@ from typing import Callable, Optional, Union
 from . import dbc as _dbc
 from .cyclic import CyclicSender, Payload, SendMark, start_cyclic
 from .errors import BusError, UsageError
-from .link import BusLink
-from .profile import Profile, check_pressure
+from .link import BusLink, Signals
+from .profile import PRESSURE, TORQUE, Profile, Quantity
 
 log = logging.getLogger("wetclutch")
 
@@ -25,26 +26,33 @@ RIG_HOLD, RIG_SPIN_UP, RIG_COAST, RIG_SPEED_CONTROL = 0, 1, 2, 3
 RIG_MODES = {"hold": RIG_HOLD, "spin_up": RIG_SPIN_UP, "coast": RIG_COAST,
              "speed_control": RIG_SPEED_CONTROL}
 
-#: pressure against time since the profile's first frame, in kPa
+#: the set point (kPa, N m) against time since the profile's first frame
 PressureFn = Callable[[float], float]
+ADAPT_MODE = "AdaptMode"   # the TorqueCmd signal
 
 
-class PressureCommand:
-    """The cyclic PressureCmd: sent from the first command on, at the DBC period, by the
-    kernel's broadcast manager where the bus has one (``kernel_cyclic``), else by a thread."""
+class ClutchCommand:
+    """A cyclic clutch command (PressureCmd, TorqueCmd): one set-point signal (``quantity``),
+    sent from the first command on, at the DBC period, by the kernel's broadcast manager where
+    the bus has one (``kernel_cyclic``), else by a thread. The ECU follows the command whose
+    frame it accepted last, so one bench drives one of them at a time."""
+
+    quantity: Quantity = PRESSURE
 
     def __init__(self, link: BusLink, kernel_cyclic: bool = True) -> None:
         self.link = link
-        msg = link.db.get_message_by_name(_dbc.PRESSURE_CMD)
+        self.message = self.quantity.message
+        self.signal = self.quantity.signal
+        msg = link.db.get_message_by_name(self.message)
         self.period_s = _dbc.cycle_time_s(msg) or 0.01
-        self.limits_kPa = _dbc.signal_range(msg, "Pressure_kPa")
+        self.limits = _dbc.signal_range(msg, self.signal)
         self.kernel_cyclic = kernel_cyclic
         self._lock = threading.Lock()
         self._fn: Optional[PressureFn] = None
         self._t0 = 0.0
         self._pending: Optional[SendMark] = None
         self._clear_cycles = 0
-        self.pressure_cmd_kPa = 0.0   # the last pressure handed to the sender
+        self.value = 0.0   # the last set point handed to the sender
         self.sender: Optional[CyclicSender] = None
         self._mode = "none"
         # figures of the senders stopped so far (caller's thread)
@@ -67,7 +75,7 @@ class PressureCommand:
 
     @property
     def frames_sent(self) -> int:
-        """PressureCmd frames sent so far."""
+        """Frames of this command sent so far."""
         return self._figure("frames")
 
     @property
@@ -96,33 +104,43 @@ class PressureCommand:
             if clear:
                 self._clear_cycles -= 1
         p = 0.0 if fn is None else fn(now - t0)
-        lo, hi = self.limits_kPa
+        lo, hi = self.limits
         p = min(max(p, lo), hi)
         with self._lock:
-            self.pressure_cmd_kPa = p
-        return Payload({"Pressure_kPa": p, "ClearFaults": 1 if clear else 0}, mark)
+            self.value = p
+        return Payload({self.signal: p, "ClearFaults": 1 if clear else 0, **self._extra()},
+                       mark)
+
+    def _extra(self) -> Signals:
+        """The frame's other signals (period thread)."""
+        return {}
 
     def _ensure_started(self) -> None:
         if self.sender is None:
-            self.sender = start_cyclic(self.link, _dbc.PRESSURE_CMD, self.period_s,
-                                       self._source, {"Pressure_kPa": 0.0, "ClearFaults": 0},
+            self.sender = start_cyclic(self.link, self.message, self.period_s,
+                                       self._source, {self.signal: 0.0, "ClearFaults": 0,
+                                                      **self._extra()},
                                        kernel=self.kernel_cyclic)
             self._mode = self.sender.mode
 
-    def set(self, pressure_kPa: float) -> None:
-        """A constant pressure from the next frame on."""
-        p = check_pressure(pressure_kPa, "pressure", self.limits_kPa)
+    def set(self, value: float) -> None:
+        """A constant set point from the next frame on."""
+        v = self.quantity.check(value, self.quantity.name, self.limits)
         with self._lock:
-            self._fn = lambda _t: p
+            self._fn = lambda _t: v
             self._t0 = time.monotonic()
         self._ensure_started()
 
     def apply(self, profile: Union[Profile, PressureFn]) -> float:
-        """Follows ``profile(t_s)`` (kPa); t = 0 is the next frame. Waits for that frame and
-        returns its wall-clock send time."""
+        """Follows ``profile(t_s)`` (in the quantity's unit); t = 0 is the next frame. Waits
+        for that frame and returns its wall-clock send time."""
         if isinstance(profile, Profile):
-            for p in profile.pressures_kPa:
-                check_pressure(p, f"profile {profile.name}: pressure", self.limits_kPa)
+            if profile.quantity is not self.quantity:
+                raise UsageError(f"profile {profile.name} is a {profile.quantity.name} profile, "
+                                 f"not one for {self.message}")
+            for p in profile.values:
+                self.quantity.check(p, f"profile {profile.name}: {self.quantity.name}",
+                                    self.limits)
         mark = SendMark()
         with self._lock:
             self._fn, self._pending = profile, mark
@@ -132,11 +150,11 @@ class PressureCommand:
             return t0
         self.link.check()
         if mark.t_loaded_wall_s is None:
-            raise BusError(f"the pressure command stalled on {self.link.channel_info}")
+            raise BusError(f"the {self.message} stalled on {self.link.channel_info}")
         # handed over but no send seen (the kernel sends, but no local echo: loopback off):
         # t = 0 is the reload, at most one period early
-        log.warning("no local echo of the cyclic PressureCmd on %s: profile times count from "
-                    "the reload", self.link.channel_info)
+        log.warning("no local echo of the cyclic %s on %s: profile times count from "
+                    "the reload", self.message, self.link.channel_info)
         return mark.t_loaded_wall_s
 
     def clear_faults(self, cycles: int = 3) -> None:
@@ -147,19 +165,20 @@ class PressureCommand:
             self.set(0.0)
 
     def release(self, frames: int = 3, timeout_s: float = 0.5) -> None:
-        """Commands 0 kPa and waits (bounded) until ``frames`` frames of it went out."""
+        """Commands 0 and waits (bounded) until ``frames`` frames of it went out."""
         if self.sender is None:
             return
         self.set(0.0)
         deadline = time.monotonic() + timeout_s
-        while self.pressure_cmd_kPa != 0.0 and time.monotonic() < deadline:
+        while self.value != 0.0 and time.monotonic() < deadline:
             time.sleep(0.002)
         sent = self.frames_sent
         while self.frames_sent < sent + frames and time.monotonic() < deadline:
             time.sleep(0.002)
 
     def stop(self) -> None:
-        """Stops the cyclic frames (the ECU goes to its safe state after its timeout)."""
+        """Stops the cyclic frames (the ECU goes to its safe state after its timeout, unless
+        another clutch command takes over)."""
         sender = self.sender
         if sender is not None:
             sender.stop()
@@ -167,6 +186,62 @@ class PressureCommand:
                 self._past[name] = self._figure(name)
             self._past_worst_late_s = self.worst_late_s
             self.sender = None
+
+
+class PressureCommand(ClutchCommand):
+    """The cyclic PressureCmd (Pressure_kPa)."""
+
+    quantity = PRESSURE
+
+    @property
+    def limits_kPa(self) -> tuple[float, float]:
+        return self.limits
+
+    @property
+    def pressure_cmd_kPa(self) -> float:
+        """The last pressure handed to the sender."""
+        return self.value
+
+
+class TorqueCommand(ClutchCommand):
+    """The cyclic TorqueCmd (TorqueTarget_Nm): the ECU turns the target into pressure with its
+    inverse model; ``adapt_mode`` (a name of the DBC's AdaptMode value table: LEARN, FREEZE,
+    RESET) goes with every frame."""
+
+    quantity = TORQUE
+
+    def __init__(self, link: BusLink, kernel_cyclic: bool = True,
+                 adapt_mode: str = "LEARN") -> None:
+        super().__init__(link, kernel_cyclic)
+        sig = link.db.get_message_by_name(self.message).get_signal_by_name(ADAPT_MODE)
+        self.adapt_modes: dict[str, int] = {str(name).lower(): int(value) for value, name in
+                                            (sig.choices or {}).items()}
+        self._adapt = self._adapt_value(adapt_mode)
+
+    def _adapt_value(self, name: str) -> int:
+        try:
+            return self.adapt_modes[name.lower()]
+        except KeyError:
+            raise UsageError(f"unknown adapt mode {name!r} (use "
+                             f"{', '.join(self.adapt_modes)})") from None
+
+    @property
+    def adapt_mode(self) -> str:
+        return next(n for n, v in self.adapt_modes.items() if v == self._adapt)
+
+    @adapt_mode.setter
+    def adapt_mode(self, name: str) -> None:
+        value = self._adapt_value(name)
+        with self._lock:
+            self._adapt = value
+
+    def _extra(self) -> Signals:
+        return {ADAPT_MODE: self._adapt}
+
+    @property
+    def torque_target_Nm(self) -> float:
+        """The last target handed to the sender."""
+        return self.value
 
 
 class RigCommands:

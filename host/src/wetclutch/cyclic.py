@@ -199,6 +199,10 @@ class KernelCyclic(CyclicSender):
         self._prev: frozenset[bytes] = frozenset()     # ... and before the last reload
         self._mark: Optional[tuple[SendMark, float, frozenset[bytes]]] = None
         self._echoes = 0   # receive thread only
+        # the counter cycle starts where the link's counter of this message stands (where the
+        # last sender of it stopped), so a receiver that saw that sender sees no repeat
+        self._e2e = link.e2e_sender(message)
+        self._first_counter = self._e2e.counter if self._e2e is not None else 0
 
     @property
     def frames_sent(self) -> int:
@@ -206,7 +210,8 @@ class KernelCyclic(CyclicSender):
 
     def _frames_of(self, signals: Signals) -> tuple[bytes, ...]:
         data = self.link.payload(self.message, signals)
-        return tuple(protect(data, self._data_id, c) for c in range(COUNTER_MODULO))
+        return tuple(protect(data, self._data_id, (self._first_counter + i) % COUNTER_MODULO)
+                     for i in range(COUNTER_MODULO))
 
     def _messages(self, frames: tuple[bytes, ...]) -> list[can.Message]:
         return [self.link.message(self.message, f) for f in frames]
@@ -263,6 +268,11 @@ class KernelCyclic(CyclicSender):
         self.link.remove_rx_listener(self._on_frame)
         with self._lock:
             task, self._task, self._mark = self._task, None, None
+            # The next sender of this message goes on after the last frame seen. One more:
+            # the echo of the last frame may still be on its way, and to the receiver a
+            # skipped counter is a lost frame (accepted), a repeated one an error (rejected).
+            if self._e2e is not None:
+                self._e2e.advance(self._echoes + 1)
         if task is not None:
             try:
                 task.stop()

@@ -21,6 +21,8 @@ ENV_VAR = "WETCLUTCH_DBC"
 
 # Frame names used by the tooling (their IDs and layouts come from the DBC).
 PRESSURE_CMD = "PressureCmd"
+TORQUE_CMD = "TorqueCmd"
+ADAPT_STATUS = "AdaptStatus"
 RIG_CMD = "RigCmd"
 RIG_LOAD_CMD = "RigLoadCmd"
 STATUS = "Status"
@@ -41,6 +43,10 @@ FAULT_BITS = (
 )
 
 CLUTCH_OPEN, CLUTCH_SLIPPING, CLUTCH_LOCKED = 0, 1, 2
+
+# AdaptStatus signals an engagement record keeps
+ADAPT_SIGNALS = ("MuScale", "KissOffset_kPa", "PressureTarget_kPa", "CmdMode", "TorqueLimited",
+                 "Learning")
 
 
 def candidate_paths() -> list[Path]:

@@ -16,11 +16,16 @@ RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
 # Columns of a sample: one per trusted Status frame, other messages zero-order held.
 SAMPLE_SIGNALS = (
-    "Pressure_kPa",                                   # commanded (host side)
+    "Pressure_kPa",                                   # commanded (host side; NaN: torque)
+    "TorqueTarget_Nm",                                # commanded (host side; NaN: pressure)
     "PressureAct_kPa", "Force_N", "Torque_Nm", "Slip_rpm", "SpeedIn_rpm", "SpeedOut_rpm",
     "Mu", "ClutchState", "Regime", "TempBulk_C", "TempHot_C", "OilTemp_C", "HeatPower_W",
     "EnergyEngage_kJ",
-) + tuple(name for name, _ in _dbc.FAULT_BITS)
+) + tuple(name for name, _ in _dbc.FAULT_BITS) + _dbc.ADAPT_SIGNALS
+
+#: a torque sample counts in the torque error once the target has held this long: the fill
+#: (50-150 ms in default.ini) and the actuator lag are over by then
+TORQUE_SETTLE_S = 0.2
 
 
 @dataclass
@@ -48,6 +53,8 @@ class EngagementResult:
     e2e: E2EStats                   # Status frames rejected/lost during the record
     t0_wall_s: Optional[float] = None   # wall-clock send time of the profile's first frame
     samples: dict[str, list[float]] = field(repr=False, default_factory=dict)
+    torque: Optional[TorqueFigures] = None   # a torque profile's figures
+
 
     SUMMARY_FIELDS = (
         ("lock-up time", "lockup_time_s", "s"),
@@ -71,7 +78,75 @@ class EngagementResult:
         d = {k: getattr(self, k) for _, k, _ in self.SUMMARY_FIELDS}
         d.update(index=self.index, profile=self.profile, speed_rpm=self.speed_rpm,
                  locked=self.locked, faults=self.faults_text())
+        if self.torque is not None:
+            d.update({k: getattr(self.torque, k) for _, k, _ in TorqueFigures.FIELDS})
         return d
+
+
+@dataclass
+class TorqueFigures:
+    """A torque-profile engagement: the Status torque against the target, the fill, and the
+    ECU's adapted values (AdaptStatus) at the start and the end of the record."""
+
+    fill_time_s: Optional[float]       # from the apply to the first clamp force (Force_N > 0)
+    torque_error_pct: Optional[float]  # mean |Torque - target| / target, settled slipping
+    torque_error_max_pct: Optional[float]
+    settled_samples: int               # the samples those two are over
+    torque_limited: bool               # the ECU flagged a target beyond the capacity
+    mu_scale_start: Optional[float]
+    mu_scale_end: Optional[float]
+    kiss_offset_start_kPa: Optional[float]
+    kiss_offset_end_kPa: Optional[float]
+
+    FIELDS = (
+        ("fill time", "fill_time_s", "s"),
+        ("torque error (mean)", "torque_error_pct", "%"),
+        ("torque error (max)", "torque_error_max_pct", "%"),
+        ("mu scale start", "mu_scale_start", "-"),
+        ("mu scale end", "mu_scale_end", "-"),
+        ("kiss offset start", "kiss_offset_start_kPa", "kPa"),
+        ("kiss offset end", "kiss_offset_end_kPa", "kPa"),
+    )
+
+
+def torque_figures(samples: dict[str, list[float]],
+                   settle_s: float = TORQUE_SETTLE_S) -> Optional[TorqueFigures]:
+    """The torque figures of samples with a ``TorqueTarget_Nm`` column (None without one).
+
+    The error counts the Status frames while SLIPPING whose target is positive and has not
+    changed for ``settle_s``: what the inverse model and the adaptation give, not the fill or
+    the actuator lag after a change of the target."""
+    t = samples.get("t_s", [])
+    target = samples.get("TorqueTarget_Nm", [])
+    if not t or not any(math.isfinite(v) for v in target):
+        return None
+    n = len(t)
+    nan = [math.nan] * n
+    torque = samples.get("Torque_Nm", nan)
+    state = samples.get("ClutchState", nan)
+    force = samples.get("Force_N", nan)
+    errors: list[float] = []
+    changed_at = t[0]
+    for i in range(n):
+        if i and target[i] != target[i - 1]:
+            changed_at = t[i]
+        if (target[i] > 0 and state[i] == _dbc.CLUTCH_SLIPPING and t[i] - changed_at >= settle_s
+                and math.isfinite(torque[i])):
+            errors.append(abs(abs(torque[i]) - target[i]) / target[i] * 100.0)
+    fill = next((t[i] for i in range(n) if t[i] > 0 and force[i] > 0), None)
+
+    def ends(name: str) -> tuple[Optional[float], Optional[float]]:
+        vals = [v for v in samples.get(name, []) if math.isfinite(v)]
+        return (vals[0], vals[-1]) if vals else (None, None)
+
+    mu0, mu1 = ends("MuScale")
+    k0, k1 = ends("KissOffset_kPa")
+    return TorqueFigures(
+        fill_time_s=fill,
+        torque_error_pct=sum(errors) / len(errors) if errors else None,
+        torque_error_max_pct=max(errors) if errors else None, settled_samples=len(errors),
+        torque_limited=any(v == 1 for v in samples.get("TorqueLimited", [])),
+        mu_scale_start=mu0, mu_scale_end=mu1, kiss_offset_start_kPa=k0, kiss_offset_end_kPa=k1)
 
 
 def _fmt(value: Any, digits: int = 3) -> str:
@@ -90,6 +165,13 @@ def summary_table(result: EngagementResult) -> str:
             rows.append((label, "not locked (timeout)", ""))
             continue
         rows.append((label, _fmt(value, 4), unit))
+    tq = result.torque
+    if tq is not None:
+        for label, key, unit in TorqueFigures.FIELDS:
+            rows.append((label, _fmt(getattr(tq, key), 4), unit))
+        rows.append(("torque settled samples", str(tq.settled_samples), ""))
+        if tq.torque_limited:
+            rows.append(("torque limited", "yes: a target beyond the capacity", ""))
     rows.append(("faults seen", result.faults_text(), ""))
     w0 = max(len(r[0]) for r in rows)
     return "\n".join(f"{a:<{w0}}  {b} {c}".rstrip() for a, b, c in rows)
@@ -137,6 +219,8 @@ class EngagementRecorder:
         self.speed_rpm = speed_rpm
         self.index = index
         self.cycle_s = _dbc.cycle_time_s(link.db.get_message_by_name(_dbc.STATUS)) or 0.01
+        quantity = getattr(profile, "quantity", None)
+        self._torque = quantity is not None and quantity.name == "torque"
         self._lock = threading.Lock()
         self._t0_wall: Optional[float] = None
         self._held: dict[str, float] = {}
@@ -144,7 +228,7 @@ class EngagementRecorder:
         self._fresh: set[str] = set()  # messages already merged into the newest row
         self._e2e_start = link.e2e_stats()[_dbc.STATUS]
         self._temp_start: Optional[float] = None
-        for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR):
+        for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR, _dbc.ADAPT_STATUS):
             latest = link.latest(name)
             if latest is not None:
                 self._held.update(latest.signals)
@@ -194,7 +278,9 @@ class EngagementRecorder:
                 t = self._rows[i][0] - t0_wall if self._t0_wall is not None else \
                     self._rows[i][0] - self._rows[i0][0]
                 row = self._rows[i][1]
-                row["Pressure_kPa"] = float(self.profile(t)) if i > i0 else 0.0
+                commanded = float(self.profile(t)) if i > i0 else 0.0
+                row["Pressure_kPa"] = math.nan if self._torque else commanded
+                row["TorqueTarget_Nm"] = commanded if self._torque else math.nan
                 samples["t_s"].append(t)
                 for name in SAMPLE_SIGNALS:
                     samples[name].append(float(row.get(name, math.nan)))
@@ -272,6 +358,7 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
     if temp_start_C is None and bulk:
         temp_start_C = bulk[0]
     faults = tuple(name for name, _ in _dbc.FAULT_BITS if any(v == 1 for v in col[name]))
+    torque_part = torque_figures(samples)
     ecu_energy_kJ = engagement_energy_kJ(col["EnergyEngage_kJ"], lock_i)
     return EngagementResult(
         index=index, profile=profile, speed_rpm=speed_rpm, locked=lock_i is not None,
@@ -283,4 +370,5 @@ def summarise(samples: dict[str, list[float]], *, index: int = 1, profile: str =
         temp_start_C=temp_start_C,
         temp_rise_C=(max(bulk) - temp_start_C) if bulk and temp_start_C is not None else None,
         peak_hot_C=max(hot) if hot else None,
-        faults=faults, e2e=e2e or E2EStats(), t0_wall_s=t0_wall_s, samples=samples)
+        faults=faults, e2e=e2e or E2EStats(), t0_wall_s=t0_wall_s, samples=samples,
+        torque=torque_part)

@@ -346,6 +346,11 @@ class BusLink:
         sender = self._senders.get(message)
         return None if sender is None else sender.data_id
 
+    def e2e_sender(self, message: str) -> Optional[E2ESender]:
+        """The alive counter of ``message`` (None for an unprotected one): a sender that
+        protects frames itself continues it, so a receiver never sees a counter repeated."""
+        return self._senders.get(message)
+
     def encode(self, message: str, signals: Signals) -> can.Message:
         """A ``can.Message`` with the next E2E counter and its CRC if the DBC asks for them."""
         data = self.payload(message, signals)

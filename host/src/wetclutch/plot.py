@@ -19,13 +19,15 @@ Series = dict[str, tuple[list[float], list[float]]]
 
 # (panel y label, [(signal, legend label)])
 PANELS = (
-    ("pressure [kPa]", (("Pressure_kPa", "commanded"), ("PressureAct_kPa", "acting"))),
-    ("torque [N m]", (("Torque_Nm", "clutch torque"),)),
+    ("pressure [kPa]", (("Pressure_kPa", "commanded"), ("PressureTarget_kPa", "ECU target"),
+                        ("PressureAct_kPa", "acting"))),
+    ("torque [N m]", (("TorqueTarget_Nm", "target"), ("Torque_Nm", "clutch torque"))),
     ("speed [rpm]", (("SpeedIn_rpm", "input"), ("SpeedOut_rpm", "output"), ("Slip_rpm", "slip"))),
     ("friction coefficient mu [-]", (("Mu", "mu"),)),
     ("temperature [degC]", (("TempBulk_C", "bulk"), ("TempHot_C", "hot spot"),
                             ("OilTemp_C", "oil"))),
 )
+TORQUE_PANEL = 1
 TIME_LABEL = "time [s]"
 STRIBECK_X_LABEL = "slip speed |N_in - N_out| [rpm]"
 STRIBECK_V_LABEL = "sliding speed v = Rm |omega_slip| [m/s]"
@@ -62,6 +64,18 @@ def _stribeck_points(series: Series) -> tuple[list[float], list[float]]:
     return xs, ys
 
 
+def adaptation_text(series: Series) -> str:
+    """The ECU's adapted values at the end (AdaptStatus), or '' without them."""
+    last = {}
+    for name in ("MuScale", "KissOffset_kPa"):
+        vals = [v for v in series.get(name, ([], []))[1] if math.isfinite(v)]
+        if not vals:
+            return ""
+        last[name] = vals[-1]
+    return (f"AdaptStatus at the end: mu scale {last['MuScale']:.4f}, "
+            f"kiss offset {last['KissOffset_kPa']:.1f} kPa")
+
+
 def mean_radius_m(r_inner_m: float, r_outer_m: float, pressure_law: str = "uniform_wear") -> float:
     """The pack's mean friction radius (wetclutch.reference.mean_radius_m), radii checked."""
     from .reference import mean_radius_m as rm
@@ -93,13 +107,16 @@ def figure(series: Series, title: Optional[str] = None,
         ax = fig.add_subplot(gs[row, 0], sharex=first)
         first = first or ax
         for name, label in signals:
-            if name in series:
+            if name in series and any(math.isfinite(x) for x in series[name][1]):
                 t, v = series[name]
                 ax.plot(t, v, label=label, linewidth=1.2)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="best", fontsize="small")
+        if row == TORQUE_PANEL and (text := adaptation_text(series)):
+            ax.text(0.01, 0.97, text, transform=ax.transAxes, va="top", fontsize="small",
+                    bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8})
         if row < len(PANELS) - 1:
             ax.tick_params(labelbottom=False)
         axes.append(ax)

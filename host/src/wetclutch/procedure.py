@@ -6,23 +6,32 @@ import time
 from typing import Optional
 
 from . import dbc as _dbc
-from .commands import RIG_COAST, RIG_SPIN_UP, PressureCommand, RigCommands
+from .commands import RIG_COAST, RIG_SPIN_UP, PressureCommand, RigCommands, TorqueCommand
 from .engagement import EngagementRecorder, EngagementResult
 from .errors import NoResponseError, UsageError
 from .link import BusLink
-from .profile import Profile
+from .profile import TORQUE, Profile
 
 
 def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: Profile,
            speed_rpm: float, *, timeout_s: float = 10.0, spinup_timeout_s: float = 15.0,
            post_lock_s: float = 0.2, speed_tolerance_rpm: Optional[float] = None,
-           clear_faults: bool = True, index: int = 1) -> EngagementResult:
+           clear_faults: bool = True, index: int = 1,
+           torque: Optional[TorqueCommand] = None) -> EngagementResult:
     """One engagement: pressure 0 with the ECU out of its safe state, RigCmd SPIN_UP to
-    ``speed_rpm``, wait for SpeedIn, RigCmd COAST, then the pressure ``profile`` until
-    ClutchState == LOCKED (or ``timeout_s``), ``post_lock_s`` more of recording, pressure back
-    to 0. A missing lock-up is reported in the result, not raised."""
+    ``speed_rpm``, wait for SpeedIn, RigCmd COAST, then the ``profile`` until ClutchState ==
+    LOCKED (or ``timeout_s``), ``post_lock_s`` more of recording, pressure back to 0. A missing
+    lock-up is reported in the result, not raised.
+
+    A torque profile is sent as TorqueCmd by ``torque`` from the apply to the end of the
+    record, in place of the PressureCmd (which stops for that time; the ECU follows the command
+    it accepted last, and either keeps its timeout supervision alive). Before and after, the
+    pack is open under PressureCmd 0 as in a pressure engagement: a TorqueCmd of 0 N m holds
+    the piston at the kiss point, so the fill belongs to the record."""
     if not math.isfinite(speed_rpm) or speed_rpm <= 0:
         raise UsageError(f"engagement speed {speed_rpm:g} rpm must be positive")
+    if profile.quantity is TORQUE and torque is None:
+        raise UsageError(f"profile {profile.name} is a torque profile: it needs a TorqueCommand")
     tol = speed_tolerance_rpm if speed_tolerance_rpm is not None else max(5.0, 0.01 * speed_rpm)
 
     # 1. the ECU answers and leaves its safe state under valid pressure commands
@@ -53,16 +62,21 @@ def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: 
     # 3. coast and apply, record until lock-up and a little after
     recorder = EngagementRecorder(link, profile, speed_rpm, index=index)
     link.add_decoded_listener(recorder.on_decoded)
+    command = pressure if profile.quantity is not TORQUE or torque is None else torque
     try:
         rig.rig(RIG_COAST, 0.0)
         t_apply = time.monotonic()
-        recorder.start(pressure.apply(profile))
+        if command is not pressure:
+            pressure.stop()   # the next TorqueCmd follows within one period
+        recorder.start(command.apply(profile))
         locked = link.wait_for(_dbc.STATUS, lambda s: s["ClutchState"] == _dbc.CLUTCH_LOCKED,
                                timeout_s, after_s=t_apply)
         if locked is not None:
             link.sleep(post_lock_s)
     finally:
         link.remove_decoded_listener(recorder.on_decoded)
+        if command is not pressure:
+            command.stop()
         if not link.failed:
             pressure.set(0.0)
     return recorder.result()

@@ -1,6 +1,7 @@
-"""Pressure profiles: ``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file of ``t_s,pressure_kPa``.
+"""Command profiles: ``step:KPA``, ``ramp:KPA:SECONDS`` or a CSV file of ``t_s,pressure_kPa``;
+the same for a torque target (``step:NM``, ``ramp:NM:SECONDS``, ``t_s,torque_Nm``).
 
-A CSV file means what it means to ``wetclutch-ecu --offline``: each row's pressure is held
+A CSV file means what it means to ``wetclutch-ecu --offline``: each row's value is held
 until the next row, so the same file commands the same pressure on the bus and offline.
 A ramp rises linearly."""
 from __future__ import annotations
@@ -8,8 +9,9 @@ from __future__ import annotations
 import bisect
 import csv
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Optional, Sequence
 
 from .argtypes import echo
 from .errors import InputError, UsageError
@@ -27,24 +29,62 @@ def check_pressure(pressure_kPa: float, where: str = "pressure",
     return float(pressure_kPa)
 
 
+@dataclass(frozen=True)
+class Quantity:
+    """What a profile commands: its CSV column, unit, and the DBC signal that carries it."""
+
+    name: str
+    column: str
+    unit: str
+    message: str
+    signal: str
+
+    def limits(self) -> tuple[float, float]:
+        """The signal's range in the DBC."""
+        from . import dbc as _dbc
+
+        return _dbc.signal_range(_dbc.load().get_message_by_name(self.message), self.signal)
+
+    def check(self, value: float, where: str,
+              limits: Optional[tuple[float, float]] = None) -> float:
+        if self.name == "pressure":
+            return check_pressure(value, where, limits or (PRESSURE_MIN_kPa, PRESSURE_MAX_kPa))
+        lo, hi = limits or self.limits()
+        if not math.isfinite(value) or not lo <= value <= hi:
+            raise UsageError(f"{where} {value:g} {self.unit} out of range [{lo:g}, {hi:g}] "
+                             f"{self.unit} (DBC {self.message}.{self.signal})")
+        return float(value)
+
+
+PRESSURE = Quantity("pressure", "pressure_kPa", "kPa", "PressureCmd", "Pressure_kPa")
+TORQUE = Quantity("torque", "torque_Nm", "N m", "TorqueCmd", "TorqueTarget_Nm")
+
+
 class Profile:
-    """Pressure against time since the start of the apply, through its points: held from
-    each point to the next (``hold``, as CSV rows are) or linear between them.
+    """A commanded value (pressure, or a torque target: ``quantity``) against time since the
+    start of the apply, through its points: held from each point to the next (``hold``, as CSV
+    rows are) or linear between them.
 
     0 before the first point, the last value held after the end.
     """
 
-    def __init__(self, times_s: Sequence[float], pressures_kPa: Sequence[float], name: str,
-                 hold: bool = False) -> None:
-        if len(times_s) != len(pressures_kPa) or not times_s:
-            raise UsageError(f"profile {name}: needs at least one (t_s, pressure_kPa) point")
+    def __init__(self, times_s: Sequence[float], values: Sequence[float], name: str,
+                 hold: bool = False, quantity: Quantity = PRESSURE) -> None:
+        if len(times_s) != len(values) or not times_s:
+            raise UsageError(f"profile {name}: needs at least one (t_s, {quantity.column}) point")
         self.times_s = tuple(float(t) for t in times_s)
-        self.pressures_kPa = tuple(float(p) for p in pressures_kPa)
+        self.values = tuple(float(p) for p in values)
         self.name = name
         self.hold = hold
+        self.quantity = quantity
+
+    @property
+    def pressures_kPa(self) -> tuple[float, ...]:
+        """The values of a pressure profile (of a torque profile: its targets in N m)."""
+        return self.values
 
     def __call__(self, t_s: float) -> float:
-        ts, ps = self.times_s, self.pressures_kPa
+        ts, ps = self.times_s, self.values
         if t_s < ts[0]:
             return 0.0  # nothing commanded before the first point
         if t_s >= ts[-1]:
@@ -60,23 +100,28 @@ class Profile:
         return self.times_s[-1]
 
     @property
+    def peak(self) -> float:
+        return max(self.values)
+
+    @property
     def peak_kPa(self) -> float:
-        return max(self.pressures_kPa)
+        return self.peak
 
     def __repr__(self) -> str:
         return f"Profile({self.name})"
 
 
-def step(pressure_kPa: float) -> Profile:
-    check_pressure(pressure_kPa, "step pressure")
-    return Profile([0.0], [pressure_kPa], f"step:{pressure_kPa:g}")
+def step(pressure_kPa: float, quantity: Quantity = PRESSURE) -> Profile:
+    quantity.check(pressure_kPa, f"step {quantity.name}")
+    return Profile([0.0], [pressure_kPa], f"step:{pressure_kPa:g}", quantity=quantity)
 
 
-def ramp(pressure_kPa: float, ramp_s: float) -> Profile:
-    check_pressure(pressure_kPa, "ramp pressure")
+def ramp(pressure_kPa: float, ramp_s: float, quantity: Quantity = PRESSURE) -> Profile:
+    quantity.check(pressure_kPa, f"ramp {quantity.name}")
     if not math.isfinite(ramp_s) or ramp_s <= 0:
         raise UsageError(f"ramp time {ramp_s:g} s must be positive")
-    return Profile([0.0, ramp_s], [0.0, pressure_kPa], f"ramp:{pressure_kPa:g}:{ramp_s:g}")
+    return Profile([0.0, ramp_s], [0.0, pressure_kPa], f"ramp:{pressure_kPa:g}:{ramp_s:g}",
+                   quantity=quantity)
 
 
 def _number(text: str, where: str, error: type[UsageError] = UsageError) -> float:
@@ -93,9 +138,11 @@ def _number(text: str, where: str, error: type[UsageError] = UsageError) -> floa
 MAX_PROFILE_BYTES = 16 * 1024 * 1024
 
 
-def from_csv(path: str | Path) -> Profile:
-    """Reads ``t_s,pressure_kPa`` rows (an optional header line, ``#`` comments allowed, a
-    UTF-8 byte order mark ignored); each pressure holds until the next row."""
+def from_csv(path: str | Path, quantity: Quantity = PRESSURE) -> Profile:
+    """Reads ``t_s,pressure_kPa`` rows (``t_s,torque_Nm`` for a torque profile; an optional
+    header line, ``#`` comments allowed, a UTF-8 byte order mark ignored); each value holds
+    until the next row."""
+    col = quantity.column
     p = Path(path)
     try:
         if p.is_dir():
@@ -123,10 +170,10 @@ def from_csv(path: str | Path) -> Profile:
             continue
         where = f"profile {path} line {lineno}"
         if len(row) != 2:
-            raise InputError(f"{where}: expected 2 columns t_s,pressure_kPa, got {len(row)}")
+            raise InputError(f"{where}: expected 2 columns t_s,{col}, got {len(row)}")
         if not times and lineno == 1 and not _looks_numeric(row[0]):
-            if [c.strip() for c in row] != ["t_s", "pressure_kPa"]:
-                raise InputError(f"{where}: header must be 't_s,pressure_kPa', got "
+            if [c.strip() for c in row] != ["t_s", col]:
+                raise InputError(f"{where}: header must be 't_s,{col}', got "
                                  f"{echo(','.join(row))}")
             continue
         t_s = _number(row[0], where, InputError)
@@ -137,14 +184,14 @@ def from_csv(path: str | Path) -> Profile:
             raise InputError(f"{where}: time {t_s:g} s does not increase (previous "
                              f"{times[-1]:g} s)")
         try:
-            check_pressure(p_kPa, f"{where}: pressure")
+            quantity.check(p_kPa, f"{where}: {quantity.name}")
         except UsageError as exc:
             raise InputError(str(exc)) from None
         times.append(t_s)
         pressures.append(p_kPa)
     if not times:
-        raise InputError(f"profile {path}: no data rows (expected t_s,pressure_kPa)")
-    return Profile(times, pressures, str(path), hold=True)
+        raise InputError(f"profile {path}: no data rows (expected t_s,{col})")
+    return Profile(times, pressures, str(path), hold=True, quantity=quantity)
 
 
 def _looks_numeric(text: str) -> bool:
@@ -155,19 +202,22 @@ def _looks_numeric(text: str) -> bool:
         return False
 
 
-def parse(spec: str) -> Profile:
-    """``step:KPA``, ``ramp:KPA:SECONDS`` or a path to a CSV file."""
+def parse(spec: str, quantity: Quantity = PRESSURE) -> Profile:
+    """``step:KPA``, ``ramp:KPA:SECONDS`` or a path to a CSV file (for a torque profile:
+    ``step:NM``, ``ramp:NM:SECONDS``, a CSV file of ``t_s,torque_Nm``)."""
+    v = "KPA" if quantity is PRESSURE else "NM"
     parts = spec.split(":")
     kind = parts[0].lower()
     if kind == "step":
         if len(parts) != 2:
-            raise UsageError(f"bad profile {echo(spec)}: expected step:KPA")
-        return step(_number(parts[1], f"profile {echo(spec)}"))
+            raise UsageError(f"bad profile {echo(spec)}: expected step:{v}")
+        return step(_number(parts[1], f"profile {echo(spec)}"), quantity)
     if kind == "ramp":
         if len(parts) != 3:
-            raise UsageError(f"bad profile {echo(spec)}: expected ramp:KPA:SECONDS")
+            raise UsageError(f"bad profile {echo(spec)}: expected ramp:{v}:SECONDS")
         where = f"profile {echo(spec)}"
-        return ramp(_number(parts[1], where), _number(parts[2], where))
+        return ramp(_number(parts[1], where), _number(parts[2], where), quantity)
     if spec.lower().endswith(".csv") or Path(spec).exists():
-        return from_csv(spec)
-    raise UsageError(f"bad profile {echo(spec)}: expected step:KPA, ramp:KPA:SECONDS or FILE.csv")
+        return from_csv(spec, quantity)
+    raise UsageError(f"bad profile {echo(spec)}: expected step:{v}, ramp:{v}:SECONDS or "
+                     "FILE.csv")

@@ -106,6 +106,18 @@ class E2ESender:
             self._counter = (self._counter + 1) % COUNTER_MODULO
             return out
 
+    @property
+    def counter(self) -> int:
+        """The counter of the next frame."""
+        with self._lock:
+            return self._counter
+
+    def advance(self, frames: int) -> None:
+        """Counts ``frames`` frames sent by someone else (the kernel) with successive counters
+        from ``counter`` on."""
+        with self._lock:
+            self._counter = (self._counter + frames) % COUNTER_MODULO
+
 
 class E2EReceiver:
     """Profile 1 receiver check of one message (thread-safe)."""
