@@ -43,7 +43,8 @@ wc_status_t wc_adapt_check(const wc_adapt_t *a, const wc_adapt_params_t *ap);
 
 /// One learning sample, after the model step that used the same inputs: the measured pressure and torque
 /// magnitude while the clutch slips. Learns only when |slip| > ap->min_slip_rpm, the model's piston is at
-/// the kiss point and the pressure is ap->min_dp_kPa above the model's kiss point, and the sample is within
+/// the kiss point and the pressure is ap->min_dp_kPa above the adapted kiss point (the model's plus the
+/// learned offset), and the sample is within
 /// what the model describes (pressure <= max_pressure_kPa, speeds within max_speed_rpm, torque <= 1e5 N m);
 /// otherwise the sample is counted in skipped and WC_ERR_RANGE returned. Each update moves mu_scale by at most ap->max_step_mu and
 /// the offset by at most ap->max_step_kPa, within their bounds. WC_OK, WC_ERR_RANGE, WC_ERR_NONFINITE (a

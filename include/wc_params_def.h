@@ -226,7 +226,7 @@
     X(adapt, min_slip_rpm, REAL, wc_real_t, "rpm", 0.0, 1.0e4, 30.0, ALL, OPT,                             \
       "learn only while |slip| is above this (the torque is friction's then)")                          \
     X(adapt, min_dp_kPa, REAL, wc_real_t, "kPa", 0.0, 1.0e4, 30.0, ALL, OPT,                               \
-      "learn only with the pressure this far above the model's kiss point")                             \
+      "learn only with the pressure this far above the adapted kiss point (the model's plus the learned offset)")  \
     X(adapt, max_step_mu, REAL, wc_real_t, "-", 0.0, 1.0, 0.002, ALL, OPT,                                 \
       "largest change of the friction scale in one update")                                             \
     X(adapt, max_step_kPa, REAL, wc_real_t, "kPa", 0.0, 100.0, 0.5, ALL, OPT,                              \

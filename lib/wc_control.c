@@ -138,7 +138,10 @@ wc_status_t wc_adapt_update(wc_adapt_t *a, const wc_adapt_params_t *ap, const wc
     wc__gain(s, speed_in_rpm, speed_out_rpm, &g);
     const wc_real_t a_kPa = c->piston_area_m2 * WC_R(1000.0);
     const wc_real_t dp_kiss = pressure_kPa - g.kiss_net_N / a_kPa; // above the model's kiss point, kPa
-    if (WC_FABS(speed_in_rpm - speed_out_rpm) <= ap->min_slip_rpm || s->filled == 0u || dp_kiss < ap->min_dp_kPa ||
+    // Learn only where the clutch clamps as far as is known: min_dp_kPa above the adapted kiss point (a
+    // sample between the model's and a higher actual kiss point carries no torque to learn from).
+    if (WC_FABS(speed_in_rpm - speed_out_rpm) <= ap->min_slip_rpm || s->filled == 0u ||
+        dp_kiss - a->kiss_offset_kPa < ap->min_dp_kPa ||
         !(g.torque_per_N_m > WC_R(0.0))) {
         if (a->skipped < UINT32_MAX) {
             a->skipped++;

@@ -234,6 +234,24 @@ static void adaptation_steps_are_rate_limited(void **st) {
                      WC_ERR_RANGE);
     assert_int_equal(wc_adapt_update(&a, &ap, &c, WC_R(600.0), WC_R(2.0e5), WC_R(2500.0), WC_R(500.0)), WC_ERR_RANGE);
     assert_int_equal(a.skipped, 4);
+    // Learning starts min_dp_kPa above the adapted kiss point, not the model's: with a learned offset of
+    // 60 kPa a sample 40 kPa above the model's kiss point (below the actual one, no clamp) is skipped,
+    // one 100 kPa above is learned from.
+    {
+        wc_adapt_t b;
+        assert_int_equal(wc_adapt_init(&b), WC_OK);
+        b.kiss_offset_kPa = WC_R(60.0);
+        b.theta2_kPa = b.mu_scale * b.kiss_offset_kPa;
+        wc_real_t p_kiss;
+        assert_int_equal(wc_pressure_for_torque(&c, NULL, WC_R(0.0), WC_R(2500.0), WC_R(500.0), &p_kiss), WC_OK);
+        assert_true(ap.min_dp_kPa < WC_R(40.0));
+        assert_int_equal(wc_adapt_update(&b, &ap, &c, p_kiss + WC_R(40.0), WC_R(1.0), WC_R(2500.0), WC_R(500.0)),
+                         WC_ERR_RANGE);
+        assert_int_equal(b.skipped, 1);
+        assert_int_equal(wc_adapt_update(&b, &ap, &c, p_kiss + WC_R(100.0), WC_R(50.0), WC_R(2500.0), WC_R(500.0)),
+                         WC_OK);
+        assert_int_equal(b.updates, 1);
+    }
     // The most extreme samples within those limits, many of them: the state stays one wc_adapt_check takes.
     for (int k = 0; k < 20000; k++) {
         const wc_real_t pk = (k % 2) ? pmax : WC_R(0.5) * pmax;
