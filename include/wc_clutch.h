@@ -38,16 +38,12 @@ typedef struct {
     wc_real_t cent_N_s2;      ///< centrifugal piston force per (rad/s)^2 after the balance dam, N s^2
     wc_real_t mu_cut;         ///< Stribeck exponent beyond which its term is below rounding (skipped)
     wc_real_t qfull_coef_m;   ///< flow a full drag film needs per omega^2 h^3 / eta (lib/wc_drag.h), m
-    wc_real_t drag_supply_m3_s; ///< lube flow per gap, m^3/s
-    wc_real_t drag_scale;     ///< faces pi / 2 of the drag formula
     wc_real_t f_sep;          ///< share of the friction heat into the separator plates (effusivities)
     wc_real_t c_oil_W_K;      ///< heat capacity rate of the lube flow, W/K
     wc_real_t h_fixed_W_m2K;  ///< convective coefficient without the slip term, W/(m^2 K)
     wc_real_t lead_alpha;     ///< weight of one step of the surface lead's first-order response
     wc_real_t lead_K_W;       ///< quasi-steady surface lead per W into the separators (lumped), K/W
     wc_real_t sep_W_K;        ///< heat capacity of the separators per step, m cp / dt, W/K
-    wc_real_t core_W_K;       ///< heat capacity of the friction plates' cores per step, W/K
-    wc_real_t lining_W_K;     ///< conductance of the linings between cores and separators, W/K
 } wc_derived_t;
 
 /// The rings of the radial model (thermal.rings equal-width rings, exact integrals over each): a ring's
@@ -82,8 +78,8 @@ typedef struct {
 #if WC_MAX_RINGS > 1
     wc_rings_t rings;                 ///< the radial model's rings (derived from params)
 #endif
-    wc_real_t last_in[4];             ///< last valid inputs: pressure, speed in / drive torque, speed out /
-                                      ///< load torque, oil temperature
+    wc_real_t last_in[3];             ///< last valid inputs: pressure, speed in / drive torque, speed out /
+                                      ///< load torque (the oil's is oil_ref_C)
     uint32_t engagements;             ///< engagement starts since init
     uint32_t faults_nonfinite;        ///< steps with a NaN/Inf input (saturating)
     uint32_t faults_range;            ///< steps with a finite out-of-range input (saturating)

@@ -11,11 +11,7 @@ static void wc__derive(wc_clutch_t *s, const wc_params_t *p) {
     k->lag_decay = wc__lag_decay(s->dt_s, c->pressure_lag_s);
     k->cent_N_s2 = wc__centrifugal_coef(p);
     k->mu_cut = wc__stribeck_cut(&p->friction);
-    wc__drag_k_t dk;
-    wc__drag_derive(p, &dk);
-    k->qfull_coef_m = dk.qfull_coef_m;
-    k->drag_supply_m3_s = dk.supply_m3_s;
-    k->drag_scale = dk.scale;
+    k->qfull_coef_m = wc__drag_qfull_coef(p);
     wc__thermal_derive(p, s->dt_s, k);
 #if WC_RADIAL
     wc__rings_derive(c, p->thermal.rings, &s->rings);
@@ -40,7 +36,6 @@ static wc_status_t wc__init(wc_clutch_t *s, const wc_params_t *p, wc_real_t dt_s
     s->last_in[0] = WC_R(0.0);
     s->last_in[1] = WC_R(0.0);
     s->last_in[2] = WC_R(0.0);
-    s->last_in[3] = p->oil.temp_C;
     s->engagements = 0u;
     s->faults_nonfinite = 0u;
     s->faults_range = 0u;
@@ -180,8 +175,9 @@ static inline wc_status_t wc__clutch_step(wc_clutch_t *restrict s, const wc_clut
     const wc_real_t cmd = wc__sanitize(in->pressure_kPa, WC_R(0.0), c->max_pressure_kPa, &s->last_in[0], &flags);
     const wc_real_t n1 = wc__sanitize(in->speed_in_rpm, -vmax, vmax, &s->last_in[1], &flags);
     const wc_real_t n2 = wc__sanitize(in->speed_out_rpm, -vmax, vmax, &s->last_in[2], &flags);
+    wc_real_t oil_last = s->oil_ref_C; // the last valid oil temperature
     const wc_real_t oil = wc__sanitize(in->oil_temp_C, (wc_real_t)WC_OIL_TEMP_MIN_C, (wc_real_t)WC_OIL_TEMP_MAX_C,
-                                       &s->last_in[3], &flags);
+                                       &oil_last, &flags);
     wc__count_faults(s, flags);
     const unsigned flags_in = flags;
     const wc_real_t slip_rpm = n1 - n2;

@@ -21,17 +21,23 @@ static inline wc_real_t wc__drag_qfull_coef(const wc_params_t *p) {
     return WC_PI * p->oil.density_kg_m3 * (ro * ro - ri * ri) / (WC_R(40.0) * WC_LOG(ro / ri));
 }
 
-// The constants of the drag of a parameter set (derived once, not per step).
+// The constants of the drag of a parameter set.
 typedef struct {
     wc_real_t qfull_coef_m; // the flow a full film needs per omega^2 h^3 / eta, m
     wc_real_t supply_m3_s;  // the lube flow per gap q, m^3/s
     wc_real_t scale;        // faces pi / 2
 } wc__drag_k_t;
 
+static inline wc_real_t wc__drag_supply_m3_s(const wc_params_t *p) {
+    return p->oil.flow_l_min * (WC_R(1.0) / WC_R(60000.0)) / (wc_real_t)p->clutch.faces;
+}
+
+static inline wc_real_t wc__drag_scale(const wc_params_t *p) { return (wc_real_t)p->clutch.faces * WC_PI * WC_R(0.5); }
+
 static inline void wc__drag_derive(const wc_params_t *p, wc__drag_k_t *k) {
     k->qfull_coef_m = wc__drag_qfull_coef(p);
-    k->supply_m3_s = p->oil.flow_l_min * (WC_R(1.0) / WC_R(60000.0)) / (wc_real_t)p->clutch.faces;
-    k->scale = (wc_real_t)p->clutch.faces * WC_PI * WC_R(0.5);
+    k->supply_m3_s = wc__drag_supply_m3_s(p);
+    k->scale = wc__drag_scale(p);
 }
 
 // Drag torque per slip rad/s, N m s, at gap gap_m (> 0) and film viscosity eta; *film receives phi.

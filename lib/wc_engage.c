@@ -260,8 +260,9 @@ wc_status_t wc_engage_step(wc_engage_t *restrict s, const wc_engage_in_t *restri
     // 1. Inputs and the rig of this step.
     unsigned flags = 0u;
     const wc_real_t cmd = wc__sanitize(in->pressure_kPa, WC_R(0.0), p->clutch.max_pressure_kPa, &c->last_in[0], &flags);
+    wc_real_t oil_last = c->oil_ref_C; // the last valid oil temperature
     const wc_real_t oil = wc__sanitize(in->oil_temp_C, (wc_real_t)WC_OIL_TEMP_MIN_C, (wc_real_t)WC_OIL_TEMP_MAX_C,
-                                       &c->last_in[3], &flags);
+                                       &oil_last, &flags);
     wc__rig_t k;
     wc__rig_step(s, in, &k, &flags);
     wc__count_faults(c, flags);

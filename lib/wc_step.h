@@ -137,7 +137,7 @@ static inline wc_real_t wc__drag_step(const wc_clutch_t *s, wc_real_t force_N, w
     const wc_real_t gap = (s->stroke_m > WC_R(0.0))
                               ? h0 - (h0 - p->oil.drag_gap_min_m) * s->stroke_m / p->clutch.stroke_m
                               : h0;
-    const wc__drag_k_t dk = {s->k.qfull_coef_m, s->k.drag_supply_m3_s, s->k.drag_scale};
+    const wc__drag_k_t dk = {s->k.qfull_coef_m, wc__drag_supply_m3_s(p), wc__drag_scale(p)};
     return wc__drag_c_Nms(p, &dk, gap, eta, omega_rad_s, film);
 }
 
@@ -158,7 +158,7 @@ static inline wc_real_t wc__heat(wc_clutch_t *s, const wc_real_t *ring_Nm, wc_re
     }
 #endif
     const wc_real_t fric = ring_Nm[0] * scale_rad_s;
-    wc__thermal_lumped(k, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
+    wc__thermal_lumped(p, k, s->dt_s, &s->rise_K[0], &s->core_rise_K, k->f_sep * fric + drag_plates,
                        (WC_R(1.0) - k->f_sep) * fric, ua, WC_R(0.0));
     s->lead_K[0] += k->lead_alpha * (k->lead_K_W * k->f_sep * fric - s->lead_K[0]);
     t->bulk = s->rise_K[0];
@@ -175,7 +175,9 @@ static inline void wc__account(wc_clutch_t *s, wc_real_t friction_J, wc_real_t d
     if (s->engaged != 0u) {
         s->energy_engagement_J += e;
     }
-    s->wear_energy_J_m2 += friction_J / ((wc_real_t)s->params->clutch.faces * s->k.area_m2);
+    if (friction_J > WC_R(0.0)) { // none while open or locked
+        s->wear_energy_J_m2 += friction_J / ((wc_real_t)s->params->clutch.faces * s->k.area_m2);
+    }
 }
 
 // The outputs that follow from the state after the step's heat (the caller has written the speeds,

@@ -24,8 +24,6 @@ void wc__thermal_derive(const wc_params_t *p, wc_real_t dt_s, wc_derived_t *k) {
     const wc_real_t flow = p->oil.flow_l_min;
     k->f_sep = wc_heat_share_separators(th);
     k->sep_W_K = th->mass_kg * th->cp_J_kgK / dt_s;
-    k->core_W_K = th->core_mass_kg * th->cp_J_kgK / dt_s;
-    k->lining_W_K = wc__lining_W_K(p, wc__area_m2(p->clutch.r_inner_m, p->clutch.r_outer_m));
     k->c_oil_W_K = wc__c_oil_W_K(&p->oil);
     k->h_fixed_W_m2K = th->h_W_m2K;
     if (th->h_flow_W_m2K > WC_R(0.0) && flow > WC_R(0.0)) {
@@ -52,7 +50,7 @@ void wc__heat_rings(const wc_params_t *p, const wc_derived_t *k, const wc_rings_
     const wc_real_t c_dt = k->sep_W_K; // separators' heat capacity / dt, W/K
     const wc_real_t ri = p->clutch.r_inner_m, ro = p->clutch.r_outer_m;
     const wc_real_t dr = (ro - ri) / (wc_real_t)n;
-    const wc_real_t g_lining = k->lining_W_K;
+    const wc_real_t g_lining = wc__lining_W_K(p, k->area_m2);
     // The core first, against the rings' temperatures at the start of the step.
     wc_real_t fric = WC_R(0.0), gt = WC_R(0.0);
     for (int i = 0; i < WC_MAX_RINGS; i++) {

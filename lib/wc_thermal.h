@@ -57,9 +57,12 @@ static inline wc_real_t wc__cooling_W_K(const wc_thermal_params_t *th, wc_real_t
 
 // Heat of one step into the lumped two-node model: q_sep_W into the separators (friction share and
 // drag share), q_core_W into the cores; ua_W_K to the oil at oil_C. Updates *sep_C and *core_C.
-static inline void wc__thermal_lumped(const wc_derived_t *k, wc_real_t *sep_C, wc_real_t *core_C, wc_real_t q_sep_W,
-                                      wc_real_t q_core_W, wc_real_t ua_W_K, wc_real_t oil_C) {
-    const wc_real_t cs = k->sep_W_K, cc = k->core_W_K, g = k->lining_W_K;
+static inline void wc__thermal_lumped(const wc_params_t *p, const wc_derived_t *k, wc_real_t dt_s, wc_real_t *sep_C,
+                                      wc_real_t *core_C, wc_real_t q_sep_W, wc_real_t q_core_W, wc_real_t ua_W_K,
+                                      wc_real_t oil_C) {
+    const wc_real_t cs = k->sep_W_K;
+    const wc_real_t cc = p->thermal.core_mass_kg * p->thermal.cp_J_kgK / dt_s; // W/K
+    const wc_real_t g = wc__lining_W_K(p, k->area_m2);
     const wc_real_t a11 = cs + ua_W_K + g, a22 = cc + g;
     const wc_real_t b1 = cs * *sep_C + q_sep_W + ua_W_K * oil_C, b2 = cc * *core_C + q_core_W;
     const wc_real_t det = a11 * a22 - g * g;
