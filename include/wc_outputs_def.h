@@ -37,7 +37,8 @@
     X(hot_radius_m, REAL, wc_real_t, "m", "mean friction radius of the hottest ring (lumped: Rm)")         \
     X(temp_core_C, REAL, wc_real_t, "degC", "temperature of the friction plates' steel cores")             \
     X(oil_temp_C, REAL, wc_real_t, "degC", "oil (inlet) temperature used in this step")                    \
-    X(oil_out_C, REAL, wc_real_t, "degC", "oil outlet temperature from the oil energy balance")            \
+    X(oil_out_C, REAL, wc_real_t, "degC",                                                                  \
+      "oil outlet temperature from the oil energy balance (bounded to the model's temperature range)")     \
     X(eta_Pa_s, REAL, wc_real_t, "Pa s", "oil dynamic viscosity at oil_temp_C")                            \
     X(hersey, REAL, wc_real_t, "-", "Hersey number eta |omega| / p (1e30 when p = 0)")                     \
     X(wear_energy_J_m2, REAL, wc_real_t, "J/m^2", "accumulated friction energy per unit area of one face") \

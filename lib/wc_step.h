@@ -205,7 +205,11 @@ static inline void wc__outputs(wc_clutch_t *s, wc_real_t force_N, wc_real_t fc_N
     out->oil_temp_C = oil_C;
     // Convection from the separators plus the drag heat they did not take, at the end of the step.
     out->heat_to_oil_W = ua_W_K * t->bulk + (WC_R(1.0) - p->oil.drag_heat_to_plates) * drag_W;
-    out->oil_out_C = (s->k.c_oil_W_K > WC_R(0.0)) ? oil_C + out->heat_to_oil_W / s->k.c_oil_W_K : oil_C;
+    // A lube flow too small to carry the heat gives an outlet temperature beyond any oil: bounded.
+    out->oil_out_C = (s->k.c_oil_W_K > WC_R(0.0))
+                         ? wc__clamp(oil_C + out->heat_to_oil_W / s->k.c_oil_W_K, (wc_real_t)WC_OIL_TEMP_MIN_C,
+                                     (wc_real_t)WC_VISC_TEMP_MAX_C)
+                         : oil_C;
     out->eta_Pa_s = s->eta_Pa_s;
     out->hersey = wc__hersey(s->eta_Pa_s, omega_rad_s, out->contact_pressure_kPa);
     out->regime = wc__regime(&p->friction, out->hersey);
