@@ -95,6 +95,11 @@ wc_real_t wc_heat_share_separators(const wc_thermal_params_t *th);
 /// q L / (3 k), L = plate_thickness_m / 2 (the parabolic profile of a slab absorbing heat uniformly), K.
 wc_real_t wc_surface_lead_K(const wc_thermal_params_t *th, wc_real_t flux_W_m2);
 
+/// Cooling conductance from the separators to the oil at sliding speed sliding_m_s, W/K: the convective
+/// h A (thermal.h_W_m2K plus the lube-flow and slip terms, times cool_area_m2) limited by the lube flow's
+/// heat capacity rate C = rho cp flow through the effectiveness C (1 - exp(-h A / C)). 0 for p NULL.
+wc_real_t wc_cooling_W_K(const wc_params_t *p, wc_real_t sliding_m_s);
+
 /// Kinematic viscosity from Walther, cSt (mm^2/s), at temp_C (clamped to [-40, 300] degC).
 /// Cost: one log10 and two exp.
 wc_real_t wc_walther_cSt(wc_real_t walther_a, wc_real_t walther_b, wc_real_t temp_C);

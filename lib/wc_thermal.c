@@ -18,6 +18,15 @@ wc_real_t wc_surface_lead_K(const wc_thermal_params_t *th, wc_real_t flux_W_m2) 
     return flux_W_m2 * WC_R(0.5) * th->plate_thickness_m / (WC_R(3.0) * th->conductivity_W_mK);
 }
 
+wc_real_t wc_cooling_W_K(const wc_params_t *p, wc_real_t sliding_m_s) {
+    if (p == NULL) {
+        return WC_R(0.0);
+    }
+    wc_derived_t k;
+    wc__thermal_derive(p, WC_R(1.0), &k);
+    return wc__cooling_W_K(&p->thermal, k.h_fixed_W_m2K, wc__c_oil_W_K(&p->oil), WC_FABS(sliding_m_s));
+}
+
 void wc__thermal_derive(const wc_params_t *p, wc_real_t dt_s, wc_derived_t *k) {
     const wc_thermal_params_t *th = &p->thermal;
     const wc_real_t faces_area = (wc_real_t)p->clutch.faces * wc__area_m2(p->clutch.r_inner_m, p->clutch.r_outer_m);

@@ -15,9 +15,11 @@
  *   lib.energy          energies and the heat rate are >= 0
  *   lib.lining          lining_remaining is within [0, 1]
  *   lib.release         after the command has been 0 for 120 pressure-lag time constants (and
- *                       at least 2 steps) the applied pressure and the force are exactly 0, so
- *                       the next apply is a new engagement (e^-120 takes any pressure the model
- *                       accepts below the smallest float)
+ *                       at least 2 steps) the applied pressure is exactly 0 and so is the force,
+ *                       so the next apply is a new engagement (e^-120 takes any pressure the model
+ *                       accepts below the smallest float); only the centrifugal pressure of the
+ *                       spinning oil may still apply the pack (it does, physically, where it
+ *                       beats the spring), and then with no more than its own force
  *   lib.inverse         wc_pressure_for_torque gives a finite pressure in [0, max_pressure_kPa]
  *                       with OK, RANGE or NONFINITE for any target and speeds
  *   lib.adapt           after any learning sample (NaN, huge, negative) the adaptation state
@@ -174,7 +176,9 @@ static void check_out(const wc_params_t *p, double dt, wc_real_t cmd, const wc_o
         rel->zero_steps = 0;
     }
     if (rel->zero_steps >= 2u && rel->zero_cmd_s >= 120.0 * (double)p->clutch.pressure_lag_s) {
-        FZ_CHECK("lib.release", o->pressure_kPa == WC_R(0.0) && o->force_N == WC_R(0.0),
+        const double fc_N = (double)o->pressure_eff_kPa * (double)p->clutch.piston_area_m2 * 1000.0;
+        FZ_CHECK("lib.release", o->pressure_kPa == WC_R(0.0) &&
+                                    (o->force_N == WC_R(0.0) || (double)o->force_N <= fc_N * (1.0 + 1e-5)),
                  "released for %g s (lag %g s): applied pressure %g kPa, force %g N, state %d", rel->zero_cmd_s,
                  (double)p->clutch.pressure_lag_s, (double)o->pressure_kPa, (double)o->force_N, (int)o->state);
     }

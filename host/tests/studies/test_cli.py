@@ -94,7 +94,9 @@ def test_steady_and_stribeck_usage_errors(default_ini, tmp_path):
     adiabatic = tmp_path / "adiabatic.ini"
     adiabatic.write_text(default_ini.read_text())
     text = adiabatic.read_text().splitlines()
-    text = [("h_W_m2K = 0" if ln.split("=")[0].strip() == "h_W_m2K" else ln) for ln in text]
+    # no convection at all: the fixed coefficient and the lube-flow and slip terms
+    zero = ("h_W_m2K", "h_flow_W_m2K", "h_slip_W_m2K")
+    text = [(f"{ln.split('=')[0].strip()} = 0" if ln.split("=")[0].strip() in zero else ln) for ln in text]
     adiabatic.write_text("\n".join(text) + "\n")
     assert_one_line_error(run_cli("steady", "--config", str(adiabatic), "--slip-rpm", "100",
                                   "--force-N", "500"), "steady", "cooling")

@@ -161,6 +161,7 @@ class Lib:
             "wc_open_drag_torque_Nm": (R, [P, R, R, R, C.POINTER(R)]),
             "wc_heat_share_separators": (R, [C.POINTER(self.sections["thermal"])]),
             "wc_surface_lead_K": (R, [C.POINTER(self.sections["thermal"]), R]),
+            "wc_cooling_W_K": (R, [P, R]),
             "wc_hersey": (R, [R, R, R]),
             "wc_regime": (C.c_int, [F, R]),
             "wc_radial_torque_Nm": (R, [P, C.c_int, R, R, C.POINTER(R), R]),

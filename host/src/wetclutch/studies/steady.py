@@ -6,8 +6,13 @@ the friction heat equals the convective loss: Q = h*A_cool*(T - T_oil). The pape
     1. assume mu (here: mu at the oil temperature, T_0 = T_oil)
     2. torque  T_c = n*mu*W*Rm                       (wc_torque_Nm)
     3. heat    Q   = T_c*omega                       (wc_heat_W)
-    4. temperature T_k+1 = T_oil + Q/(h*A_cool)      (steady heat balance)
-    5. update  mu  = mu(v, T_k+1)                    (wc_mu: the configured law, clamp included)
+    4. temperature T_k+1 = T_oil + Q/UA              (steady heat balance; UA = wc_cooling_W_K: h*A_cool
+                                                      with the lube-flow and slip terms, limited by
+                                                      the flow's heat capacity)
+    5. update  mu  = mu(v, T_k+1 + lead)             (wc_mu at the friction surface: the bulk plus the
+                                                      lead of the separators' share of Q,
+                                                      wc_surface_lead_K; the configured law, clamp
+                                                      included)
     6. repeat until |T_k+1 - T_k| <= tol_C
 
 It is driven here from Python through the library's own helpers so every iteration can be printed,
@@ -96,13 +101,16 @@ def run_steady(config: str | os.PathLike[str] | configparser.ConfigParser, slip_
             raise StudyError(f"force must be >= 0 N, got {force_N:g}")
         W = float(force_N)
     oil = float(p.oil.temp_C) if oil_temp_C is None else float(oil_temp_C)
-    hA = float(p.thermal.h_W_m2K) * float(p.thermal.cool_area_m2)
-    if hA <= 0:
-        raise StudyError("no steady state without cooling: thermal.h_W_m2K * thermal.cool_area_m2 "
-                         "must be > 0")
     rm = float(d.wc_mean_radius_m(p.clutch.pressure_law, p.clutch.r_inner_m, p.clutch.r_outer_m))
     omega = abs(float(d.wc_rpm_to_rad_s(slip_rpm)))
     v = float(d.wc_sliding_speed_m_s(rm, omega))
+    hA = float(d.wc_cooling_W_K(C.byref(p), v))
+    if hA <= 0:
+        raise StudyError("no steady state without cooling: thermal.h_W_m2K (or the lube-flow and slip "
+                         "terms) and thermal.cool_area_m2 must give a conductance > 0")
+    th = C.byref(p.thermal)
+    f_sep = float(d.wc_heat_share_separators(th))
+    faces_area = int(p.clutch.faces) * float(d.wc_contact_area_m2(p.clutch.r_inner_m, p.clutch.r_outer_m))
     model = {v_: k for k, v_ in clib.FRICTION_MODELS.items()}[int(p.friction.model)]
     run = SteadyRun(str(config) if not isinstance(config, configparser.ConfigParser) else "config",
                     model, W, slip_rpm, omega, v, rm, oil, hA, tol_C, max_iter, relax)
@@ -110,12 +118,14 @@ def run_steady(config: str | os.PathLike[str] | configparser.ConfigParser, slip_
     n = int(p.clutch.faces)
     # the paper's loop, one library call per formula
     temp = oil
+    surface = oil
     for k in range(1, max_iter + 1):
-        mu = float(d.wc_mu(fr, v, temp))
+        mu = float(d.wc_mu(fr, v, surface))
         torque = float(d.wc_torque_Nm(n, mu, W, rm))
         heat = float(d.wc_heat_W(torque, omega))
         target = oil + heat / hA
         new = temp + relax * (target - temp)
+        surface = new + float(d.wc_surface_lead_K(th, f_sep * heat / faces_area))
         change = abs(new - temp)
         run.iterations.append(Iteration(k, mu, torque, heat, new, change))
         temp = new
