@@ -15,7 +15,10 @@
  *   lib.energy          energies and the heat rate are >= 0
  *   lib.lining          lining_remaining is within [0, 1]
  *   lib.release         after the command has been 0 for 120 pressure-lag time constants (and
- *                       at least 2 steps) the applied pressure is exactly 0 and so is the force,
+ *                       at least 2 steps), once the piston is back on its stop (the return
+ *                       stroke drains the chamber at the fill flow limit, under the spring's
+ *                       pressure, however long that takes), the applied pressure is exactly 0
+ *                       and so is the force,
  *                       so the next apply is a new engagement (e^-120 takes any pressure the model
  *                       accepts below the smallest float); only the centrifugal pressure of the
  *                       spinning oil may still apply the pack (it does, physically, where it
@@ -175,12 +178,14 @@ static void check_out(const wc_params_t *p, double dt, wc_real_t cmd, const wc_o
         rel->zero_cmd_s = 0.0;
         rel->zero_steps = 0;
     }
-    if (rel->zero_steps >= 2u && rel->zero_cmd_s >= 120.0 * (double)p->clutch.pressure_lag_s) {
+    const bool on_stop = !(p->clutch.stroke_m > WC_R(0.0)) || o->stroke_fraction == WC_R(0.0);
+    if (rel->zero_steps >= 2u && rel->zero_cmd_s >= 120.0 * (double)p->clutch.pressure_lag_s && on_stop) {
         const double fc_N = (double)o->pressure_eff_kPa * (double)p->clutch.piston_area_m2 * 1000.0;
         FZ_CHECK("lib.release", o->pressure_kPa == WC_R(0.0) &&
                                     (o->force_N == WC_R(0.0) || (double)o->force_N <= fc_N * (1.0 + 1e-5)),
-                 "released for %g s (lag %g s): applied pressure %g kPa, force %g N, state %d", rel->zero_cmd_s,
-                 (double)p->clutch.pressure_lag_s, (double)o->pressure_kPa, (double)o->force_N, (int)o->state);
+                 "released for %g s (lag %g s): applied pressure %g kPa, force %g N, state %d, stroke %g",
+                 rel->zero_cmd_s, (double)p->clutch.pressure_lag_s, (double)o->pressure_kPa, (double)o->force_N,
+                 (int)o->state, (double)o->stroke_fraction);
     }
 }
 
