@@ -109,6 +109,18 @@ def test_ramp_engagement_matches_closed_form(channel):
     assert r.energy_J == pytest.approx(0.5 * J * w0 ** 2, rel=0.02)
 
 
+def test_ecu_energy_is_the_first_energywear_after_the_lock(channel):
+    # With no time recorded after the lock-up, the last EnergyWear (every 100 ms) before it
+    # misses the end of the slip: with the 30 N m step the slip falls linearly to 0 over
+    # 0.175 s, so the last 100 ms hold about a third of 1/2 J w0^2. The engagement still
+    # records until the first EnergyWear after the lock, so the ECU energy is the whole.
+    w0 = 1000 * RPM
+    with FakeEcu(channel), wetclutch.Bench(interface="virtual", channel=channel) as bench:
+        r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0, post_lock_s=0.0)
+    assert r.locked
+    assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
+
+
 def test_no_lockup_is_reported_not_raised(channel, ecu, bench):
     r = bench.engage(profile.step(1.0), speed_rpm=500.0, timeout_s=0.3)
     assert not r.locked and r.lockup_time_s is None

@@ -256,11 +256,14 @@ class BusLink:
             return
         t_frame = self.frame_time(msg)
         with self._cond:
-            self._latest[m.name] = Latest(t_rx_s, t_frame, signals)
             listeners = self._decoded_listeners
-            self._cond.notify_all()
+        # listeners first: whoever wait_for() wakes may remove a listener, which by then has
+        # seen the frame that satisfied the wait
         for dl in listeners:
             dl(m.name, signals, t_frame)
+        with self._cond:
+            self._latest[m.name] = Latest(t_rx_s, t_frame, signals)
+            self._cond.notify_all()
 
     def latest(self, message: str) -> Optional[Latest]:
         with self._cond:

@@ -20,7 +20,8 @@ def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: 
            torque: Optional[TorqueCommand] = None) -> EngagementResult:
     """One engagement: pressure 0 with the ECU out of its safe state, RigCmd SPIN_UP to
     ``speed_rpm``, wait for SpeedIn, RigCmd COAST, then the ``profile`` until ClutchState ==
-    LOCKED (or ``timeout_s``), ``post_lock_s`` more of recording, pressure back to 0. A missing
+    LOCKED (or ``timeout_s``), ``post_lock_s`` more of recording and at least until the first
+    EnergyWear after the lock-up (up to five of its periods), pressure back to 0. A missing
     lock-up is reported in the result, not raised.
 
     A torque profile is sent as TorqueCmd by ``torque`` from the apply to the end of the
@@ -72,7 +73,12 @@ def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: 
         locked = link.wait_for(_dbc.STATUS, lambda s: s["ClutchState"] == _dbc.CLUTCH_LOCKED,
                                timeout_s, after_s=t_apply)
         if locked is not None:
+            t_locked = time.monotonic()
             link.sleep(post_lock_s)
+            # The engagement's final energy is the first EnergyWear after the lock-up; it is
+            # sent every 100 ms, so a short post_lock_s (or a late ECU) may not hold one yet.
+            period_s = _dbc.cycle_time_s(link.db.get_message_by_name(_dbc.ENERGY_WEAR)) or 0.1
+            link.wait_for(_dbc.ENERGY_WEAR, lambda s: True, 5 * period_s, after_s=t_locked)
     finally:
         link.remove_decoded_listener(recorder.on_decoded)
         if command is not pressure:
