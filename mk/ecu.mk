@@ -51,7 +51,7 @@ $(ECU_BUILD)/gen/textnum_vectors.h: $(ECU_TEST_DIR)/gen_textnum_vectors.py | ven
 	@mkdir -p $(@D)
 	$(PY) $< $@
 
-$(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h $(ECU_BUILD)/gen/textnum_vectors.h
+$(ECU_OBJ)/tests/%.o: $(ECU_TEST_DIR)/%.c $(ECU_TEST_DIR)/test_frames.h $(GEN_WCF) $(ECU_BUILD)/gen/e2e_vectors.h $(ECU_BUILD)/gen/textnum_vectors.h
 	@mkdir -p $(@D)
 	$(CC) $(ECU_CFLAGS) -Wno-missing-field-initializers -I$(ECU_BUILD)/gen -DECU_ROOT_DIR='"$(ROOT)"' -c -o $@ $<
 

@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "ecu.h"
+#include "test_frames.h"
 #include "wcf.h"
 #include "wcf_meta.h"
 
@@ -31,58 +32,12 @@ static int setup(void **state)
     return 0;
 }
 
-static ecu_frame_t pressure_cmd(float kPa, uint8_t clear)
-{
-    ecu_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = WCF_PRESSURE_CMD_FRAME_ID;
-    f.dlc = 8;
-    struct wcf_pressure_cmd_t m;
-    memset(&m, 0, sizeof m);
-    m.pressure_k_pa = wcf_pressure_cmd_pressure_k_pa_encode(kPa);
-    m.clear_faults = clear;
-    (void)wcf_pressure_cmd_pack(f.data, &m, 8);
-    ecu_e2e_p01_protect(f.data, WCF_META_PRESSURE_CMD_E2E_DATA_ID, p_counter);
-    p_counter = (uint8_t)((p_counter + 1u) % 15u);
-    return f;
-}
-
-static ecu_frame_t rig_cmd(uint8_t mode, float in_rpm, float out_rpm, uint8_t counter)
-{
-    ecu_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = WCF_RIG_CMD_FRAME_ID;
-    f.dlc = 8;
-    struct wcf_rig_cmd_t m;
-    memset(&m, 0, sizeof m);
-    m.rig_mode = mode;
-    m.rig_speed_in_rpm = wcf_rig_cmd_rig_speed_in_rpm_encode(in_rpm);
-    m.rig_speed_out_rpm = wcf_rig_cmd_rig_speed_out_rpm_encode(out_rpm);
-    (void)wcf_rig_cmd_pack(f.data, &m, 8);
-    ecu_e2e_p01_protect(f.data, WCF_META_RIG_CMD_E2E_DATA_ID, counter);
-    return f;
-}
-
-static struct wcf_status_t status_now(uint64_t t)
-{
-    ecu_frame_t f;
-    ecu_build(&ecu, ECU_TX_STATUS, t, &f);
-    assert_int_equal(f.id, WCF_STATUS_FRAME_ID);
-    assert_int_equal(f.dlc, 8);
-    /* every Status frame passes the receiver's E2E check */
-    ecu_e2e_rx_t rx = {0};
-    assert_int_equal(ecu_e2e_p01_check(&rx, f.data, WCF_META_STATUS_E2E_DATA_ID, NULL), ECU_E2E_INITIAL);
-    struct wcf_status_t m;
-    assert_int_equal(wcf_status_unpack(&m, f.data, 8), 0);
-    return m;
-}
-
 /* Steps every ms in [*t, t_end), sending a PressureCmd every 10 ms when kPa >= 0. */
 static void run(uint64_t *t, uint64_t t_end, float kPa)
 {
     for (; *t < t_end; *t += MS) {
         if (kPa >= 0.0f && *t % (10u * MS) == 0u) {
-            const ecu_frame_t f = pressure_cmd(kPa, 0);
+            const ecu_frame_t f = frames_pressure(frames_next(&p_counter), kPa, 0);
             ecu_receive(&ecu, &f, *t);
         }
         ecu_step(&ecu, *t);
@@ -93,7 +48,7 @@ static void timeout_safe_state_end_to_end(void **state)
 {
     (void)state;
     uint64_t t = 0;
-    struct wcf_status_t st = status_now(t);
+    struct wcf_status_t st = frames_status(&ecu, t);
     assert_int_equal(st.safe_state, 1);
     assert_int_equal(st.fault_cmd_timeout, 1);
     run(&t, 200 * MS, -1.0f);   /* no commands */
@@ -107,7 +62,7 @@ static void timeout_safe_state_end_to_end(void **state)
     assert_false(ecu.sup.safe);
     assert_float_equal(ecu.applied_cmd_kPa, 500.0, 1e-3);
     run(&t, 1000 * MS, 500.0f);
-    st = status_now(t);
+    st = frames_status(&ecu, t);
     assert_int_equal(st.safe_state, 0);
     assert_int_equal(st.fault_cmd_timeout, 0);
     /* the model sees the command: force = p*A - F_spring = 500 kPa * 0.006 - 600 = 2400 N */
@@ -120,7 +75,7 @@ static void timeout_safe_state_end_to_end(void **state)
     assert_true(ecu.sup.safe);
     assert_float_equal(ecu.applied_cmd_kPa, 0.0, 0);
     assert_float_equal(ecu.out.force_N, 0.0, 0);
-    st = status_now(t);
+    st = frames_status(&ecu, t);
     assert_int_equal(st.safe_state, 1);
     assert_int_equal(st.fault_cmd_timeout, 1);
     ecu_frame_t f;
@@ -141,21 +96,21 @@ static void e2e_fault_bit_and_clear(void **state)
     (void)state;
     uint64_t t = 0;
     run(&t, 100 * MS, 200.0f);
-    assert_int_equal(status_now(t).fault_e2_e, 0);
-    ecu_frame_t bad = pressure_cmd(900.0f, 0);
+    assert_int_equal(frames_status(&ecu, t).fault_e2_e, 0);
+    ecu_frame_t bad = frames_pressure(frames_next(&p_counter), 900.0f, 0);
     bad.data[3] ^= 0x40u;
     ecu_receive(&ecu, &bad, t);
     assert_int_equal(ecu.rx.crc_errors, 1);
     assert_float_equal(ecu.rx.pressure.pressure_kPa, 200.0, 1e-3);   /* not applied */
     run(&t, 600 * MS, 200.0f);
-    assert_int_equal(status_now(t).fault_e2_e, 1);   /* held ... */
+    assert_int_equal(frames_status(&ecu, t).fault_e2_e, 1);   /* held ... */
     run(&t, 1200 * MS, 200.0f);
-    assert_int_equal(status_now(t).fault_e2_e, 0);   /* ... for one second */
+    assert_int_equal(frames_status(&ecu, t).fault_e2_e, 0);   /* ... for one second */
     ecu_receive(&ecu, &bad, t);                      /* same bad frame again */
-    assert_int_equal(status_now(t).fault_e2_e, 1);
-    const ecu_frame_t clear = pressure_cmd(200.0f, 1);
+    assert_int_equal(frames_status(&ecu, t).fault_e2_e, 1);
+    const ecu_frame_t clear = frames_pressure(frames_next(&p_counter), 200.0f, 1);
     ecu_receive(&ecu, &clear, t + MS);
-    assert_int_equal(status_now(t + MS).fault_e2_e, 0);
+    assert_int_equal(frames_status(&ecu, t + MS).fault_e2_e, 0);
     assert_false(ecu.sup.safe);   /* the rejected frames broke no run while normal */
 }
 
@@ -267,7 +222,7 @@ static void spin_up_ramps_then_holds(void **state)
     (void)state;
     /* default rig: inertia_stop from 3000 rpm, coasting; SPIN_UP to 1200 rpm at 3000 rpm/s */
     uint64_t t = 0;
-    ecu_frame_t f = rig_cmd(1, 1200.0f, 0.0f, 0);
+    ecu_frame_t f = frames_rig(0, 1, 1200.0f, 0.0f);
     ecu_receive(&ecu, &f, t);
     run(&t, 300 * MS, -1.0f);
     /* 300 steps of 3 rpm: 3000 - 900 = 2100 rpm (imposed, so exact up to float rounding) */
@@ -275,16 +230,16 @@ static void spin_up_ramps_then_holds(void **state)
     run(&t, 1000 * MS, -1.0f);
     assert_float_equal(ecu.out.speed_in_rpm, 1200.0, 1e-3);
     /* HOLD changes nothing; COAST releases the input (drag-only deceleration: slow) */
-    f = rig_cmd(0, 5000.0f, 0.0f, 1);
+    f = frames_rig(1, 0, 5000.0f, 0.0f);
     ecu_receive(&ecu, &f, t);
     run(&t, 1100 * MS, -1.0f);
     assert_float_equal(ecu.out.speed_in_rpm, 1200.0, 1e-3);
-    f = rig_cmd(2, 0.0f, 0.0f, 2);
+    f = frames_rig(2, 2, 0.0f, 0.0f);
     ecu_receive(&ecu, &f, t);
     run(&t, 1200 * MS, -1.0f);
     assert_true(ecu.out.speed_in_rpm < 1200.0f && ecu.out.speed_in_rpm > 1100.0f);
     /* SPEED_CONTROL imposes both */
-    f = rig_cmd(3, 800.0f, 700.0f, 3);
+    f = frames_rig(3, 3, 800.0f, 700.0f);
     ecu_receive(&ecu, &f, t);
     run(&t, 1201 * MS, -1.0f);
     assert_float_equal(ecu.out.speed_in_rpm, 800.0, 1e-3);
@@ -313,7 +268,7 @@ static void model_fault_is_counted(void **state)
     uint64_t t = 0;
     run(&t, 100 * MS, 2000.0f);
     assert_true(ecu.model_faults > 0u);
-    assert_int_equal(status_now(t).fault_model, 1);
+    assert_int_equal(frames_status(&ecu, t).fault_model, 1);
     ecu_frame_t f;
     ecu_build(&ecu, ECU_TX_DIAG_BUS, t, &f);
     struct wcf_diag_bus_t d;

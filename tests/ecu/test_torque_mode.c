@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "ecu.h"
+#include "test_frames.h"
 #include "wcf.h"
 #include "wcf_meta.h"
 
@@ -42,51 +43,9 @@ static int setup(void **state)
     return 0;
 }
 
-static ecu_frame_t torque_cmd(float Nm, uint8_t adapt_mode)
-{
-    ecu_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = WCF_TORQUE_CMD_FRAME_ID;
-    f.dlc = 8;
-    struct wcf_torque_cmd_t m;
-    memset(&m, 0, sizeof m);
-    m.torque_target_nm = wcf_torque_cmd_torque_target_nm_encode(Nm);
-    m.adapt_mode = adapt_mode;
-    (void)wcf_torque_cmd_pack(f.data, &m, 8);
-    ecu_e2e_p01_protect(f.data, WCF_META_TORQUE_CMD_E2E_DATA_ID, t_counter);
-    t_counter = (uint8_t)((t_counter + 1u) % 15u);
-    return f;
-}
-
-static ecu_frame_t pressure_cmd(float kPa)
-{
-    ecu_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = WCF_PRESSURE_CMD_FRAME_ID;
-    f.dlc = 8;
-    struct wcf_pressure_cmd_t m;
-    memset(&m, 0, sizeof m);
-    m.pressure_k_pa = wcf_pressure_cmd_pressure_k_pa_encode(kPa);
-    (void)wcf_pressure_cmd_pack(f.data, &m, 8);
-    ecu_e2e_p01_protect(f.data, WCF_META_PRESSURE_CMD_E2E_DATA_ID, p_counter);
-    p_counter = (uint8_t)((p_counter + 1u) % 15u);
-    return f;
-}
-
 static void speeds(uint64_t t, float in_rpm, float out_rpm)
 {
-    ecu_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = WCF_RIG_CMD_FRAME_ID;
-    f.dlc = 8;
-    struct wcf_rig_cmd_t m;
-    memset(&m, 0, sizeof m);
-    m.rig_mode = ECU_RIG_SPEED_CONTROL;
-    m.rig_speed_in_rpm = wcf_rig_cmd_rig_speed_in_rpm_encode(in_rpm);
-    m.rig_speed_out_rpm = wcf_rig_cmd_rig_speed_out_rpm_encode(out_rpm);
-    (void)wcf_rig_cmd_pack(f.data, &m, 8);
-    ecu_e2e_p01_protect(f.data, WCF_META_RIG_CMD_E2E_DATA_ID, r_counter);
-    r_counter = (uint8_t)((r_counter + 1u) % 15u);
+    const ecu_frame_t f = frames_rig(frames_next(&r_counter), ECU_RIG_SPEED_CONTROL, in_rpm, out_rpm);
     ecu_receive(&ecu, &f, t);
 }
 
@@ -95,20 +54,11 @@ static void run(uint64_t *t, uint64_t t_end, float Nm, uint8_t adapt_mode)
 {
     for (; *t < t_end; *t += MS) {
         if (Nm >= 0.0f && *t % (10u * MS) == 0u) {
-            const ecu_frame_t f = torque_cmd(Nm, adapt_mode);
+            const ecu_frame_t f = frames_torque(frames_next(&t_counter), Nm, adapt_mode);
             ecu_receive(&ecu, &f, *t);
         }
         ecu_step(&ecu, *t);
     }
-}
-
-static struct wcf_status_t status_now(uint64_t t)
-{
-    ecu_frame_t f;
-    ecu_build(&ecu, ECU_TX_STATUS, t, &f);
-    struct wcf_status_t m;
-    assert_int_equal(wcf_status_unpack(&m, f.data, 8), 0);
-    return m;
 }
 
 static struct wcf_adapt_status_t adapt_now(uint64_t t)
@@ -134,7 +84,7 @@ static void torque_target_is_transmitted(void **state)
         const double target = 40.0 + 30.0 * k;
         const uint64_t end = t + 300 * MS;
         run(&t, end, (float)target, ECU_ADAPT_LEARN);
-        const double status_Nm = (double)wcf_status_torque_nm_decode(status_now(t).torque_nm);
+        const double status_Nm = (double)wcf_status_torque_nm_decode(frames_status(&ecu, t).torque_nm);
         print_message("target %.0f N m: friction %.3f N m, Status %.2f N m, pressure %.1f kPa\n", target,
                       (double)ecu.out.friction_torque_Nm, status_Nm, (double)ecu.applied_cmd_kPa);
         assert_int_equal(ecu.out.state, WC_STATE_SLIPPING);
@@ -189,7 +139,7 @@ static void adaptation_finds_the_plant(void **state)
     for (int k = 0; k < 5; ++k) {
         const double target = 60.0 + 45.0 * k;
         run(&t, t + 400 * MS, (float)target, ECU_ADAPT_LEARN);
-        const double status_Nm = (double)wcf_status_torque_nm_decode(status_now(t).torque_nm);
+        const double status_Nm = (double)wcf_status_torque_nm_decode(frames_status(&ecu, t).torque_nm);
         assert_true(fabs(status_Nm - target) <= 0.05 * target);
         run(&t, t + 200 * MS, 0.0f, ECU_ADAPT_LEARN);
     }
@@ -222,9 +172,9 @@ static void torque_commands_are_supervised(void **state)
     run(&t, last + 51 * MS, -1.0f, ECU_ADAPT_LEARN);
     assert_true(ecu.sup.safe);
     assert_float_equal(ecu.applied_cmd_kPa, 0.0, 0);
-    assert_int_equal(status_now(t).safe_state, 1);
+    assert_int_equal(frames_status(&ecu, t).safe_state, 1);
     for (int k = 0; k < 4; ++k, t += 10 * MS) {
-        const ecu_frame_t f = pressure_cmd(400.0f);
+        const ecu_frame_t f = frames_pressure(frames_next(&p_counter), 400.0f, 0);
         ecu_receive(&ecu, &f, t);
         ecu_step(&ecu, t);
     }
@@ -240,14 +190,14 @@ static void bad_torque_frames_are_rejected(void **state)
     (void)state;
     uint64_t t = 0;
     run(&t, 100 * MS, 80.0f, ECU_ADAPT_LEARN);
-    ecu_frame_t f = torque_cmd(500.0f, ECU_ADAPT_LEARN);
+    ecu_frame_t f = frames_torque(frames_next(&t_counter), 500.0f, ECU_ADAPT_LEARN);
     f.data[0] ^= 0x5Au;   /* CRC */
     ecu_receive(&ecu, &f, t);
     assert_int_equal(ecu.rx.crc_errors, 1);
-    f = torque_cmd(500.0f, 3u);   /* AdaptMode 3 is not in the value table */
+    f = frames_torque(frames_next(&t_counter), 500.0f, 3u);   /* AdaptMode 3 is not in the value table */
     ecu_receive(&ecu, &f, t);
     assert_int_equal(ecu.rx.malformed, 1);
-    f = torque_cmd(80.0f, ECU_ADAPT_LEARN);
+    f = frames_torque(frames_next(&t_counter), 80.0f, ECU_ADAPT_LEARN);
     f.dlc = 7;
     ecu_receive(&ecu, &f, t);
     assert_int_equal(ecu.rx.malformed, 2);
