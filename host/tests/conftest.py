@@ -36,3 +36,18 @@ def bench(channel):
 
     with wetclutch.Bench(interface="virtual", channel=channel, status_timeout_s=1.0) as b:
         yield b
+
+
+@pytest.fixture
+def link(channel):
+    """(BusLink on ``channel``, the ECU side's bus, the DBC): a receiving link to feed frames to."""
+    import can
+
+    from wetclutch import dbc as wdbc
+    from wetclutch.link import BusLink
+
+    db = wdbc.load()
+    with can.Bus(interface="virtual", channel=channel) as ecu_side:
+        lk = BusLink(can.Bus(interface="virtual", channel=channel), db=db).start()
+        yield lk, ecu_side, db
+        lk.close()

@@ -7,7 +7,6 @@ import pytest
 
 from wetclutch import dbc as wdbc
 from wetclutch import monitor
-from wetclutch.link import BusLink
 from wetclutch.protection import protect
 
 
@@ -25,15 +24,6 @@ def frame(db, name, counter=0, bad_crc=False, **signals):
 def cells(text, name):
     row = next(ln for ln in text.splitlines() if ln.startswith(f"│{name} "))
     return [c.strip() for c in row.split("│")[1:-1]]
-
-
-@pytest.fixture
-def link(channel):
-    db = wdbc.load()
-    with can.Bus(interface="virtual", channel=channel) as ecu_side:
-        lk = BusLink(can.Bus(interface="virtual", channel=channel), db=db).start()
-        yield lk, ecu_side, db
-        lk.close()
 
 
 def test_periods_e2e_and_faults(link):

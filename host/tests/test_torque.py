@@ -62,15 +62,6 @@ def test_decode_checks_torque_cmd_e2e_and_scales_adapt_status():
     assert s["TorqueTarget_Nm"][1] == [120.0, 120.0]
 
 
-@pytest.fixture
-def link(channel):
-    db = wdbc.load()
-    with can.Bus(interface="virtual", channel=channel) as ecu_side:
-        lk = BusLink(can.Bus(interface="virtual", channel=channel), db=db).start()
-        yield lk, ecu_side, db
-        lk.close()
-
-
 def test_monitor_shows_torque_cmd_and_adapt_status_by_name(link):
     lk, ecu, _db = link
     view = monitor.Monitor(lk)
