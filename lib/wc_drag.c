@@ -15,9 +15,7 @@ wc_real_t wc_open_drag_torque_Nm(const wc_params_t *p, wc_real_t eta_Pa_s, wc_re
     wc_real_t film = WC_R(0.0);
     wc_real_t t = WC_R(0.0);
     if (p != NULL && gap_m > WC_R(0.0)) {
-        wc__drag_k_t k;
-        wc__drag_derive(p, &k);
-        t = wc__drag_c_Nms(p, &k, gap_m, eta_Pa_s, omega_rad_s, &film) * omega_rad_s;
+        t = wc__drag_c_Nms(p, wc__drag_qfull_coef(p), gap_m, eta_Pa_s, omega_rad_s, &film) * omega_rad_s;
     }
     if (film_fraction != NULL) {
         *film_fraction = film;

@@ -21,37 +21,25 @@ static inline wc_real_t wc__drag_qfull_coef(const wc_params_t *p) {
     return WC_PI * p->oil.density_kg_m3 * (ro * ro - ri * ri) / (WC_R(40.0) * WC_LOG(ro / ri));
 }
 
-// The constants of the drag of a parameter set.
-typedef struct {
-    wc_real_t qfull_coef_m; // the flow a full film needs per omega^2 h^3 / eta, m
-    wc_real_t supply_m3_s;  // the lube flow per gap q, m^3/s
-    wc_real_t scale;        // faces pi / 2
-} wc__drag_k_t;
-
+// The lube flow per gap q, m^3/s.
 static inline wc_real_t wc__drag_supply_m3_s(const wc_params_t *p) {
     return p->oil.flow_l_min * (WC_R(1.0) / WC_R(60000.0)) / (wc_real_t)p->clutch.faces;
 }
 
-static inline wc_real_t wc__drag_scale(const wc_params_t *p) { return (wc_real_t)p->clutch.faces * WC_PI * WC_R(0.5); }
-
-static inline void wc__drag_derive(const wc_params_t *p, wc__drag_k_t *k) {
-    k->qfull_coef_m = wc__drag_qfull_coef(p);
-    k->supply_m3_s = wc__drag_supply_m3_s(p);
-    k->scale = wc__drag_scale(p);
-}
-
-// Drag torque per slip rad/s, N m s, at gap gap_m (> 0) and film viscosity eta; *film receives phi.
-static inline wc_real_t wc__drag_c_Nms(const wc_params_t *p, const wc__drag_k_t *k, wc_real_t gap_m, wc_real_t eta,
+// Drag torque per slip rad/s, N m s, at gap gap_m (> 0) and film viscosity eta; qfull_coef_m is
+// wc__drag_qfull_coef(p) (a caller stepping one parameter set keeps it); *film receives phi.
+static inline wc_real_t wc__drag_c_Nms(const wc_params_t *p, wc_real_t qfull_coef_m, wc_real_t gap_m, wc_real_t eta,
                                        wc_real_t omega_rad_s, wc_real_t *film) {
     const wc_clutch_params_t *c = &p->clutch;
     const wc_real_t ri2 = c->r_inner_m * c->r_inner_m, ro2 = c->r_outer_m * c->r_outer_m;
-    const wc_real_t q_eta = k->supply_m3_s * eta;
-    const wc_real_t need = k->qfull_coef_m * omega_rad_s * omega_rad_s * gap_m * gap_m * gap_m; // q_full * eta
+    const wc_real_t q_eta = wc__drag_supply_m3_s(p) * eta;
+    const wc_real_t need = qfull_coef_m * omega_rad_s * omega_rad_s * gap_m * gap_m * gap_m; // q_full * eta
     const wc_real_t phi = (need <= q_eta) ? WC_R(1.0) : q_eta / need;
     const wc_real_t re2 = ri2 + phi * (ro2 - ri2);
     const wc_real_t wet = re2 * re2 - ri2 * ri2, dry = ro2 * ro2 - re2 * re2;
     *film = phi;
-    return k->scale * eta * (wet + p->oil.drag_aerated_frac * dry) / gap_m;
+    const wc_real_t faces_pi_half = (wc_real_t)c->faces * WC_PI * WC_R(0.5);
+    return faces_pi_half * eta * (wet + p->oil.drag_aerated_frac * dry) / gap_m;
 }
 
 #endif // WC_DRAG_H

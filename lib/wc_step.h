@@ -137,8 +137,7 @@ static inline wc_real_t wc__drag_step(const wc_clutch_t *s, wc_real_t force_N, w
     const wc_real_t gap = (s->stroke_m > WC_R(0.0))
                               ? h0 - (h0 - p->oil.drag_gap_min_m) * s->stroke_m / p->clutch.stroke_m
                               : h0;
-    const wc__drag_k_t dk = {s->k.qfull_coef_m, wc__drag_supply_m3_s(p), wc__drag_scale(p)};
-    return wc__drag_c_Nms(p, &dk, gap, eta, omega_rad_s, film);
+    return wc__drag_c_Nms(p, s->k.qfull_coef_m, gap, eta, omega_rad_s, film);
 }
 
 // Heat of the step into the thermal model: friction ring_Nm[i] * scale_rad_s (split between separators
