@@ -103,21 +103,104 @@ def main():
         f'max {golden_max:.1e} of full scale' if golden_max is not None else '', f"<= {B['golden_max_rel_err']:g} of full scale",
         'met' if golden_ok else '**FAILED**', 'make test-arm')
     table = '\n'.join(['| figure | measured | target | verdict | from |', '|---|---:|---|---|---|'] + rows)
+    margins = []
+    for what, key, src, budget, unit in (
+            ('the lumped state', 'sizeof_wc_clutch_t_rings1_B', size, 'state_lumped_B', ' B'),
+            ('the lumped step', 'step_instructions_lumped', bench, 'step_instructions_lumped', ' instructions'),
+            ('the library flash', 'lib_flash_B', size, 'lib_flash_B', ' B'),
+            ('the worst stack', 'stack_worst_public_B', size, 'stack_public_B', ' B')):
+        v = num(src.get(key))
+        if v is not None:
+            left = B[budget] - v
+            margins.append(f'{what} {left:,.0f}{unit} under its budget' if left > 0 else
+                           f'{what} exactly at its budget' if left == 0 else f'{what} {-left:,.0f}{unit} over')
+    if margins:
+        table += '\n\nMargins: ' + ', '.join(margins) + '.'
+    arm_log = open(log, encoding='utf-8').read() if os.path.exists(log) else ''
+    blocks = {'perf-table': table, 'footprint': footprint(size), 'stack': stack(a.build, arm_log)}
     if not a.update:
-        print(table)
+        print('\n\n'.join(blocks.values()))
         return 0
     with open(a.update, encoding='utf-8') as fh:
         doc = fh.read()
-    begin, end = '<!-- perf-table:begin -->', '<!-- perf-table:end -->'
-    if begin not in doc or end not in doc:
-        print(f'perf_table: markers not found in {a.update}', file=sys.stderr)
-        return 1
-    pre, rest = doc.split(begin, 1)
-    _, post = rest.split(end, 1)
+    for name, text in blocks.items():
+        begin, end = f'<!-- {name}:begin -->', f'<!-- {name}:end -->'
+        if begin not in doc or end not in doc:
+            print(f'perf_table: markers {begin} ... {end} not found in {a.update}', file=sys.stderr)
+            return 1
+        pre, rest = doc.split(begin, 1)
+        _, post = rest.split(end, 1)
+        doc = pre + begin + '\n' + text + '\n' + end + post
     with open(a.update, 'w', encoding='utf-8') as fh:
-        fh.write(pre + begin + '\n' + table + '\n' + end + post)
+        fh.write(doc)
     print(f'perf_table: updated {a.update}')
     return 0
+
+
+def _b(size, key):
+    v = num(size.get(key))
+    return 'n/a' if v is None else f'{v:,.0f}'.replace(',', ' ')
+
+
+def footprint(size):
+    """The flash/RAM table and the per-type sizes of build/arm/size-report.txt."""
+    objs = size.get('fw_min_libm_libc_objects_B', '')
+    libm = ', '.join(f'`{o.split(":", 1)[1]}`' for o in objs.split(', ') if o.startswith('libm:')) or 'n/a'
+    libc = ', '.join(f'`{o.split(":", 1)[1]}`' for o in objs.split(', ') if o.startswith('libc:')) or 'n/a'
+    text = (f"{_b(size, 'lib_text_B')} / {_b(size, 'lib_rodata_B')} / {_b(size, 'lib_data_B')} / "
+            f"{_b(size, 'lib_bss_B')}")
+    rows = [
+        '| part | bytes |', '|---|---:|',
+        f'| library objects `build/arm/libwetclutch.a`: .text / .rodata / .data / .bss | {text} |',
+        f"| the same with `-DWC_MAX_RINGS=1` (`libwetclutch-r1.a`), flash | {_b(size, 'lib_r1_flash_B')} |",
+        f"| minimal image `build/arm/fw_min.elf`, flash | {_b(size, 'fw_min_flash_B')} |",
+        f"| - wetclutch code kept by `--gc-sections` | {_b(size, 'fw_min_flash_wetclutch_B')} |",
+        f"| - libm ({libm}) | {_b(size, 'fw_min_flash_libm_B')} |",
+        f"| - libc ({libc}) | {_b(size, 'fw_min_flash_libc_B')} |",
+        f"| - start-up, vector table, fault handlers, semihosting exit, `main` | {_b(size, 'fw_min_flash_startup_app_B')} |",
+        f"| minimal image RAM: the application's params, state and I/O words / libc / libm | "
+        f"{_b(size, 'fw_min_ram_startup_app_B')} / {_b(size, 'fw_min_ram_libc_B')} / {_b(size, 'fw_min_ram_libm_B')} |",
+        '', '| `sizeof` on Cortex-M4F (float) | WC_MAX_RINGS=1 | WC_MAX_RINGS=16 |', '|---|---:|---:|']
+    for t in ('wc_clutch_t', 'wc_engage_t', 'wc_params_t', 'wc_rig_params_t', 'wc_out_t', 'wc_clutch_in_t',
+              'wc_engage_in_t'):
+        rows.append(f"| `{t}` | {_b(size, f'sizeof_{t}_rings1_B')} | {_b(size, f'sizeof_{t}_rings16_B')} |")
+    return '\n'.join(rows)
+
+
+def _stack_rows(report_text, heading):
+    """(function, bytes, path) rows of one stack table of the size report."""
+    rows, inside = [], False
+    for line in report_text.splitlines():
+        if line.startswith('#'):
+            inside = line.startswith(heading)
+            continue
+        parts = line.split(None, 2)
+        if inside and len(parts) == 3 and parts[1].isdigit() and not parts[0].endswith(':'):
+            path = re.sub(r'\S*/(lib|firmware_sim)/[\w.]+:', '', parts[2])
+            rows.append((parts[0], int(parts[1]), path))
+    return rows
+
+
+def stack(build, arm_log):
+    """The worst stack cases of build/arm/size-report.txt and the painted measurement of test-arm."""
+    path = os.path.join(build, 'arm', 'size-report.txt')
+    report = open(path, encoding='utf-8').read() if os.path.exists(path) else ''
+    full = sorted(_stack_rows(report, '# worst-case stack, full library'), key=lambda r: -r[1])
+    lumped = {r[0]: r for r in _stack_rows(report, '# worst-case stack, lumped-only')}
+    out = ['| function | worst case | deepest path |', '|---|---:|---|']
+    shown = full[:6]
+    for name, b, p in shown:
+        out.append(f'| `{name}` (WC_MAX_RINGS=16) | {b} B | {p} |')
+    if len(full) > len(shown):
+        out.append(f'| every other public function | <= {full[len(shown)][1]} B | |')
+    if 'wc_clutch_step' in lumped:
+        _, b, p = lumped['wc_clutch_step']
+        out.append(f'| `wc_clutch_step`, lumped-only image (WC_MAX_RINGS=1) | {b} B | {p} |')
+    size = read_kv(path)
+    m = re.search(r'^measured stack \(painting\), (.*)$', arm_log, re.M)
+    out += ['', f"Cross-check: {size.get('stack_frames_cross_checked', 'n/a')}. On the target "
+            f"(`make test-arm`, painting 2 KiB below SP): {m.group(1) if m else 'not measured'}."]
+    return '\n'.join(out)
 
 
 if __name__ == '__main__':
