@@ -115,8 +115,17 @@ def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
     assert monitor.since(t0, "Status")
 
 
+def _counter_gaps(frames) -> list[tuple[float, float]]:
+    """(t_before, t_after) of each place where a receiver's Status stream skips alive counters."""
+    return [(a.timestamp, b.timestamp) for a, b in zip(frames, frames[1:])
+            if ((b.data[1] & 0x0F) - (a.data[1] & 0x0F)) % 15 != 1]
+
+
 def test_wetclutch_log_records_the_bus(ecu, monitor, tmp_path):
-    out = tmp_path / "bus.asc"
+    # candump -L text (python-can's .log): absolute timestamps to the microsecond, so each logged
+    # frame is found among the monitor's by its kernel receive time (the same for every socket
+    # on vcan0) and its bytes; a Status frame repeats its bytes every 15 frames in steady state
+    out = tmp_path / "bus.log"
     duration_s = 3.0
     t0 = time.time()
     r = _cli("log", "-o", str(out), "--duration-s", f"{duration_s:g}")
@@ -131,12 +140,38 @@ def test_wetclutch_log_records_the_bus(ecu, monitor, tmp_path):
         names[msg.name] = names.get(msg.name, 0) + 1
     assert names.get("Status", 0) >= (0.5 if IN_VM else 0.9) * duration_s / 0.010, names
     assert names.get("Thermal", 0) >= 1 and names.get("Speeds", 0) >= 1, names
-    # The log holds exactly the bus: its Status frames are a contiguous run of what we captured.
-    ours = [f.data for f in monitor.since(t0 - 1.0, "Status") if f.t <= t1 + 0.5]
-    theirs = [bytes(m.data) for m in logged if m.arbitration_id == DB.get_message_by_name("Status").frame_id]
+    # The log holds exactly the bus: nothing altered, invented or reordered, and nothing missing
+    # that the monitor received. A receiver whose socket overflows loses frames (the emulated
+    # guest can stall a process for a second); such a loss shows in that receiver's own stream as
+    # a skip of the E2E alive counter, and it is allowed only there, and only in the guest.
+    sid = DB.get_message_by_name("Status").frame_id
+    theirs = [m for m in logged if m.arbitration_id == sid]
     assert theirs, "no Status frame logged"
-    starts = [i for i in range(len(ours)) if ours[i:i + len(theirs)] == theirs]
-    assert starts, "the logged Status frames are not the ones on the bus (missing, altered or reordered)"
+    assert all(b.timestamp > a.timestamp for a, b in zip(theirs, theirs[1:])), "logged frames out of order"
+    ours = [can.Message(timestamp=f.t, arbitration_id=f.frame_id, data=f.data)
+            for f in monitor.since(t0 - 1.0, "Status") if f.t <= t1 + 0.5]
+
+    def key(m):
+        return f"{m.timestamp:.6f}", bytes(m.data)
+
+    ours_keys, their_keys = {key(m) for m in ours}, {key(m) for m in theirs}
+    span = (theirs[0].timestamp, theirs[-1].timestamp)
+    not_seen = [m for m in theirs if key(m) not in ours_keys]          # the monitor lacks them
+    not_logged = [m for m in ours if span[0] <= m.timestamp <= span[1] and key(m) not in their_keys]
+
+    def in_gap(m, gaps):
+        return any(a < m.timestamp < b for a, b in gaps)
+
+    our_gaps, their_gaps = _counter_gaps(ours), _counter_gaps(theirs)
+    unexplained = [m for m in not_seen if not in_gap(m, our_gaps)] + \
+                  [m for m in not_logged if not in_gap(m, their_gaps)]
+    assert not unexplained, (f"{len(unexplained)} Status frames differ between the log and the bus without "
+                             f"a loss to explain them, first at {unexplained[0].timestamp:.6f}")
+    if not_seen or not_logged:
+        assert IN_VM, f"natively a receiver lost frames: {len(not_logged)} not logged, {len(not_seen)} not seen"
+        print(f"NOTE: the emulated guest's receivers lost frames: {len(not_logged)} not logged "
+              f"({len(their_gaps)} counter skips in the log), {len(not_seen)} not seen by the monitor")
+    assert len(theirs) - len(not_seen) >= 0.5 * len(theirs), "the log and the monitor share too few frames"
 
     dec = run([str(WETCLUTCH_CLI), "decode", str(out), "-o", str(tmp_path / "bus.csv")], timeout_s=CLI_TIMEOUT_S)
     assert dec.returncode == 0, dec.stderr
