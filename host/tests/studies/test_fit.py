@@ -152,3 +152,52 @@ def test_cli_fit_bad_parameter_is_one_line(default_ini, three_temps):
                         str(default_ini), "--free", "thermal.rings"], capture_output=True, text=True, timeout=60)
     assert p.returncode == 2
     assert p.stderr.count("\n") == 1 and "thermal.rings cannot be fitted" in p.stderr
+
+
+def test_multi_start_fit_on_a_dask_cluster_gives_the_local_ini(default_ini, three_temps, tmp_path, capsys):
+    """--starts on local processes and, with --scheduler, on a distributed.LocalCluster: the same
+    starts (seeded), so the same best solution and the same fitted INI, byte for byte."""
+    distributed = pytest.importorskip("distributed")
+    from wetclutch.studies.cli import main
+
+    args = ["fit", *map(str, three_temps[:3]), "--config", str(default_ini), "--free",
+            "friction.mu_kinetic,friction.mu_static", "--starts", "3", "--no-progress"]
+    local, remote = tmp_path / "local.ini", tmp_path / "dask.ini"
+    assert main([*args, "--jobs", "2", "-o", str(local)]) == 0
+    assert "3 start(s)" in capsys.readouterr().out
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        assert main([*args, "--scheduler", cluster.scheduler_address, "-o", str(remote)]) == 0
+    assert "3 start(s)" in capsys.readouterr().out
+    assert remote.read_bytes() == local.read_bytes()
+    cfg = configparser.ConfigParser()
+    cfg.read(remote)
+    assert float(cfg["friction"]["mu_kinetic"]) == pytest.approx(HIDDEN["friction.mu_kinetic"], rel=0.05)
+
+
+def test_command_delay_of_a_bus_log_is_found(default_ini, three_temps):
+    """A CAN log stamps the tester's command when it is sent, some ms before it takes effect. Here
+    the traces' commands are stamped 7 ms early and the logs marked bus-timed: the fit finds the
+    7 ms (on its 1 ms grid) and the parameters as from the model-timed traces; told the delay is
+    0, it is off by more than its own interval (the edge of each apply is misplaced)."""
+    from dataclasses import replace
+
+    from wetclutch.studies.fitdata import Series
+
+    early = []
+    for path in three_temps:
+        lg = read_log(path)
+        assert lg.pressure_is_command and not lg.bus_timed
+        early.append(replace(lg, pressure=Series(lg.pressure.t_s - 0.007, lg.pressure.v), bus_timed=True))
+    names = ["friction.mu_static", "friction.mu_kinetic"]
+    ref = fit.run_fit(three_temps, default_ini, names)
+    assert ref.command_delays == {}                     # model-timed: nothing to estimate
+    res = fit.run_fit(early, default_ini, names)
+    assert set(res.command_delays.values()) == {0.007}, res.command_delays
+    for name in names:
+        assert res.value(name) == pytest.approx(ref.value(name), rel=1e-3), name
+    assert "command delay (estimated)" in res.table_text()
+    off = fit.run_fit(early, default_ini, names, fit.FitOptions(command_delay_s=0.0))
+    assert off.command_delays == {}
+    e = off.estimate("friction.mu_kinetic")
+    assert not e.lo <= ref.value("friction.mu_kinetic") <= e.hi, e

@@ -85,6 +85,19 @@ def _print_sweep_table(res) -> None:  # type: ignore[no-untyped-def]
 
 # -------------------------------------------------------------------------------------------- fit
 
+def _delay_ms(text: str) -> float | None:
+    """--command-delay-ms: ``auto`` (None) or a finite number of milliseconds."""
+    if text.strip().lower() == "auto":
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v) or abs(v) > 1e4:
+        raise argparse.ArgumentTypeError(f"'{text}' is not auto or a delay in ms (|delay| <= 10000)")
+    return v
+
+
 def _cmd_fit(args: argparse.Namespace) -> int:
     from contextlib import nullcontext
 
@@ -93,7 +106,8 @@ def _cmd_fit(args: argparse.Namespace) -> int:
 
     free = [k.strip() for k in args.free.split(",") if k.strip()]
     channels = None if args.channels == "auto" else ("temp" in args.channels.split(","))
-    opts = FitOptions(loss=args.loss, use_temp=channels, starts=args.starts)
+    opts = FitOptions(loss=args.loss, use_temp=channels, starts=args.starts,
+                      command_delay_s=None if args.command_delay_ms is None else args.command_delay_ms / 1e3)
     ctx = executor(args.scheduler, args.jobs, args.starts) if args.starts > 1 else nullcontext(None)
     with ctx as pool:
         res = run_fit(args.logs, args.config, free, opts, lib=args.lib, executor=pool,
@@ -216,6 +230,9 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
                     help="parallel solves of a multi-start (default: the number of CPUs)")
     ft.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                     help="run a multi-start's solves on this Dask cluster")
+    ft.add_argument("--command-delay-ms", type=_delay_ms, default=None, metavar="auto|MS",
+                    help="CAN logs: the time from a PressureCmd's stamp to its effect (default auto: "
+                         "estimated per log from the torque's response)")
     ft.add_argument("--temperature-law", action="store_true",
                     help="also report mu per oil temperature and the law mu0 (1 - k T)")
     ft.add_argument("-o", "--out", type=output_path("-o/--out"), default="fitted.ini",

@@ -20,6 +20,15 @@ oil temperature interpolated at its end; a logged sample is compared with the st
 nearest to it. A dropped frame widens the gap between two samples and removes one comparison. Torque
 is compared only while the logged clutch slips clearly (|slip| above 1.5 x clutch.lock_slip_rpm, not
 LOCKED): a locked clutch's torque is the drivetrain's, not the clutch model's.
+
+Command delay: in a CAN log the tester's PressureCmd is stamped when it is sent, the ECU's frames
+when they are received, and the command takes effect a few milliseconds after its stamp (the bus,
+the receiver's cycle, its lateness). Replayed at its stamp, the command's edge comes early and the
+fit trades friction for timing at the edge of every apply (on the virtual ECU over socketcand, 7 ms
+off moved mu_kinetic by 1 %). For each such log (``Log.bus_timed`` with a command) the delay that
+minimises the torque residual's rms is found on a grid of model steps in COMMAND_DELAY_RANGE_S, at
+the base values and again at the solution, and the fit is solved with it. Its uncertainty is not
+carried into the parameters' intervals.
 """
 from __future__ import annotations
 
@@ -29,7 +38,7 @@ import math
 import os
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -54,6 +63,9 @@ CHANNELS = ("torque", "temp")
 #: ECU does (their replays agree to the bit, where a double build would cross the fill's kiss point
 #: a step apart), so the step must stand well above float's seven digits
 DIFF_STEP = 1e-4
+#: the command delays searched (s): a response can only follow its command; a slightly negative
+#: value admits two clocks (tester and receiver) that disagree by a little
+COMMAND_DELAY_RANGE_S = (-0.02, 0.1)
 _OUT_FIELDS = ("torque_Nm", "temp_C", "temp_surface_C", "sliding_speed_m_s", "mu", "state")
 
 
@@ -94,6 +106,7 @@ class Prepared:
     temp_meas: np.ndarray
     t_record: np.ndarray          # model time of each record, s from the log's start
     oil0_C: float
+    t_end: np.ndarray = field(default_factory=lambda: np.empty(0))   # end time of each step
     order: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
 
     def __post_init__(self) -> None:
@@ -114,7 +127,7 @@ def prepare(log: Log, dt_s: float, lock_slip_rpm: float, use_temp: bool = True) 
     k = np.arange(1, n + 1)
     t_end = t0 + k * dt_s
     tol = 1e-3 * dt_s
-    p = _hold(log.pressure.t_s, log.pressure.v, t_end, tol)
+    p = command_input(log, t_end, dt_s)
     nin = np.interp(t_end - dt_s, log.speed_in.t_s, log.speed_in.v)
     nout = np.interp(t_end - dt_s, log.speed_out.t_s, log.speed_out.v)
     oil = np.interp(t_end, log.oil_temp.t_s, log.oil_temp.v)
@@ -148,7 +161,14 @@ def prepare(log: Log, dt_s: float, lock_slip_rpm: float, use_temp: bool = True) 
         rec_t.append(np.empty(0, dtype=np.int64))
     record = np.concatenate(rec_t)
     return Prepared(log, inputs, record, len(rec_t[0]), meas_t, meas_T,
-                    (record + 1) * dt_s, log.initial_oil_C)
+                    (record + 1) * dt_s, log.initial_oil_C, t_end)
+
+
+def command_input(log: Log, t_end: np.ndarray, dt_s: float, delay_s: float | None = None) -> np.ndarray:
+    """The pressure input of each step: the sample held at the step's end, a command taking
+    effect ``delay_s`` (default: the log's command_delay_s) after its time stamp."""
+    d = (log.command_delay_s if delay_s is None else delay_s) if log.pressure_is_command else 0.0
+    return _hold(log.pressure.t_s + d, log.pressure.v, t_end, 1e-3 * dt_s)
 
 
 @dataclass
@@ -160,6 +180,8 @@ class FitOptions:
     starts: int = 1
     seed: int = 1
     max_nfev: int = 200
+    #: the command delay of bus-timed logs, s: None estimates it per log (see the module's text)
+    command_delay_s: float | None = None
 
 
 @dataclass
@@ -184,6 +206,7 @@ class Problem:
         self.free = free_params(spec.free, self.lib.table)
         self.dt_s = get_float(cfg, "sim.dt_s", _default(self.lib.table, "sim.dt_s"))
         lock = get_float(cfg, "clutch.lock_slip_rpm", _default(self.lib.table, "clutch.lock_slip_rpm"))
+        self.lock_slip_rpm = lock
         self.use_temp = use_temperature(spec.options.use_temp, self.free, spec.logs)
         self.prepared = [prepare(lg, self.dt_s, lock, self.use_temp) for lg in spec.logs]
         # one parameter struct per log: its pack starts at its oil temperature; a log without the
@@ -223,6 +246,18 @@ class Problem:
             back[pr.order] = out
             outs.append(back)
         return outs
+
+    def torque_rms_with_delay(self, i: int, x: np.ndarray, delay_s: float) -> float:
+        """The torque residual's rms of log i with its command delayed by delay_s (not kept)."""
+        pr, prm = self.prepared[i], self.params[i]
+        self.set_x(x)
+        inputs = pr.inputs.copy()
+        inputs[:, 0] = command_input(pr.log, pr.t_end, self.dt_s, delay_s)
+        out, _ = self.lib.replay(prm, self.dt_s, inputs, pr.record[pr.order], _OUT_FIELDS)
+        back = np.empty_like(out)
+        back[pr.order] = out
+        r = back[: pr.n_torque, 0] - pr.torque_meas
+        return float(np.sqrt(np.mean(r ** 2))) if len(r) else math.nan
 
     def raw_residuals(self, x: np.ndarray) -> dict[str, np.ndarray]:
         outs = self.replay(x)
@@ -302,6 +337,34 @@ def solve(spec: ProblemSpec, x_start: np.ndarray | None = None) -> SolveResult:
                        dict(prob.sigma), x0)
 
 
+def delayed_logs(spec: ProblemSpec) -> list[int]:
+    """Indices of the logs whose command delay is estimated."""
+    if spec.options.command_delay_s is not None:
+        return []
+    return [i for i, lg in enumerate(spec.logs) if lg.bus_timed and lg.pressure_is_command and lg.torque is not None]
+
+
+def estimate_command_delays(spec: ProblemSpec, x: np.ndarray) -> list[float]:
+    """Per log, the command delay on the model-step grid of COMMAND_DELAY_RANGE_S with the least
+    torque rms at x; the log's own delay where none is estimated."""
+    prob = Problem(spec)
+    want = set(delayed_logs(spec))
+    out = []
+    lo, hi = (int(math.ceil(v / prob.dt_s - 1e-9)) for v in COMMAND_DELAY_RANGE_S)
+    for i, lg in enumerate(spec.logs):
+        if i not in want:
+            out.append(lg.command_delay_s)
+            continue
+        rms = [(prob.torque_rms_with_delay(i, x, k * prob.dt_s), k) for k in range(lo, int(hi) + 1)]
+        best = min((r for r in rms if math.isfinite(r[0])), default=(math.nan, 0))
+        out.append(best[1] * prob.dt_s)
+    return out
+
+
+def with_delays(spec: ProblemSpec, delays: Sequence[float]) -> ProblemSpec:
+    return replace(spec, logs=[replace(lg, command_delay_s=float(d)) for lg, d in zip(spec.logs, delays)])
+
+
 # ------------------------------------------------------------------------------ the result
 
 @dataclass
@@ -340,6 +403,8 @@ class FitResult:
     config: configparser.ConfigParser
     spec: ProblemSpec
     warnings: list[str] = field(default_factory=list)
+    #: the estimated command delay of each bus-timed log with a command, s
+    command_delays: dict[str, float] = field(default_factory=dict)
 
     def value(self, name: str) -> float:
         return next(e.value for e in self.estimates if e.name == name)
@@ -367,6 +432,9 @@ class FitResult:
         parts = [f"{c}: {self.n_samples[c]} samples, rms {self.rms[c]:.4g} {('N m' if c == 'torque' else 'K')}"
                  for c in CHANNELS if self.n_samples[c]]
         lines.append("residuals: " + "; ".join(parts))
+        if self.command_delays:
+            lines.append("command delay (estimated): " + ", ".join(
+                f"{name} {d * 1e3:.0f} ms" for name, d in self.command_delays.items()))
         lines.append(f"{self.nfev} model evaluations, {self.starts} start(s), {self.elapsed_s:.2f} s; "
                      f"{self.message}")
         return "\n".join(lines)
@@ -423,8 +491,13 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
     loaded = [lg if isinstance(lg, Log) else read_log(lg) for lg in logs]
     if not loaded:
         raise StudyError("no logs to fit")
+    if opt.command_delay_s is not None:
+        loaded = [replace(lg, command_delay_s=opt.command_delay_s) if lg.bus_timed else lg for lg in loaded]
     spec = ProblemSpec(buf.getvalue(), list(free), loaded, lib, opt)
     prob = Problem(spec)
+    delayed = delayed_logs(spec)
+    if delayed:
+        spec = with_delays(spec, estimate_command_delays(spec, prob.x0))
 
     rng = np.random.default_rng(opt.seed)
     starts: list[np.ndarray | None] = [None]
@@ -439,7 +512,17 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
 
         results = map_with_progress(executor, solve, [(spec, s) for s in starts], "fit starts", progress)
     best = min(results, key=lambda r: r.cost)
-
+    for _ in range(2 if delayed else 0):
+        # the delays again at the solution; a changed delay changes the residuals' weights too,
+        # so the new solution replaces the old one rather than competing with it by cost
+        delays = estimate_command_delays(spec, best.x)
+        if delays == [lg.command_delay_s for lg in spec.logs]:
+            break
+        spec = with_delays(spec, delays)
+        again = solve(spec, best.x)
+        results.append(again)
+        best = replace(again, start=best.start)
+    prob = Problem(spec)
     prob.sigma = dict(best.sigma)
     cov, rel = _covariance(prob, best.x, opt.loss, opt.f_scale)
     raw = prob.raw_residuals(best.x)
@@ -491,7 +574,8 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
         warnings.append(f"least_squares did not converge: {best.message}")
     return FitResult(estimates, corr, best.sigma, rms, dict(prob.n_samples), best.cost,
                      sum(r.nfev for r in results), best.status, best.message,
-                     time.perf_counter() - t_start, len(starts), out_cfg, spec, warnings)
+                     time.perf_counter() - t_start, len(starts), out_cfg, spec, warnings,
+                     {spec.logs[i].name: spec.logs[i].command_delay_s for i in delayed})
 
 
 def write_ini_atomic(cfg: configparser.ConfigParser, path: str | os.PathLike[str], header: str = "") -> None:
@@ -520,6 +604,9 @@ def fitted_header(res: FitResult, sources: Sequence[str]) -> str:
     for e in res.estimates:
         ci = f"[{e.lo:.6g}, {e.hi:.6g}]" if math.isfinite(e.half_width) else "undetermined"
         lines.append(f"  {e.name} = {e.value:.6g} {ci}" + ("" if e.identifiable else " NOT IDENTIFIABLE"))
+    if res.command_delays:
+        lines.append("command delay (estimated): " + ", ".join(
+            f"{name} {d * 1e3:.0f} ms" for name, d in res.command_delays.items()))
     return "\n".join(lines)
 
 

@@ -13,6 +13,10 @@ The pressure input is the command where the log has it (the trace's ``pressure_c
 PressureCmd frames), which the model lags as the ECU does. Without it the applied pressure
 (``pressure_kPa``, PressureAct_kPa) is replayed with the actuator lag off: it has been lagged
 already. Samples need not be evenly spaced: a dropped frame is a longer gap between two samples.
+
+A trace or DAQ CSV is timed by the model; a CAN log by the bus, where a command takes effect
+some milliseconds after its timestamp (transport, the receiver's cycle): ``bus_timed`` marks those,
+and ``command_delay_s`` is the delay the replay applies to the command (the fit estimates it).
 """
 from __future__ import annotations
 
@@ -52,6 +56,8 @@ class Log:
     torque: Series | None
     temp: Series | None
     state: Series | None
+    bus_timed: bool = False
+    command_delay_s: float = 0.0
 
     @property
     def t_end(self) -> float:
@@ -153,7 +159,7 @@ def _from_can(path: Path) -> Log:
     is_cmd = "pressure_cmd_kPa" in cols
     return Log(name, cols["pressure_cmd_kPa" if is_cmd else "pressure_kPa"], is_cmd,
                cols["speed_in_rpm"], cols["speed_out_rpm"], cols["oil_temp_C"],
-               cols.get("torque_Nm"), cols.get("temp_C"), cols.get("state"))
+               cols.get("torque_Nm"), cols.get("temp_C"), cols.get("state"), bus_timed=True)
 
 
 def read_log(path: str | os.PathLike[str]) -> Log:

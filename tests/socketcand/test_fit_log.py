@@ -1,0 +1,107 @@
+"""`wetclutch fit` on a CAN log: the real virtual ECU runs a clutch whose friction differs from
+the base config (hidden here), `wetclutch engage` logs the bus, and the fit finds the hidden
+values from the logged frames (Status, Speeds, Thermal and the tester's PressureCmd) as a test
+engineer would do it on a bench: the same log as python-can BLF, as candump text and as the
+decoded CSV of `wetclutch decode` gives the same answer.
+
+The clutch is the default inertia stop at 3000 rpm. The friction law is the config's rising
+Stribeck curve; the fit frees its two levels.
+"""
+
+from __future__ import annotations
+
+import configparser
+import subprocess
+import sys
+
+import can
+import pytest
+from scd_helpers import DEFAULT_INI, ECU, Proc
+from test_torque import ini_with, run_cli, scd_args
+
+HIDDEN = {"friction.mu_static": 0.118, "friction.mu_kinetic": 0.142}
+FREE = list(HIDDEN)
+
+
+@pytest.fixture(scope="module")
+def bench_log(tmp_path_factory):
+    """Two engagements of the hidden clutch, logged by `wetclutch engage --log`."""
+    tmp = tmp_path_factory.mktemp("fitlog")
+    hidden = ini_with(tmp / "hidden.ini", {"friction": {k.split(".")[1]: f"{v:g}" for k, v in HIDDEN.items()}})
+
+    ecu = Proc([str(ECU), "--bus", "socketcand:127.0.0.1:0", "--config", str(hidden)], tmp / "ecu.log")
+    try:
+        log = tmp / "bench.blf"
+        p = run_cli("engage", *scd_args(ecu.port), "--config", str(hidden), "--profile", "step:600",
+                    "--speed-rpm", "3000", "--repeat", "2", "--log", str(log), "--results",
+                    str(tmp / "results.csv"), timeout=120)
+        assert p.returncode == 0, p.stderr
+    finally:
+        ecu.kill()
+    return tmp, log
+
+
+def _check(res, what: str) -> None:
+    assert res.converged, what
+    assert not res.warnings, (what, res.warnings)
+    for name, true in HIDDEN.items():
+        e = res.estimate(name)
+        assert e.identifiable, (what, name, e)
+        # 1 % of the hidden values (the base config's 0.11 / 0.13 are 7-9 % away); measured:
+        # mu_kinetic exact to 5 digits, mu_static 0.15 % low. The intervals are not asked to hold
+        # the hidden values here: the frames' only noise is the DBC's torque step (rms 0.015 N m),
+        # so they are narrower than the replay's own error from speeds sampled every 10 ms.
+        assert e.value == pytest.approx(true, rel=0.01), (what, name, e)
+    # the PressureCmd takes effect after its stamp (socketcand, the ECU's 1 ms cycle): estimated
+    (delay,) = res.command_delays.values()
+    assert 0.0 < delay <= 0.05, (what, res.command_delays)
+
+
+def test_fit_finds_the_hidden_friction_in_a_blf_log(bench_log):
+    from wetclutch.studies import fit
+    from wetclutch.studies.fitdata import read_log
+
+    _, log = bench_log
+    lg = read_log(log)
+    assert lg.pressure_is_command, "the PressureCmd frames are the pressure input"
+    assert lg.torque is not None and len(lg.torque.t_s) > 100
+    res = fit.run_fit([log], DEFAULT_INI, FREE)
+    _check(res, "blf")
+    for name, true in HIDDEN.items():
+        e = res.estimate(name)
+        print(f"{name}: hidden {true}, estimate {e.value:.5f} [{e.lo:.5f}, {e.hi:.5f}]")
+
+
+def test_candump_text_and_decoded_csv_give_the_same_fit(bench_log):
+    from wetclutch.studies import fit
+
+    tmp, log = bench_log
+    # candump -L text of the same frames, written here from python-can's reader
+    dump = tmp / "bench.candump"
+    with can.BLFReader(str(log)) as reader, open(dump, "w") as fh:
+        for m in reader:
+            data = m.data.hex().upper()
+            fh.write(f"({m.timestamp:.6f}) vcan0 {m.arbitration_id:03X}#{data}\n")
+    decoded = tmp / "bench_decoded.csv"
+    p = run_cli("decode", str(log), "-o", str(decoded))
+    assert p.returncode == 0, p.stderr
+    ref = fit.run_fit([log], DEFAULT_INI, FREE)
+    for path in (dump, decoded):
+        res = fit.run_fit([path], DEFAULT_INI, FREE)
+        _check(res, path.name)
+        for name in FREE:
+            assert res.value(name) == pytest.approx(ref.value(name), rel=1e-4), (path.name, name)
+
+
+def test_cli_fit_of_the_log_writes_the_fitted_ini(bench_log):
+    tmp, log = bench_log
+    out = tmp / "fitted.ini"
+    p = subprocess.run([sys.executable, "-m", "wetclutch", "fit", str(log), "--config", str(DEFAULT_INI),
+                        "--free", ",".join(FREE), "-o", str(out), "--no-progress"],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    cfg = configparser.ConfigParser()
+    cfg.read(out)
+    for name, true in HIDDEN.items():
+        section, key = name.split(".")
+        assert float(cfg[section][key]) == pytest.approx(true, rel=0.01), (name, cfg[section][key])
