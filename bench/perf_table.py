@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""Renders the targets table of docs/performance.md from the raw outputs of the measurements:
+"""Renders the generated tables of docs/performance.md from the raw outputs of the measurements:
 build/arm/size-report.txt (make cross), build/arm/test-arm.log (make test-arm), build/bench.txt
-(make bench). With --update FILE the table between the markers
-    <!-- perf-table:begin --> ... <!-- perf-table:end -->
-is replaced in place; otherwise it is printed.
+(make bench). Each table sits between markers
+    <!-- NAME:begin --> ... <!-- NAME:end -->
+(perf-table, footprint, stack, x86-steps, offline, python, rt); with --update FILE they are replaced
+in place, otherwise printed. A figure that was not measured shows as n/a.
 
 usage: perf_table.py --build build [--update docs/performance.md]
 """
@@ -117,7 +118,9 @@ def main():
     if margins:
         table += '\n\nMargins: ' + ', '.join(margins) + '.'
     arm_log = open(log, encoding='utf-8').read() if os.path.exists(log) else ''
-    blocks = {'perf-table': table, 'footprint': footprint(size), 'stack': stack(a.build, arm_log)}
+    blocks = {'perf-table': table, 'footprint': footprint(size), 'stack': stack(a.build, arm_log),
+              'x86-steps': x86_steps(bench), 'offline': offline(bench), 'python': python(bench),
+              'rt': realtime(bench)}
     if not a.update:
         print('\n\n'.join(blocks.values()))
         return 0
@@ -200,6 +203,80 @@ def stack(build, arm_log):
     m = re.search(r'^measured stack \(painting\), (.*)$', arm_log, re.M)
     out += ['', f"Cross-check: {size.get('stack_frames_cross_checked', 'n/a')}. On the target "
             f"(`make test-arm`, painting 2 KiB below SP): {m.group(1) if m else 'not measured'}."]
+    return '\n'.join(out)
+
+
+def _n(bench, key):
+    """The leading number of a bench.txt value, with thousands spaced as in the prose; or n/a."""
+    v = num(bench.get(key))
+    return 'n/a' if v is None else f'{v:,.0f}'.replace(',', ' ')
+
+
+def _note(bench, key):
+    """The parenthesised note of a bench.txt value."""
+    m = re.search(r'\((.*)\)\s*$', bench.get(key, ''))
+    return m.group(1) if m else ''
+
+
+def x86_steps(bench):
+    """Instructions per step by phase (callgrind), the cross-check and the per-function profile."""
+    out = ['| | open | slip | lock | slip, oil temperature new every step | `wc_engage_step`, inertia-stop cycles '
+           '| `wc_pressure_for_torque`, worst of slipping/locked |', '|---|---:|---:|---:|---:|---:|---:|']
+    for name, key in (('lumped', 'lumped'), ('16 rings', 'rings16')):
+        phases = {ph: num(bench.get(f'step_instructions_{key}_{ph}')) for ph in ('open', 'slip', 'lock')}
+        worst = max((v for v in phases.values() if v is not None), default=None)
+        cells = [(f'**{_n(bench, f"step_instructions_{key}_{ph}")}**' if v is not None and v == worst
+                  else _n(bench, f'step_instructions_{key}_{ph}')) for ph, v in phases.items()]
+        out.append(f'| {name} | ' + ' | '.join(cells) + f" | {_n(bench, f'step_instructions_{key}_slip_oil')} | "
+                   f"{_n(bench, f'engage_step_instructions_{key}')} | {_n(bench, f'inverse_instructions_{key}')} |")
+    out += ['', f"Cross-check without toggling, (whole program for 2N steps - for N) / N, slipping: "
+            f"{_n(bench, 'step_instructions_lumped_slip_check')} lumped, "
+            f"{_n(bench, 'step_instructions_rings16_slip_check')} at 16 rings (the driver loop included). "
+            f"Self instructions per slipping step: lumped {bench.get('step_profile_lumped_slip', 'n/a').split(': ', 1)[-1]}; "
+            f"16 rings {bench.get('step_profile_rings16_slip', 'n/a').split(': ', 1)[-1]}."]
+    return '\n'.join(out)
+
+
+def offline(bench):
+    v = num(bench.get('offline_steps_per_s'))
+    shown = 'n/a' if v is None else f'{v / 1e6:.2f} M steps/s'
+    return f"**{shown}** ({_note(bench, 'offline_steps_per_s')})."
+
+
+def python(bench):
+    """C against the NumPy/SciPy reference: time per engagement and agreement."""
+    out = ['| | C (`wc_engage_step`) | NumPy/SciPy | speed ratio | max relative difference |',
+           '|---|---:|---:|---:|---:|']
+    notes = []
+    for name, suffix in (('default (8 rings)', ''), ('lumped', '_lumped')):
+        m = re.search(r'C ([\d.]+) ms, NumPy/SciPy ([\d.]+) ms', bench.get(f'speedup_vs_python{suffix}', ''))
+        c_ms, py_ms = (m.group(1), m.group(2)) if m else ('n/a', 'n/a')
+        agree = num(bench.get(f'agreement{suffix}'))
+        out.append(f"| {name} | {c_ms} ms | {py_ms} ms | **{_n(bench, f'speedup_vs_python{suffix}')}x** | "
+                   f"{'n/a' if agree is None else f'{agree:.1e}'} |")
+        detail = _note(bench, f'agreement{suffix}').split('; ', 1)[-1]
+        notes.append(f'{name}: {detail}')
+    return '\n'.join(out + [''] + ['; '.join(notes) + '.'])
+
+
+def realtime(bench):
+    """The ECU's wake-up lateness against a loop that only sleeps, measured in the same minute."""
+    def part(key, what):
+        m = re.search(what + r' ([\d.]+) us', bench.get(key, ''))
+        return m.group(1) if m else 'n/a'
+    steps = re.search(r'(\d+) steps over', bench.get('rt_lateness_p99_us', ''))
+    out = ['| | p50 | p99 | max | overruns |', '|---|---:|---:|---:|---:|',
+           f"| wetclutch-ecu, socketcand, 1 ms, 30 s | {_n(bench, 'rt_lateness_p50_us')} us | "
+           f"{_n(bench, 'rt_lateness_p99_us')} us | {_n(bench, 'rt_lateness_max_us')} us ({_note(bench, 'rt_lateness_max_us')}) | "
+           f"{_n(bench, 'overruns')} of {steps.group(1) if steps else 'n/a'} steps |",
+           f"| sleep-only loop, default timer slack, 30 s | {part('rt_baseline_p99_us', 'p50')} us | "
+           f"{_n(bench, 'rt_baseline_p99_us')} us | {part('rt_baseline_p99_us', 'max')} us | |",
+           f"| sleep-only loop, `prctl(PR_SET_TIMERSLACK, 1)`, 10 s | {_n(bench, 'rt_baseline_slack1ns_p50_us')} us | "
+           f"{part('rt_baseline_slack1ns_p50_us', 'p99')} us | {part('rt_baseline_slack1ns_p50_us', 'max')} us | |",
+           '', f"Load average {bench.get('rt_loadavg_before', 'n/a')} before and {bench.get('rt_loadavg_after', 'n/a')} "
+           f"after; {bench.get('rt_steps_without_sleep', 'n/a').split('  (')[0]} steps ran back-to-back without "
+           f"sleeping (the ECU catching up after a stall; the probe sees only wake-ups, so its percentiles are "
+           f"a lower bound when that share is above 1 %)."]
     return '\n'.join(out)
 
 
