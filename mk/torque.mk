@@ -1,9 +1,9 @@
 # The torque-control report: a shift-like torque profile (ramp, slip hold, lock) against the ECU
 # on its socketcand endpoint, through `wetclutch engage --torque-profile`.
 #   make torque-doc    docs/figures/torque_shift.png and the table of docs/torque-control.md
-#                      (printed; the working files in build/torque_shift/)
+#                      (rendered between its markers; the working files in build/torque_shift/)
 .PHONY: torque-doc
 
 torque-doc: ecu venv
 	cd $(ROOT) && MPLBACKEND=Agg WETCLUTCH_ECU=$(BUILD)/ecu/wetclutch-ecu \
-	  $(PY) tools/torque_shift.py --out-dir $(BUILD)/torque_shift
+	  $(PY) tools/torque_shift.py --out-dir $(BUILD)/torque_shift --doc $(ROOT)/docs/torque-control.md

@@ -157,11 +157,39 @@ def hold_error(run: dict[str, list[float]]) -> float:
     return sum(errs) / len(errs) if errs else math.nan
 
 
+def report_text(report: list[dict]) -> str:
+    """The table and the adaptation's end values, as docs/torque-control.md shows them."""
+    lines = ["| engagement | AdaptMode | fill time [ms] | slip-hold torque error [%] | lock-up [s] | MuScale | "
+             "KissOffset [kPa] |", "|---|---|---|---|---|---|---|"]
+    for r in report:
+        lines.append(f"| {r['engagement']} | {r['adapt'].upper()} | {r['fill_time_ms']:.0f} | {r['hold_error_pct']:.1f} | "
+                     f"{r['lockup_time_s']:.3f} | {r['mu_scale_end']:.4f} | {r['kiss_offset_end_kPa']:.1f} |")
+    last, learned = report[-1], sum(r["adapt"] == "learn" for r in report)
+    fills = [r["fill_time_ms"] for r in report]
+    lines += ["", f"After {learned} learning engagements MuScale {last['mu_scale_end']:.4f} (plant {PLANT['mu_scale']}) "
+              f"and KissOffset {last['kiss_offset_end_kPa']:.1f} kPa (plant {PLANT['kiss_offset_kPa']}); "
+              f"slip-hold error {report[0]['hold_error_pct']:.1f} % with the model's values (FREEZE), "
+              f"{last['hold_error_pct']:.1f} % after learning; fill times {min(fills):.0f}-{max(fills):.0f} ms."]
+    return "\n".join(lines)
+
+
+def update_doc(path: Path, text: str) -> None:
+    begin, end = "<!-- torque-table:begin -->", "<!-- torque-table:end -->"
+    doc = path.read_text()
+    if begin not in doc or end not in doc:
+        raise SystemExit(f"torque_shift: markers {begin} ... {end} not found in {path}")
+    pre, rest = doc.split(begin, 1)
+    post = rest.split(end, 1)[1]
+    path.write_text(pre + begin + "\n" + text + "\n" + end + post)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--engagements", type=int, default=8)
     ap.add_argument("--out-dir", type=Path, default=ROOT / "build" / "torque_shift")
     ap.add_argument("--figure", type=Path, default=FIGURE)
+    ap.add_argument("--doc", type=Path, default=None,
+                    help="replace the table between the torque-table markers of this file")
     args = ap.parse_args()
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
@@ -189,11 +217,11 @@ def main() -> int:
                        "mu_scale_end": float(r["mu_scale_end"]),
                        "kiss_offset_end_kPa": float(r["kiss_offset_end_kPa"])})
     (out / "figures.json").write_text(json.dumps(report, indent=1))
-    print("\n| engagement | AdaptMode | fill time [ms] | slip-hold torque error [%] | lock-up [s] | MuScale | "
-          "KissOffset [kPa] |\n|---|---|---|---|---|---|---|")
-    for r in report:
-        print(f"| {r['engagement']} | {r['adapt'].upper()} | {r['fill_time_ms']:.0f} | {r['hold_error_pct']:.1f} | "
-              f"{r['lockup_time_s']:.3f} | {r['mu_scale_end']:.4f} | {r['kiss_offset_end_kPa']:.1f} |")
+    text = report_text(report)
+    print("\n" + text)
+    if args.doc is not None:
+        update_doc(args.doc, text)
+        print(f"updated {args.doc}")
     print(f"\nfigure: {args.figure.relative_to(ROOT) if args.figure.is_relative_to(ROOT) else args.figure}")
     return 0
 
