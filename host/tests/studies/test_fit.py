@@ -198,6 +198,10 @@ def test_command_delay_of_a_bus_log_is_found(default_ini, three_temps):
         assert res.value(name) == pytest.approx(ref.value(name), rel=1e-3), name
     assert "command delay (estimated)" in res.table_text()
     off = fit.run_fit(early, default_ini, names, fit.FitOptions(command_delay_s=0.0))
-    assert off.command_delays == {}
+    assert off.command_delays == {} and not off.warnings
+    # a delay given for model-timed logs changes nothing, and says so
+    same = fit.run_fit(three_temps, default_ini, names, fit.FitOptions(command_delay_s=0.007))
+    assert [same.value(n) for n in names] == [ref.value(n) for n in names]
+    assert any("applies to CAN logs only" in w for w in same.warnings), same.warnings
     e = off.estimate("friction.mu_kinetic")
     assert not e.lo <= ref.value("friction.mu_kinetic") <= e.hi, e

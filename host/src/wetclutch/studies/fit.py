@@ -356,8 +356,12 @@ def estimate_command_delays(spec: ProblemSpec, x: np.ndarray) -> list[float]:
             out.append(lg.command_delay_s)
             continue
         rms = [(prob.torque_rms_with_delay(i, x, k * prob.dt_s), k) for k in range(lo, int(hi) + 1)]
-        best = min((r for r in rms if math.isfinite(r[0])), default=(math.nan, 0))
-        out.append(best[1] * prob.dt_s)
+        finite = [r for r in rms if math.isfinite(r[0])]
+        least = min((r[0] for r in finite), default=math.nan)
+        # a log whose torque does not depend on the command's timing (no edge in it) has a flat
+        # rms: then the delay nearest 0 among the equal ones
+        ties = [k for r, k in finite if r <= least * (1 + 1e-9) + 1e-12]
+        out.append(min(ties, key=abs, default=0) * prob.dt_s)
     return out
 
 
@@ -572,6 +576,9 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
         set_value(out_cfg, e.name, e.value)
     if best.status <= 0:
         warnings.append(f"least_squares did not converge: {best.message}")
+    if opt.command_delay_s is not None and not any(lg.bus_timed for lg in spec.logs):
+        warnings.append("the command delay given applies to CAN logs only; these logs are timed by "
+                        "the model and were replayed without it")
     return FitResult(estimates, corr, best.sigma, rms, dict(prob.n_samples), best.cost,
                      sum(r.nfev for r in results), best.status, best.message,
                      time.perf_counter() - t_start, len(starts), out_cfg, spec, warnings,
