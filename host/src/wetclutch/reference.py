@@ -46,7 +46,7 @@ import configparser
 import math
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
@@ -75,8 +75,24 @@ def mean_radius_m(r_inner_m: float, r_outer_m: float, pressure_law: str = "unifo
     return 0.5 * (ro + ri)
 
 
+def _table_default(name: str) -> float:
+    """A parameter's default from the one parameter table."""
+    from . import paramtable
+
+    d = paramtable.table().get(name).default
+    assert isinstance(d, (int, float)), name
+    return float(d)
+
+
+def _default_of(name: str) -> Any:
+    return field(default_factory=lambda: _table_default(name))
+
+
 @dataclass(frozen=True)
 class Params:
+    """The paper's model. Built from a config by params_from_config; built directly (as the
+    closed-form tests do) the optional terms are off (no spring, lag, cooling, drag) and the
+    material and step values are the parameter table's defaults."""
     faces: int
     r_inner_m: float
     r_outer_m: float
@@ -95,22 +111,24 @@ class Params:
     delta: float = 1.0
     viscous_s_per_m: float = 0.0
     mass_kg: float = 1.0
-    cp_J_kgK: float = 460.0
+    cp_J_kgK: float = _default_of("thermal.cp_J_kgK")
     h_W_m2K: float = 0.0
     cool_area_m2: float = 0.0
     oil_temp_C: float = 40.0
     drag_gap_m: float = 0.0
-    walther_A: float = 8.472
-    walther_B: float = 3.326
-    oil_density_kg_m3: float = 850.0
+    walther_A: float = _default_of("oil.walther_a")
+    walther_B: float = _default_of("oil.walther_b")
+    oil_density_kg_m3: float = _default_of("oil.density_kg_m3")
     rig: str = "inertia_stop"
     j_in_kgm2: float = 0.1
     j_out_kgm2: float = 0.1
     speed_in_rpm: float = 0.0
     rings: int = 0
-    conductivity_W_mK: float = 45.0
-    thickness_m: float = 0.008
-    dt_s: float = 0.001
+    conductivity_W_mK: float = _default_of("thermal.conductivity_W_mK")
+    #: the steel between two rings: faces/2 separator plates of thermal.plate_thickness_m
+    thickness_m: float = field(default_factory=lambda: _table_default("clutch.faces")
+                               * _table_default("thermal.plate_thickness_m") / 2.0)
+    dt_s: float = _default_of("sim.dt_s")
     #: the config's terms beyond this reference (REDUCED keys at other values): its integrations
     #: refuse such parameters, its formulas (mu, viscosity, drag) still hold
     beyond: tuple[str, ...] = ()
