@@ -41,17 +41,23 @@ def bench_log(tmp_path_factory):
     return tmp, log
 
 
+# How close each level must land. mu_kinetic, set by the whole slip, came within 0.06 % in five
+# runs. mu_static acts only in the last few 10 ms samples before the lock-up, where the slip the
+# replay takes from Speeds frames (interpolated between them) is off by the frames' timing: over
+# five runs it landed 0.1171-0.1187 (-0.7 % to +0.6 %), while its interval, which holds the torque's
+# noise only (the DBC's 0.05 N m step), was +-0.00003 each time; the intervals are not asked to hold
+# the hidden values here (docs/fit.md, "What the intervals hold"). The base config's 0.11 / 0.13
+# are 7-9 % away.
+REL_TOL = {"friction.mu_static": 0.02, "friction.mu_kinetic": 0.002}
+
+
 def _check(res, what: str) -> None:
     assert res.converged, what
     assert not res.warnings, (what, res.warnings)
     for name, true in HIDDEN.items():
         e = res.estimate(name)
         assert e.identifiable, (what, name, e)
-        # 1 % of the hidden values (the base config's 0.11 / 0.13 are 7-9 % away); measured:
-        # mu_kinetic exact to 5 digits, mu_static 0.15 % low. The intervals are not asked to hold
-        # the hidden values here: the frames' only noise is the DBC's torque step (rms 0.015 N m),
-        # so they are narrower than the replay's own error from speeds sampled every 10 ms.
-        assert e.value == pytest.approx(true, rel=0.01), (what, name, e)
+        assert e.value == pytest.approx(true, rel=REL_TOL[name]), (what, name, e)
     # the PressureCmd takes effect after its stamp (socketcand, the ECU's 1 ms cycle): estimated
     (delay,) = res.command_delays.values()
     assert 0.0 < delay <= 0.05, (what, res.command_delays)
@@ -104,4 +110,4 @@ def test_cli_fit_of_the_log_writes_the_fitted_ini(bench_log):
     cfg.read(out)
     for name, true in HIDDEN.items():
         section, key = name.split(".")
-        assert float(cfg[section][key]) == pytest.approx(true, rel=0.01), (name, cfg[section][key])
+        assert float(cfg[section][key]) == pytest.approx(true, rel=REL_TOL[name]), (name, cfg[section][key])
