@@ -475,8 +475,6 @@ def _covariance(prob: Problem, x: np.ndarray, loss: str, f_scale: float) -> tupl
     except np.linalg.LinAlgError:
         cov_u = np.full((m, m), np.inf)
     cov = cov_u * np.outer(prob.scale, prob.scale)
-    vif = None
-    del vif  # reported only through the correlations
     return cov, np.array([rel])
 
 
