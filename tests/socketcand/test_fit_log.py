@@ -42,9 +42,9 @@ def bench_log(tmp_path_factory):
 
 
 # How close each level must land. mu_kinetic, set by the whole slip, came within 0.06 % in five
-# runs. mu_static acts only in the last few 10 ms samples before the lock-up, where the slip the
-# replay takes from Speeds frames (interpolated between them) is off by the frames' timing: over
-# five runs it landed 0.1171-0.1187 (-0.7 % to +0.6 %), while its interval, which holds the torque's
+# runs. mu_static acts only in the last few 10 ms samples before the lock-up, and the replay takes
+# the slip there from Speeds frames, interpolated between them (docs/fit.md shows on thinned
+# traces that this, not the torque's sampling, moves it): over five runs it landed 0.1171-0.1187 (-0.7 % to +0.6 %), while its interval, which holds the torque's
 # noise only (the DBC's 0.05 N m step), was +-0.00003 each time; the intervals are not asked to hold
 # the hidden values here (docs/fit.md, "What the intervals hold"). The base config's 0.11 / 0.13
 # are 7-9 % away.
