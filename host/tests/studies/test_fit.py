@@ -205,3 +205,23 @@ def test_command_delay_of_a_bus_log_is_found(default_ini, three_temps):
     assert any("applies to CAN logs only" in w for w in same.warnings), same.warnings
     e = off.estimate("friction.mu_kinetic")
     assert not e.lo <= ref.value("friction.mu_kinetic") <= e.hi, e
+
+
+def test_a_log_that_starts_with_a_warm_pack(default_ini, ecu, tmp_path):
+    """Engagements at 80 C oil that begin with the plates at 130 C (a series run back to back):
+    the replay starts the pack at the logged bulk temperature, not the oil's. Started at the oil's,
+    the 50 K of temperature factor (k_per_C 0.0015: 7.5 % of mu) went into the friction levels."""
+    from dataclasses import replace
+
+    warm = [replace(e, pack_C=130.0) for e in fitdemo.series([80], count=3)]
+    # no rows dropped: a dropped row at the command's edge moves the replayed fill by a step, which
+    # the tests above cover; here only the start temperature is in question
+    logs = fitdemo.make_logs(default_ini, HIDDEN, warm, tmp_path, seed=5, ecu=ecu, drop=0.0, gap_s=0.0)
+    lg = read_log(logs[0])
+    assert lg.initial_oil_C == pytest.approx(80.0) and lg.initial_plate_C == pytest.approx(130.0, abs=0.5)
+    names = FRICTION[:2]
+    base = tmp_path / "base.ini"   # the temperature law known, the levels to find
+    fitdemo.hidden_config(default_ini, {"friction.k_per_C": HIDDEN["friction.k_per_C"],
+                                        "friction.v_stribeck_m_s": HIDDEN["friction.v_stribeck_m_s"]}, base)
+    res = fit.run_fit(logs, base, names)
+    _check_recovered(res, names)

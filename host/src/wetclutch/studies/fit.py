@@ -105,7 +105,6 @@ class Prepared:
     torque_meas: np.ndarray
     temp_meas: np.ndarray
     t_record: np.ndarray          # model time of each record, s from the log's start
-    oil0_C: float
     t_end: np.ndarray = field(default_factory=lambda: np.empty(0))   # end time of each step
     order: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
 
@@ -161,7 +160,7 @@ def prepare(log: Log, dt_s: float, lock_slip_rpm: float, use_temp: bool = True) 
         rec_t.append(np.empty(0, dtype=np.int64))
     record = np.concatenate(rec_t)
     return Prepared(log, inputs, record, len(rec_t[0]), meas_t, meas_T,
-                    (record + 1) * dt_s, log.initial_oil_C, t_end)
+                    (record + 1) * dt_s, t_end)
 
 
 def command_input(log: Log, t_end: np.ndarray, dt_s: float, delay_s: float | None = None) -> np.ndarray:
@@ -209,12 +208,15 @@ class Problem:
         self.lock_slip_rpm = lock
         self.use_temp = use_temperature(spec.options.use_temp, self.free, spec.logs)
         self.prepared = [prepare(lg, self.dt_s, lock, self.use_temp) for lg in spec.logs]
-        # one parameter struct per log: its pack starts at its oil temperature; a log without the
-        # pressure command replays the applied pressure with the lag off
+        # one parameter struct per log: its pack starts at the log's plate temperature (oil.temp_C
+        # is the library's initial pack temperature; the oil's own comes with every step's input),
+        # within the parameter's range; a log without the pressure command replays the applied
+        # pressure with the lag off
+        oil_range = self.lib.table.get("oil.temp_C")
         self.params = []
         for pr in self.prepared:
             c = copy_config(cfg)
-            set_value(c, "oil.temp_C", pr.oil0_C)
+            set_value(c, "oil.temp_C", min(max(pr.log.initial_plate_C, oil_range.min), oil_range.max))
             if not pr.log.pressure_is_command:
                 set_value(c, "clutch.pressure_lag_s", 0.0)
             self.params.append(self.lib.params_from_config(c))
@@ -574,6 +576,11 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
         set_value(out_cfg, e.name, e.value)
     if best.status <= 0:
         warnings.append(f"least_squares did not converge: {best.message}")
+    t_range = prob.lib.table.get("oil.temp_C")
+    for lg in spec.logs:
+        if not t_range.min <= lg.initial_plate_C <= t_range.max:
+            warnings.append(f"log {lg.name} starts with the plates at {lg.initial_plate_C:.1f} C; the replay "
+                            f"starts them at the nearest of {t_range.min:g} / {t_range.max:g} C")
     if opt.command_delay_s is not None and not any(lg.bus_timed for lg in spec.logs):
         warnings.append("the command delay given applies to CAN logs only; these logs are timed by "
                         "the model and were replayed without it")

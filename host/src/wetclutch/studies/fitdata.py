@@ -31,6 +31,9 @@ import numpy as np
 from .common import StudyError
 from .trace import STATE_CODES
 
+#: the start of a log over which the plates' initial temperature is taken (Thermal comes every 100 ms)
+INITIAL_TEMP_WINDOW_S = 0.1
+
 #: DBC signals of a CAN log -> the quantities here
 CAN_SIGNALS = {"pressure_cmd_kPa": "Pressure_kPa", "pressure_kPa": "PressureAct_kPa",
                "speed_in_rpm": "SpeedIn_rpm", "speed_out_rpm": "SpeedOut_rpm",
@@ -68,9 +71,33 @@ class Log:
         return float(max(self.pressure.t_s[0], self.speed_in.t_s[0], self.speed_out.t_s[0],
                          self.oil_temp.t_s[0]))
 
+    def _window(self, s: Series) -> tuple[np.ndarray, np.ndarray]:
+        t0 = self.t_start
+        sel = (s.t_s >= t0 - 1e-9) & (s.t_s <= t0 + INITIAL_TEMP_WINDOW_S)
+        return s.t_s[sel], s.v[sel]
+
     @property
     def initial_oil_C(self) -> float:
-        return float(np.interp(self.t_start, self.oil_temp.t_s, self.oil_temp.v))
+        """The oil's temperature at the start: the median over the first INITIAL_TEMP_WINDOW_S
+        (robust to noise and to a trace's first row, which holds the ECU's initial state)."""
+        _, v = self._window(self.oil_temp)
+        return float(np.median(v)) if len(v) else float(np.interp(self.t_start, self.oil_temp.t_s,
+                                                                  self.oil_temp.v))
+
+    @property
+    def initial_plate_C(self) -> float:
+        """The plates' temperature at the start: the logged bulk temperature (a log can begin with
+        the pack still warm from earlier engagements), else the oil's. A straight line through the
+        first INITIAL_TEMP_WINDOW_S, taken at the start, where it has three samples or more (the
+        noise averages out, the drag's warming of the open pack does not shift it); else the
+        first sample."""
+        if self.temp is None:
+            return self.initial_oil_C
+        t, v = self._window(self.temp)
+        if len(t) >= 3:
+            slope, icpt = np.polyfit(t - self.t_start, v, 1)
+            return float(icpt)
+        return float(np.interp(self.t_start, self.temp.t_s, self.temp.v))
 
 
 def _series(t: np.ndarray, v: np.ndarray, what: str, name: str) -> Series:

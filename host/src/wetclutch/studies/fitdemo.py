@@ -20,6 +20,8 @@ class Engagement:
     oil_C: float
     speed_rpm: float
     pressure_kPa: float
+    #: the pack's temperature at the start (None: the oil's), e.g. still warm from an earlier one
+    pack_C: float | None = None
 
 
 def series(oils: Sequence[float], speed_rpm: float = 3000.0, count: int = 5,
@@ -45,7 +47,8 @@ def make_logs(base_ini: str | os.PathLike[str], hidden: Mapping[str, float], eng
         c = copy_config(cfg)
         for k, v in hidden.items():
             set_value(c, k, v)
-        set_value(c, "oil.temp_C", e.oil_C)
+        # oil.temp_C is the ECU's initial pack temperature; the oil's own is the profile's column
+        set_value(c, "oil.temp_C", e.oil_C if e.pack_C is None else e.pack_C)
         set_value(c, "rig.speed_in_rpm", e.speed_rpm)
         from .common import Profile
 
