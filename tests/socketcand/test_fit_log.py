@@ -41,13 +41,13 @@ def bench_log(tmp_path_factory):
     return tmp, log
 
 
-# How close each level must land. mu_kinetic, set by the whole slip, came within 0.06 % in five
+# How close each level must land. mu_kinetic, set by the whole slip, came within 0.07 % in nine
 # runs. mu_static acts only in the last few 10 ms samples before the lock-up, and the replay takes
-# the slip there from Speeds frames, interpolated between them (docs/fit.md shows on thinned
-# traces that this, not the torque's sampling, moves it): over five runs it landed 0.1171-0.1187 (-0.7 % to +0.6 %), while its interval, which holds the torque's
-# noise only (the DBC's 0.05 N m step), was +-0.00003 each time; the intervals are not asked to hold
-# the hidden values here (docs/fit.md, "What the intervals hold"). The base config's 0.11 / 0.13
-# are 7-9 % away.
+# the slip there from Speeds frames, interpolated between them (docs/fit.md shows on thinned traces
+# that this, not the torque's sampling, moves it): over nine runs it landed 0.1171-0.1187 (-0.8 % to
+# +0.6 %), while its interval, which holds the torque's noise only (the DBC's 0.05 N m step), was
+# +-0.00003 in eight of them; the intervals are not asked to hold the hidden values here
+# (docs/fit.md, "What the intervals hold"). The base config's 0.11 / 0.13 are 7-9 % away.
 REL_TOL = {"friction.mu_static": 0.02, "friction.mu_kinetic": 0.002}
 
 

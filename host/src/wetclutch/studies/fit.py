@@ -61,8 +61,10 @@ TEMP_COEF_MIN_SPAN_K = 10.0
 CHANNELS = ("torque", "temp")
 #: finite-difference step, relative to the scaled parameter: the library computes in float, as the
 #: ECU does (their replays agree to the bit, where a double build would cross the fill's kiss point
-#: a step apart), so the step must stand well above float's seven digits
-DIFF_STEP = 1e-4
+#: a step apart), so the step must stand well above the replay's rounding. At 1e-4 the temperature
+#: channel's derivative by thermal.h_W_m2K came out 487 against 3 000-3 400 at 1e-3 and 1e-2 (its
+#: interval seven times too wide); 1e-3 agrees with 1e-2 for the friction and thermal parameters
+DIFF_STEP = 1e-3
 #: the command delays searched (s): a response can only follow its command; a slightly negative
 #: value admits two clocks (tester and receiver) that disagree by a little
 COMMAND_DELAY_RANGE_S = (-0.02, 0.1)

@@ -87,17 +87,24 @@ class Log:
     @property
     def initial_plate_C(self) -> float:
         """The plates' temperature at the start: the logged bulk temperature (a log can begin with
-        the pack still warm from earlier engagements), else the oil's. A straight line through the
-        first INITIAL_TEMP_WINDOW_S, taken at the start, where it has three samples or more (the
-        noise averages out, the drag's warming of the open pack does not shift it); else the
-        first sample."""
+        the pack still warm from earlier engagements), else the oil's. With three samples or more
+        in the first INITIAL_TEMP_WINDOW_S, a straight line through them taken at the start (the
+        noise averages out, the open pack's warming by drag does not shift it); a value within
+        three of its standard errors of the oil's is the oil's (a pack at rest, as the library
+        starts it: the line's own noise would otherwise bias a fit of the cooling). With fewer,
+        the first sample."""
         if self.temp is None:
             return self.initial_oil_C
         t, v = self._window(self.temp)
-        if len(t) >= 3:
-            slope, icpt = np.polyfit(t - self.t_start, v, 1)
-            return float(icpt)
-        return float(np.interp(self.t_start, self.temp.t_s, self.temp.v))
+        if len(t) < 3:
+            return float(np.interp(self.t_start, self.temp.t_s, self.temp.v))
+        x = t - self.t_start
+        (slope, icpt), cov = np.polyfit(x, v, 1, cov="unscaled")
+        resid = v - (slope * x + icpt)
+        stderr = math.sqrt(max(float(cov[1, 1]) * float(np.sum(resid ** 2)) / (len(t) - 2), 0.0))
+        if abs(icpt - self.initial_oil_C) <= 3.0 * stderr:
+            return self.initial_oil_C
+        return float(icpt)
 
 
 def _series(t: np.ndarray, v: np.ndarray, what: str, name: str) -> Series:
