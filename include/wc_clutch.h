@@ -123,6 +123,15 @@ wc_status_t wc_clutch_reset(wc_clutch_t *s);
 /// WC_ERR_PARAM. Cost: as init.
 wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_t *bad_field);
 
+/// Sets the pack's temperatures of an initialised state between two steps: every separator ring at
+/// plates_C, the friction plates' cores at cores_C, the surface leads 0 (each plate through at one
+/// temperature). For a controller that starts with the pack warm (a temperature kept over a short
+/// key-off, cooled by the time off) and for replaying a log that begins warm; init starts the pack at
+/// p->oil.temp_C. Nothing else changes (the oil, pressure, energies, wear, counters). Both values finite
+/// and within [WC_OIL_TEMP_MIN_C, WC_VISC_TEMP_MAX_C], else WC_ERR_NONFINITE / WC_ERR_RANGE and the
+/// state is untouched. Returns WC_OK, WC_ERR_NULL, WC_ERR_NOT_INIT, WC_ERR_NONFINITE or WC_ERR_RANGE.
+wc_status_t wc_clutch_set_temperatures(wc_clutch_t *s, wc_real_t plates_C, wc_real_t cores_C);
+
 /// One fixed step of the clutch model with measured speeds (the speeds do not evolve here). *out must
 /// not overlap *s or *in.
 /// 1. inputs checked: NaN/Inf -> the last valid value of that input (faults_nonfinite += 1, returns

@@ -156,6 +156,29 @@ wc_status_t wc_clutch_set_params(wc_clutch_t *s, const wc_params_t *p, wc_field_
     return WC_OK;
 }
 
+wc_status_t wc_clutch_set_temperatures(wc_clutch_t *s, wc_real_t plates_C, wc_real_t cores_C) {
+    if (s == NULL) {
+        return WC_ERR_NULL;
+    }
+    if (!wc__ready(s)) {
+        return WC_ERR_NOT_INIT;
+    }
+    if (!wc__fin(plates_C) || !wc__fin(cores_C)) {
+        return WC_ERR_NONFINITE;
+    }
+    const wc_real_t lo = (wc_real_t)WC_OIL_TEMP_MIN_C, hi = (wc_real_t)WC_VISC_TEMP_MAX_C;
+    if (plates_C < lo || plates_C > hi || cores_C < lo || cores_C > hi) {
+        return WC_ERR_RANGE;
+    }
+    // The state keeps rises above the oil reference; the oil itself is the next step's input.
+    for (int i = 0; i < WC_MAX_RINGS; i++) {
+        s->rise_K[i] = plates_C - s->oil_ref_C;
+        s->lead_K[i] = WC_R(0.0);
+    }
+    s->core_rise_K = cores_C - s->oil_ref_C;
+    return WC_OK;
+}
+
 // The clutch-only step; t_given >= 0 (or NaN/Inf) is a torque estimate, WC_NO_ESTIMATE none.
 #define WC_NO_ESTIMATE WC_R(-1.0)
 static inline wc_status_t wc__clutch_step(wc_clutch_t *restrict s, const wc_clutch_in_t *restrict in, wc_real_t t_given,

@@ -218,8 +218,9 @@ static void xcp_section(void)
 int main(void)
 {
     printf("{\n  \"generator\": \"tools/gen_params_json.c\",\n");
-    printf("  \"limits\": {\"WC_MAX_RINGS\": %d, \"WC_TABLE_MAX_DIM\": %d, \"WC_STEADY_MAX_ITER\": %d},\n",
-           WC_MAX_RINGS, WC_TABLE_MAX_DIM, WC_STEADY_MAX_ITER);
+    printf("  \"limits\": {\"WC_MAX_RINGS\": %d, \"WC_TABLE_MAX_DIM\": %d, \"WC_STEADY_MAX_ITER\": %d, "
+           "\"WC_OIL_TEMP_MIN_C\": %d, \"WC_VISC_TEMP_MAX_C\": %d},\n",
+           WC_MAX_RINGS, WC_TABLE_MAX_DIM, WC_STEADY_MAX_ITER, (int)WC_OIL_TEMP_MIN_C, (int)WC_VISC_TEMP_MAX_C);
     xcp_section();
     printf("  \"params\": [");
     first = 1;

@@ -4,6 +4,7 @@
  * and output tables (build/gen/wc_params.json). These functions report the C compiler's sizes and
  * offsets, expanded from the same tables, so the binding refuses to run when they disagree instead of
  * passing garbage. Parameter offsets come from the library's own wc_param_info(). */
+#include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -53,12 +54,14 @@ size_t wc_py_out_offsetof(int index)
  * record   nrec ascending step indices whose outputs are kept;
  * fields   nfields indices into the output table (wc_outputs_def.h order); each kept step writes
  *          nfields values (as double: REAL as is, ENUM/BOOL/U32 as their number) to out, row-major.
- * The state is initialised from *p (pack at p->oil.temp_C). Returns WC_OK, the init status (a refused
- * parameter set: *bad_field names the field) or WC_ERR_RANGE for a bad field or record index; inputs
- * that the step clamps or replaces are counted in *input_faults, as the step reports them. */
-int wc_py_replay(const wc_params_t *p, double dt_s, size_t n, const double *inputs, size_t nrec,
-                 const size_t *record, int nfields, const int *fields, double *out, int *bad_field,
-                 size_t *input_faults);
+ * The state is initialised from *p (pack at p->oil.temp_C), then, unless plates0_C is NaN, the pack
+ * set to plates0_C / cores0_C (wc_clutch_set_temperatures: a log that begins warm). Returns WC_OK, the
+ * init status (a refused parameter set: *bad_field names the field), the status of setting the
+ * temperatures, or WC_ERR_RANGE for a bad field or record index; inputs that the step clamps or
+ * replaces are counted in *input_faults, as the step reports them. */
+int wc_py_replay(const wc_params_t *p, double dt_s, double plates0_C, double cores0_C, size_t n,
+                 const double *inputs, size_t nrec, const size_t *record, int nfields, const int *fields,
+                 double *out, int *bad_field, size_t *input_faults);
 
 enum { WC_PY_KIND_REAL, WC_PY_KIND_ENUM, WC_PY_KIND_BOOL, WC_PY_KIND_U32 };
 #define X_OUT_KIND_(name, kind, ctype, unit, doc) WC_PY_KIND_##kind,
@@ -76,9 +79,9 @@ static double wc_py_out_value(const wc_out_t *o, int field)
     }
 }
 
-int wc_py_replay(const wc_params_t *p, double dt_s, size_t n, const double *inputs, size_t nrec,
-                 const size_t *record, int nfields, const int *fields, double *out, int *bad_field,
-                 size_t *input_faults)
+int wc_py_replay(const wc_params_t *p, double dt_s, double plates0_C, double cores0_C, size_t n,
+                 const double *inputs, size_t nrec, const size_t *record, int nfields, const int *fields,
+                 double *out, int *bad_field, size_t *input_faults)
 {
     if (p == NULL || inputs == NULL || (nrec > 0u && (record == NULL || out == NULL)) ||
         (nfields > 0 && fields == NULL) || input_faults == NULL) {
@@ -97,6 +100,12 @@ int wc_py_replay(const wc_params_t *p, double dt_s, size_t n, const double *inpu
     }
     if (st0 != WC_OK) {
         return (int)st0;
+    }
+    if (!isnan(plates0_C)) {
+        const wc_status_t st1 = wc_clutch_set_temperatures(&s, (wc_real_t)plates0_C, (wc_real_t)cores0_C);
+        if (st1 != WC_OK) {
+            return (int)st1;
+        }
     }
     *input_faults = 0u;
     size_t r = 0u;

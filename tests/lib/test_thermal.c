@@ -260,12 +260,63 @@ static void open_clutch_stays_near_the_oil(void **st) {
     }
 }
 
+// A warm start set through wc_clutch_set_temperatures cools as the closed form of a pack that starts
+// warm (the same case as cooling_by_the_lube_flow, there set up through oil.temp_C); a refused value
+// leaves the state as it was, byte for byte.
+static void warm_start_cools_as_the_closed_form(void **st) {
+    (void)st;
+    wc_params_t p;
+    wc_params_default(&p);
+    p.thermal.rings = 0;
+    p.thermal.lining_k_W_mK = WC_R(0.0);
+    p.oil.drag_gap_m = WC_R(0.0);
+    p.oil.temp_C = WC_R(30.0);
+    const double h = 100.0 + 150.0 * pow(2.0, 0.8), ha = h * 0.0787;
+    const double c_oil = 850.0 * 2000.0 * 2.0 / 60000.0;
+    const double ua = c_oil * (1.0 - exp(-ha / c_oil));
+    const double cs = 0.7 * 480.0, dt = 0.01;
+    wc_clutch_t c;
+    assert_int_equal(wc_clutch_init(&c, &p, (wc_real_t)dt, NULL), WC_OK);
+    assert_int_equal(wc_clutch_set_temperatures(&c, WC_R(130.0), WC_R(90.0)), WC_OK);
+    assert_close(wc_clutch_temp_bulk_C(&c), 130.0, TOL_EXACT, 0.0);
+    for (int n = 1; n <= 1000; n++) {
+        const wc_out_t o = run_const(&c, 1, 0.0, 0.0, 0.0, 30.0);
+        if (n == 1) {
+            assert_close(o.temp_core_C, 90.0, TOL_EXACT, 0.0); // decoupled cores keep theirs
+        }
+        if (n % 250 == 0) {
+            assert_close(o.temp_C, 30.0 + 100.0 * pow(1.0 + dt * ua / cs, -n), 20 * TOL_ACC, 1e-4);
+        }
+    }
+    // Every ring of the radial model at the value set (the lumped-only build has one); refusals change
+    // nothing.
+    const int rings = WC_MAX_RINGS >= 8 ? 8 : 0;
+    p.thermal.rings = rings;
+    assert_int_equal(wc_clutch_init(&c, &p, (wc_real_t)dt, NULL), WC_OK);
+    assert_int_equal(wc_clutch_set_temperatures(&c, WC_R(150.0), WC_R(150.0)), WC_OK);
+    for (int i = 0; i < (rings > 0 ? rings : 1); i++) {
+        assert_close(wc_clutch_ring_temp_C(&c, i, false), 150.0, TOL_EXACT, 0.0);
+        assert_close(wc_clutch_ring_temp_C(&c, i, true), 150.0, TOL_EXACT, 0.0);
+    }
+    const wc_clutch_t before = c;
+    assert_int_equal(wc_clutch_set_temperatures(&c, (wc_real_t)NAN, WC_R(100.0)), WC_ERR_NONFINITE);
+    assert_int_equal(wc_clutch_set_temperatures(&c, WC_R(100.0), (wc_real_t)INFINITY), WC_ERR_NONFINITE);
+    assert_int_equal(wc_clutch_set_temperatures(&c, WC_R(300.5), WC_R(100.0)), WC_ERR_RANGE);
+    assert_int_equal(wc_clutch_set_temperatures(&c, WC_R(100.0), WC_R(-41.0)), WC_ERR_RANGE);
+    assert_memory_equal(&before, &c, sizeof c);
+    assert_int_equal(wc_clutch_set_temperatures(NULL, WC_R(100.0), WC_R(100.0)), WC_ERR_NULL);
+    wc_clutch_t fresh;
+    memset(&fresh, 0, sizeof fresh);
+    assert_int_equal(wc_clutch_set_temperatures(&fresh, WC_R(100.0), WC_R(100.0)), WC_ERR_NOT_INIT);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(drag_film_shrinks_above_the_critical_speed),
         cmocka_unit_test(drag_rises_peaks_and_falls),
         cmocka_unit_test(drag_rises_as_the_pack_closes),
         cmocka_unit_test(cooling_by_the_lube_flow),
+        cmocka_unit_test(warm_start_cools_as_the_closed_form),
         cmocka_unit_test(heat_split_by_effusivity),
         cmocka_unit_test(surface_lead_of_a_heated_plate),
         cmocka_unit_test(open_clutch_stays_near_the_oil),

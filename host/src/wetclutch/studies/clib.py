@@ -12,6 +12,7 @@ file (read and checked by ``wetclutch.ecuconfig.values``), then ``wc_params_vali
 from __future__ import annotations
 
 import configparser
+import math
 import ctypes as C
 import os
 from functools import lru_cache
@@ -179,14 +180,16 @@ class Lib:
         if self.has_replay:
             D, Z = C.POINTER(C.c_double), C.POINTER(C.c_size_t)
             d.wc_py_replay.restype = C.c_int
-            d.wc_py_replay.argtypes = [P, C.c_double, C.c_size_t, D, C.c_size_t, Z, C.c_int,
-                                       C.POINTER(C.c_int), D, C.POINTER(C.c_int), Z]
+            d.wc_py_replay.argtypes = [P, C.c_double, C.c_double, C.c_double, C.c_size_t, D, C.c_size_t, Z,
+                                       C.c_int, C.POINTER(C.c_int), D, C.POINTER(C.c_int), Z]
         self.output_index = {o.name: i for i, o in enumerate(self.table.outputs)}
 
     # ------------------------------------------------------------------ replay of logged inputs
 
-    def replay(self, params, dt_s: float, inputs, record, fields):  # type: ignore[no-untyped-def]
-        """Steps a fresh clutch state (pack at params.oil.temp_C) over ``inputs`` (n x 4 float64:
+    def replay(self, params, dt_s: float, inputs, record, fields,  # type: ignore[no-untyped-def]
+               start_C: tuple[float, float] | None = None):
+        """Steps a fresh clutch state (pack at params.oil.temp_C, or with ``start_C`` = (plates,
+        cores) at those, wc_clutch_set_temperatures) over ``inputs`` (n x 4 float64:
         pressure_kPa, speed_in_rpm, speed_out_rpm, oil_temp_C, one row per step of dt_s) in one C
         call (validation/clib_shim.c) and returns the outputs ``fields`` (names of wc_out_t) at the
         ascending step indices ``record``, as a len(record) x len(fields) float64 array, and the
@@ -204,7 +207,9 @@ class Lib:
         out = np.empty((len(rec), len(idx)), dtype=np.float64)
         bad, faults = C.c_int(0), C.c_size_t(0)
         D, Z = C.POINTER(C.c_double), C.POINTER(C.c_size_t)
-        st = self.dll.wc_py_replay(C.byref(params), float(dt_s), inp.shape[0], inp.ctypes.data_as(D),
+        plates0, cores0 = start_C if start_C is not None else (math.nan, math.nan)
+        st = self.dll.wc_py_replay(C.byref(params), float(dt_s), float(plates0), float(cores0),
+                                   inp.shape[0], inp.ctypes.data_as(D),
                                    len(rec), rec.ctypes.data_as(Z), len(idx),
                                    idx.ctypes.data_as(C.POINTER(C.c_int)), out.ctypes.data_as(D),
                                    C.byref(bad), C.byref(faults))

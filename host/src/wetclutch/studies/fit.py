@@ -210,15 +210,18 @@ class Problem:
         self.lock_slip_rpm = lock
         self.use_temp = use_temperature(spec.options.use_temp, self.free, spec.logs)
         self.prepared = [prepare(lg, self.dt_s, lock, self.use_temp) for lg in spec.logs]
-        # one parameter struct per log: its pack starts at the log's plate temperature (oil.temp_C
-        # is the library's initial pack temperature; the oil's own comes with every step's input),
-        # within the parameter's range; a log without the pressure command replays the applied
-        # pressure with the lag off
+        # one parameter struct per log, at its oil temperature; its pack starts at the log's own
+        # separator and core temperatures (wc_clutch_set_temperatures, within its range); a log
+        # without the pressure command replays the applied pressure with the lag off
         oil_range = self.lib.table.get("oil.temp_C")
+        lo, hi = (float(self.lib.table.limits[k]) for k in ("WC_OIL_TEMP_MIN_C", "WC_VISC_TEMP_MAX_C"))
+        self.temp_range_C = (lo, hi)
         self.params = []
+        self.start_C: list[tuple[float, float]] = []
         for pr in self.prepared:
             c = copy_config(cfg)
-            set_value(c, "oil.temp_C", min(max(pr.log.initial_plate_C, oil_range.min), oil_range.max))
+            set_value(c, "oil.temp_C", min(max(pr.log.initial_oil_C, oil_range.min), oil_range.max))
+            self.start_C.append((min(max(pr.log.initial_plate_C, lo), hi), min(max(pr.log.initial_core_C, lo), hi)))
             if not pr.log.pressure_is_command:
                 set_value(c, "clutch.pressure_lag_s", 0.0)
             self.params.append(self.lib.params_from_config(c))
@@ -244,8 +247,8 @@ class Problem:
     def replay(self, x: np.ndarray) -> list[np.ndarray]:
         self.set_x(x)
         outs = []
-        for pr, prm in zip(self.prepared, self.params):
-            out, _ = self.lib.replay(prm, self.dt_s, pr.inputs, pr.record[pr.order], _OUT_FIELDS)
+        for pr, prm, t0 in zip(self.prepared, self.params, self.start_C):
+            out, _ = self.lib.replay(prm, self.dt_s, pr.inputs, pr.record[pr.order], _OUT_FIELDS, t0)
             back = np.empty_like(out)
             back[pr.order] = out
             outs.append(back)
@@ -257,7 +260,7 @@ class Problem:
         self.set_x(x)
         inputs = pr.inputs.copy()
         inputs[:, 0] = command_input(pr.log, pr.t_end, self.dt_s, delay_s)
-        out, _ = self.lib.replay(prm, self.dt_s, inputs, pr.record[pr.order], _OUT_FIELDS)
+        out, _ = self.lib.replay(prm, self.dt_s, inputs, pr.record[pr.order], _OUT_FIELDS, self.start_C[i])
         back = np.empty_like(out)
         back[pr.order] = out
         r = back[: pr.n_torque, 0] - pr.torque_meas
@@ -578,11 +581,12 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
         set_value(out_cfg, e.name, e.value)
     if best.status <= 0:
         warnings.append(f"least_squares did not converge: {best.message}")
-    t_range = prob.lib.table.get("oil.temp_C")
+    lo, hi = prob.temp_range_C
     for lg in spec.logs:
-        if not t_range.min <= lg.initial_plate_C <= t_range.max:
-            warnings.append(f"log {lg.name} starts with the plates at {lg.initial_plate_C:.1f} C; the replay "
-                            f"starts them at the nearest of {t_range.min:g} / {t_range.max:g} C")
+        for what, v in (("plates", lg.initial_plate_C), ("cores", lg.initial_core_C)):
+            if not lo <= v <= hi:
+                warnings.append(f"log {lg.name} starts with the {what} at {v:.1f} C; the replay starts "
+                                f"them at the nearest of {lo:g} / {hi:g} C")
     if opt.command_delay_s is not None and not any(lg.bus_timed for lg in spec.logs):
         warnings.append("the command delay given applies to CAN logs only; these logs are timed by "
                         "the model and were replayed without it")
@@ -742,9 +746,10 @@ def replay_series(res: FitResult) -> list[dict[str, np.ndarray]]:
     x = np.array([e.value for e in res.estimates])
     prob.set_x(x)
     out = []
-    for pr, prm in zip(prob.prepared, prob.params):
+    for pr, prm, t0 in zip(prob.prepared, prob.params, prob.start_C):
         n = len(pr.inputs)
-        o, _ = prob.lib.replay(prm, prob.dt_s, pr.inputs, np.arange(n), ("torque_Nm", "temp_C", "temp_surface_C"))
+        o, _ = prob.lib.replay(prm, prob.dt_s, pr.inputs, np.arange(n), ("torque_Nm", "temp_C", "temp_surface_C"),
+                               t0)
         lg = pr.log
         t0 = lg.t_start
         d: dict[str, np.ndarray] = {"t_s": (np.arange(n) + 1) * prob.dt_s, "torque_fit": o[:, 0],

@@ -38,7 +38,7 @@ INITIAL_TEMP_WINDOW_S = 0.1
 CAN_SIGNALS = {"pressure_cmd_kPa": "Pressure_kPa", "pressure_kPa": "PressureAct_kPa",
                "speed_in_rpm": "SpeedIn_rpm", "speed_out_rpm": "SpeedOut_rpm",
                "oil_temp_C": "OilTemp_C", "torque_Nm": "Torque_Nm", "temp_C": "TempBulk_C",
-               "state": "ClutchState"}
+               "temp_core_C": "TempCore_C", "state": "ClutchState"}
 
 
 @dataclass
@@ -59,6 +59,7 @@ class Log:
     torque: Series | None
     temp: Series | None
     state: Series | None
+    core: Series | None = None      # the friction plates' cores (only their start is used)
     bus_timed: bool = False
     command_delay_s: float = 0.0
 
@@ -84,20 +85,15 @@ class Log:
         return float(np.median(v)) if len(v) else float(np.interp(self.t_start, self.oil_temp.t_s,
                                                                   self.oil_temp.v))
 
-    @property
-    def initial_plate_C(self) -> float:
-        """The plates' temperature at the start: the logged bulk temperature (a log can begin with
-        the pack still warm from earlier engagements), else the oil's. With three samples or more
-        in the first INITIAL_TEMP_WINDOW_S, a straight line through them taken at the start (the
-        noise averages out, the open pack's warming by drag does not shift it); a value within
-        three of its standard errors of the oil's is the oil's (a pack at rest, as the library
-        starts it: the line's own noise would otherwise bias a fit of the cooling). With fewer,
-        the first sample."""
-        if self.temp is None:
-            return self.initial_oil_C
-        t, v = self._window(self.temp)
+    def _start_value(self, s: Series) -> float:
+        """A temperature at the log's start. With three samples or more in the first
+        INITIAL_TEMP_WINDOW_S, a straight line through them taken at the start (the noise averages
+        out, the open pack's warming by drag does not shift it); a value within three of its
+        standard errors of the oil's is the oil's (a pack at rest, as the library starts it: the
+        line's own noise would otherwise bias a fit of the cooling). With fewer, the first sample."""
+        t, v = self._window(s)
         if len(t) < 3:
-            return float(np.interp(self.t_start, self.temp.t_s, self.temp.v))
+            return float(np.interp(self.t_start, s.t_s, s.v))
         x = t - self.t_start
         (slope, icpt), cov = np.polyfit(x, v, 1, cov="unscaled")
         resid = v - (slope * x + icpt)
@@ -105,6 +101,18 @@ class Log:
         if abs(icpt - self.initial_oil_C) <= 3.0 * stderr:
             return self.initial_oil_C
         return float(icpt)
+
+    @property
+    def initial_plate_C(self) -> float:
+        """The separators' temperature at the start: the logged bulk temperature (a log can begin
+        with the pack still warm from earlier engagements), else the oil's."""
+        return self.initial_oil_C if self.temp is None else self._start_value(self.temp)
+
+    @property
+    def initial_core_C(self) -> float:
+        """The friction plates' cores at the start: logged (they lag the separators), else the
+        separators'."""
+        return self.initial_plate_C if self.core is None else self._start_value(self.core)
 
 
 def _series(t: np.ndarray, v: np.ndarray, what: str, name: str) -> Series:
@@ -163,7 +171,8 @@ def _from_columns(name: str, cols: dict[str, np.ndarray]) -> Log:
     return Log(name, _series(t, p, "pressure", name), is_cmd,
                _series(t, cols["speed_in_rpm"], "speed_in_rpm", name),
                _series(t, cols["speed_out_rpm"], "speed_out_rpm", name),
-               _series(t, cols["oil_temp_C"], "oil_temp_C", name), torque, temp, opt("state"))
+               _series(t, cols["oil_temp_C"], "oil_temp_C", name), torque, temp, opt("state"),
+               core=opt("temp_core_C"))
 
 
 def _from_can(path: Path) -> Log:
@@ -193,7 +202,8 @@ def _from_can(path: Path) -> Log:
     is_cmd = "pressure_cmd_kPa" in cols
     return Log(name, cols["pressure_cmd_kPa" if is_cmd else "pressure_kPa"], is_cmd,
                cols["speed_in_rpm"], cols["speed_out_rpm"], cols["oil_temp_C"],
-               cols.get("torque_Nm"), cols.get("temp_C"), cols.get("state"), bus_timed=True)
+               cols.get("torque_Nm"), cols.get("temp_C"), cols.get("state"), core=cols.get("temp_core_C"),
+               bus_timed=True)
 
 
 def read_log(path: str | os.PathLike[str]) -> Log:
