@@ -12,8 +12,8 @@ file (read and checked by ``wetclutch.ecuconfig.values``), then ``wc_params_vali
 from __future__ import annotations
 
 import configparser
-import math
 import ctypes as C
+import math
 import os
 from functools import lru_cache
 from pathlib import Path
