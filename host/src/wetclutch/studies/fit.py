@@ -746,10 +746,10 @@ def replay_series(res: FitResult) -> list[dict[str, np.ndarray]]:
     x = np.array([e.value for e in res.estimates])
     prob.set_x(x)
     out = []
-    for pr, prm, t0 in zip(prob.prepared, prob.params, prob.start_C):
+    for pr, prm, start in zip(prob.prepared, prob.params, prob.start_C):
         n = len(pr.inputs)
         o, _ = prob.lib.replay(prm, prob.dt_s, pr.inputs, np.arange(n), ("torque_Nm", "temp_C", "temp_surface_C"),
-                               t0)
+                               start)
         lg = pr.log
         t0 = lg.t_start
         d: dict[str, np.ndarray] = {"t_s": (np.arange(n) + 1) * prob.dt_s, "torque_fit": o[:, 0],
