@@ -207,7 +207,6 @@ class Problem:
         self.free = free_params(spec.free, self.lib.table)
         self.dt_s = get_float(cfg, "sim.dt_s", _default(self.lib.table, "sim.dt_s"))
         lock = get_float(cfg, "clutch.lock_slip_rpm", _default(self.lib.table, "clutch.lock_slip_rpm"))
-        self.lock_slip_rpm = lock
         self.use_temp = use_temperature(spec.options.use_temp, self.free, spec.logs)
         self.prepared = [prepare(lg, self.dt_s, lock, self.use_temp) for lg in spec.logs]
         # one parameter struct per log, at its oil temperature; its pack starts at the log's own
@@ -244,26 +243,26 @@ class Problem:
             for p, v in zip(self.free, x):
                 setattr(getattr(prm, p.section), p.key, float(v))
 
+    def _replay_log(self, i: int, inputs: np.ndarray) -> np.ndarray:
+        """Log i's outputs at its records, in the records' own order (set_x first)."""
+        pr = self.prepared[i]
+        out, _ = self.lib.replay(self.params[i], self.dt_s, inputs, pr.record[pr.order], _OUT_FIELDS,
+                                 self.start_C[i])
+        back: np.ndarray = np.empty_like(out)
+        back[pr.order] = out
+        return back
+
     def replay(self, x: np.ndarray) -> list[np.ndarray]:
         self.set_x(x)
-        outs = []
-        for pr, prm, t0 in zip(self.prepared, self.params, self.start_C):
-            out, _ = self.lib.replay(prm, self.dt_s, pr.inputs, pr.record[pr.order], _OUT_FIELDS, t0)
-            back = np.empty_like(out)
-            back[pr.order] = out
-            outs.append(back)
-        return outs
+        return [self._replay_log(i, pr.inputs) for i, pr in enumerate(self.prepared)]
 
     def torque_rms_with_delay(self, i: int, x: np.ndarray, delay_s: float) -> float:
         """The torque residual's rms of log i with its command delayed by delay_s (not kept)."""
-        pr, prm = self.prepared[i], self.params[i]
+        pr = self.prepared[i]
         self.set_x(x)
         inputs = pr.inputs.copy()
         inputs[:, 0] = command_input(pr.log, pr.t_end, self.dt_s, delay_s)
-        out, _ = self.lib.replay(prm, self.dt_s, inputs, pr.record[pr.order], _OUT_FIELDS, self.start_C[i])
-        back = np.empty_like(out)
-        back[pr.order] = out
-        r = back[: pr.n_torque, 0] - pr.torque_meas
+        r = self._replay_log(i, inputs)[: pr.n_torque, 0] - pr.torque_meas
         return float(np.sqrt(np.mean(r ** 2))) if len(r) else math.nan
 
     def raw_residuals(self, x: np.ndarray) -> dict[str, np.ndarray]:
@@ -427,6 +426,11 @@ class FitResult:
     def converged(self) -> bool:
         return self.status > 0
 
+    def delays_text(self) -> str:
+        """The estimated command delays, one line (the table and the fitted INI's header)."""
+        return "command delay (estimated): " + ", ".join(
+            f"{name} {d * 1e3:.0f} ms" for name, d in self.command_delays.items())
+
     def table_text(self) -> str:
         w = max(len(e.name) for e in self.estimates)
         lines = [f"{'parameter'.ljust(w)}  {'start':>11}  {'estimate':>11}  {'95 % interval':>27}  unit"]
@@ -444,8 +448,7 @@ class FitResult:
                  for c in CHANNELS if self.n_samples[c]]
         lines.append("residuals: " + "; ".join(parts))
         if self.command_delays:
-            lines.append("command delay (estimated): " + ", ".join(
-                f"{name} {d * 1e3:.0f} ms" for name, d in self.command_delays.items()))
+            lines.append(self.delays_text())
         lines.append(f"{self.nfev} model evaluations, {self.starts} start(s), {self.elapsed_s:.2f} s; "
                      f"{self.message}")
         return "\n".join(lines)
@@ -623,8 +626,7 @@ def fitted_header(res: FitResult, sources: Sequence[str]) -> str:
         ci = f"[{e.lo:.6g}, {e.hi:.6g}]" if math.isfinite(e.half_width) else "undetermined"
         lines.append(f"  {e.name} = {e.value:.6g} {ci}" + ("" if e.identifiable else " NOT IDENTIFIABLE"))
     if res.command_delays:
-        lines.append("command delay (estimated): " + ", ".join(
-            f"{name} {d * 1e3:.0f} ms" for name, d in res.command_delays.items()))
+        lines.append(res.delays_text())
     return "\n".join(lines)
 
 
