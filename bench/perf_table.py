@@ -140,33 +140,28 @@ def main():
     return 0
 
 
-def _b(size, key):
-    v = num(size.get(key))
-    return 'n/a' if v is None else f'{v:,.0f}'.replace(',', ' ')
-
-
 def footprint(size):
     """The flash/RAM table and the per-type sizes of build/arm/size-report.txt."""
     objs = size.get('fw_min_libm_libc_objects_B', '')
     libm = ', '.join(f'`{o.split(":", 1)[1]}`' for o in objs.split(', ') if o.startswith('libm:')) or 'n/a'
     libc = ', '.join(f'`{o.split(":", 1)[1]}`' for o in objs.split(', ') if o.startswith('libc:')) or 'n/a'
-    text = (f"{_b(size, 'lib_text_B')} / {_b(size, 'lib_rodata_B')} / {_b(size, 'lib_data_B')} / "
-            f"{_b(size, 'lib_bss_B')}")
+    text = (f"{_n(size, 'lib_text_B')} / {_n(size, 'lib_rodata_B')} / {_n(size, 'lib_data_B')} / "
+            f"{_n(size, 'lib_bss_B')}")
     rows = [
         '| part | bytes |', '|---|---:|',
         f'| library objects `build/arm/libwetclutch.a`: .text / .rodata / .data / .bss | {text} |',
-        f"| the same with `-DWC_MAX_RINGS=1` (`libwetclutch-r1.a`), flash | {_b(size, 'lib_r1_flash_B')} |",
-        f"| minimal image `build/arm/fw_min.elf`, flash | {_b(size, 'fw_min_flash_B')} |",
-        f"| - wetclutch code kept by `--gc-sections` | {_b(size, 'fw_min_flash_wetclutch_B')} |",
-        f"| - libm ({libm}) | {_b(size, 'fw_min_flash_libm_B')} |",
-        f"| - libc ({libc}) | {_b(size, 'fw_min_flash_libc_B')} |",
-        f"| - start-up, vector table, fault handlers, semihosting exit, `main` | {_b(size, 'fw_min_flash_startup_app_B')} |",
+        f"| the same with `-DWC_MAX_RINGS=1` (`libwetclutch-r1.a`), flash | {_n(size, 'lib_r1_flash_B')} |",
+        f"| minimal image `build/arm/fw_min.elf`, flash | {_n(size, 'fw_min_flash_B')} |",
+        f"| - wetclutch code kept by `--gc-sections` | {_n(size, 'fw_min_flash_wetclutch_B')} |",
+        f"| - libm ({libm}) | {_n(size, 'fw_min_flash_libm_B')} |",
+        f"| - libc ({libc}) | {_n(size, 'fw_min_flash_libc_B')} |",
+        f"| - start-up, vector table, fault handlers, semihosting exit, `main` | {_n(size, 'fw_min_flash_startup_app_B')} |",
         f"| minimal image RAM: the application's params, state and I/O words / libc / libm | "
-        f"{_b(size, 'fw_min_ram_startup_app_B')} / {_b(size, 'fw_min_ram_libc_B')} / {_b(size, 'fw_min_ram_libm_B')} |",
+        f"{_n(size, 'fw_min_ram_startup_app_B')} / {_n(size, 'fw_min_ram_libc_B')} / {_n(size, 'fw_min_ram_libm_B')} |",
         '', '| `sizeof` on Cortex-M4F (float) | WC_MAX_RINGS=1 | WC_MAX_RINGS=16 |', '|---|---:|---:|']
     for t in ('wc_clutch_t', 'wc_engage_t', 'wc_params_t', 'wc_rig_params_t', 'wc_out_t', 'wc_clutch_in_t',
               'wc_engage_in_t'):
-        rows.append(f"| `{t}` | {_b(size, f'sizeof_{t}_rings1_B')} | {_b(size, f'sizeof_{t}_rings16_B')} |")
+        rows.append(f"| `{t}` | {_n(size, f'sizeof_{t}_rings1_B')} | {_n(size, f'sizeof_{t}_rings16_B')} |")
     return '\n'.join(rows)
 
 
@@ -206,9 +201,10 @@ def stack(build, arm_log):
     return '\n'.join(out)
 
 
-def _n(bench, key):
-    """The leading number of a bench.txt value, with thousands spaced as in the prose; or n/a."""
-    v = num(bench.get(key))
+def _n(figures, key):
+    """The leading number of a size-report or bench.txt value, with thousands spaced as in the
+    prose; or n/a."""
+    v = num(figures.get(key))
     return 'n/a' if v is None else f'{v:,.0f}'.replace(',', ' ')
 
 
