@@ -126,21 +126,32 @@ static void drag_rises_peaks_and_falls(void **st) {
     assert_true(wc_open_drag_torque_Nm(&p, eta, w, WC_R(1e-4), NULL) > wc_open_drag_torque_Nm(&p, eta, w, WC_R(2e-4), NULL));
 }
 
+// The cooling case of the default pack: lumped, cores decoupled (no lining conduction), no drag,
+// the oil at 30 C; *ua receives the closed form's conductance to the oil UA = C_oil (1 - exp(-h A /
+// C_oil)) with h = h_W_m2K + h_flow (Q / 1 l/min)^0.8, *c_oil the lube flow's heat capacity rate and
+// *cs the separators' heat capacity, all from the default's values.
+static void cooling_case(wc_params_t *p, double *ua, double *c_oil, double *cs) {
+    wc_params_default(p);
+    p->thermal.rings = 0;
+    p->thermal.lining_k_W_mK = WC_R(0.0);
+    p->oil.drag_gap_m = WC_R(0.0);
+    p->oil.temp_C = WC_R(30.0);
+    const double h = 100.0 + 150.0 * pow(2.0, 0.8), ha = h * 0.0787;
+    *c_oil = 850.0 * 2000.0 * 2.0 / 60000.0;
+    *ua = *c_oil * (1.0 - exp(-ha / *c_oil));
+    *cs = 0.7 * 480.0;
+}
+
 // Cooling: the separators (cores decoupled) cool to the oil with UA = C_oil (1 - exp(-h A / C_oil)),
 // h = h_W_m2K + h_flow (Q / 1 l/min)^0.8; backward Euler gives (1 + dt UA / C)^-n exactly. The oil
 // leaves warmer by the heat it took over its heat capacity rate.
 static void cooling_by_the_lube_flow(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
-    p.thermal.rings = 0;
-    p.thermal.lining_k_W_mK = WC_R(0.0);
-    p.oil.drag_gap_m = WC_R(0.0);
+    double ua, c_oil, cs;
+    cooling_case(&p, &ua, &c_oil, &cs);
     p.oil.temp_C = WC_R(130.0); // the pack starts at 130 C, the oil is at 30 C
-    const double h = 100.0 + 150.0 * pow(2.0, 0.8), ha = h * 0.0787;
-    const double c_oil = 850.0 * 2000.0 * 2.0 / 60000.0;
-    const double ua = c_oil * (1.0 - exp(-ha / c_oil));
-    const double cs = 0.7 * 480.0, dt = 0.01;
+    const double dt = 0.01;
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, (wc_real_t)dt, NULL), WC_OK);
     for (int n = 1; n <= 2000; n++) {
@@ -266,15 +277,9 @@ static void open_clutch_stays_near_the_oil(void **st) {
 static void warm_start_cools_as_the_closed_form(void **st) {
     (void)st;
     wc_params_t p;
-    wc_params_default(&p);
-    p.thermal.rings = 0;
-    p.thermal.lining_k_W_mK = WC_R(0.0);
-    p.oil.drag_gap_m = WC_R(0.0);
-    p.oil.temp_C = WC_R(30.0);
-    const double h = 100.0 + 150.0 * pow(2.0, 0.8), ha = h * 0.0787;
-    const double c_oil = 850.0 * 2000.0 * 2.0 / 60000.0;
-    const double ua = c_oil * (1.0 - exp(-ha / c_oil));
-    const double cs = 0.7 * 480.0, dt = 0.01;
+    double ua, c_oil, cs;
+    cooling_case(&p, &ua, &c_oil, &cs);
+    const double dt = 0.01;
     wc_clutch_t c;
     assert_int_equal(wc_clutch_init(&c, &p, (wc_real_t)dt, NULL), WC_OK);
     assert_int_equal(wc_clutch_set_temperatures(&c, WC_R(130.0), WC_R(90.0)), WC_OK);
