@@ -78,6 +78,9 @@ class FakeEcu:
         self.corrupt_status = 0
         self.repeat_status = 0
         self.skip_status = 0
+        # the next EnergyWear frames sent while locked are lost on the way (a receiver that
+        # falls behind)
+        self.lose_energy_wear_locked = 0
         self.stall_s = 0.0
         self._stop = threading.Event()
         self._pending: collections.deque = collections.deque()
@@ -241,9 +244,12 @@ class FakeEcu:
             self._send("Thermal", {"TempBulk_C": self.temp,
                                    "TempHot_C": self.temp + self.r_hot * self.heat_W,
                                    "OilTemp_C": self.oil, "HeatPower_W": max(0.0, self.heat_W)})
-            self._send("EnergyWear", {"EnergyEngage_kJ": self.energy_J / 1000.0,
-                                      "EnergyTotal_kJ": self.energy_total_J / 1000.0,
-                                      "WearDepth_um": 0.0, "LiningRemaining_pct": 100.0})
+            if self.locked and self.lose_energy_wear_locked > 0:
+                self.lose_energy_wear_locked -= 1
+            else:
+                self._send("EnergyWear", {"EnergyEngage_kJ": self.energy_J / 1000.0,
+                                          "EnergyTotal_kJ": self.energy_total_J / 1000.0,
+                                          "WearDepth_um": 0.0, "LiningRemaining_pct": 100.0})
         if crossed(100):
             self._send("DiagRx", {"CrcErrors": self.crc_errors, "SeqErrors": self.seq_errors})
             self._send("DiagRt", {"Uptime_s": int(self.cycle * self.dt)})

@@ -121,6 +121,23 @@ def test_ecu_energy_is_the_first_energywear_after_the_lock(channel):
     assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
 
 
+def test_lost_energywear_after_the_lock_is_waited_for_or_reported_unknown(channel):
+    # A receiver that falls behind loses frames. Eight EnergyWear periods after the lock-up
+    # lost: the engagement waits for the ninth. All lost: the ECU energy is unknown, not the
+    # last value before the lock-up (which lacks about a third, see above).
+    w0 = 1000 * RPM
+    with FakeEcu(channel) as ecu, wetclutch.Bench(interface="virtual", channel=channel) as bench:
+        ecu.lose_energy_wear_locked = 8
+        r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0, post_lock_s=0.0)
+        assert r.locked and ecu.lose_energy_wear_locked == 0
+        assert r.ecu_energy_J == pytest.approx(0.5 * J * w0 ** 2, abs=10.0)
+        ecu.lose_energy_wear_locked = 10 ** 6
+        r = bench.engage(profile.step(100.0), speed_rpm=1000.0, timeout_s=3.0, post_lock_s=0.0)
+    assert r.locked and r.ecu_energy_J is None
+    line = next(x for x in wetclutch.summary_table(r).splitlines() if x.startswith("energy (ECU)"))
+    assert line.endswith("unknown: no EnergyWear frame after the lock-up"), line
+
+
 def test_no_lockup_is_reported_not_raised(channel, ecu, bench):
     r = bench.engage(profile.step(1.0), speed_rpm=500.0, timeout_s=0.3)
     assert not r.locked and r.lockup_time_s is None

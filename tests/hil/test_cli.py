@@ -99,7 +99,8 @@ def test_wetclutch_engage_end_to_end(ecu, monitor, tmp_path):
                 f"CLI energy {row['energy_J']} J vs 1/2 J w0^2 = {e_ref_J:.1f} J (25 % after an overrun)"
             print(f"NOTE: the ECU overran during the engagement (emulated guest); CLI energy {row['energy_J']} J "
                   f"checked to 25 % only")
-        # The ECU's engagement energy as the CLI logged it, first EnergyWear after lock-up: 5 %.
+        # The ECU's engagement energy as the CLI logged it, an EnergyWear after lock-up: 5 %
+        # (the CLI waits for one; a receiver that falls behind may have lost the first).
         ew = DB.get_message_by_name("EnergyWear").frame_id
         after = [DB.decode_message(ew, m.data)["EnergyEngage_kJ"] * 1e3 for m in by_id.get(ew, [])
                  if m.timestamp > t_lock]

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Callable, Optional
 
 from . import dbc as _dbc
@@ -164,6 +164,9 @@ def summary_table(result: EngagementResult) -> str:
         if key == "lockup_time_s" and not result.locked:
             rows.append((label, "not locked (timeout)", ""))
             continue
+        if key == "ecu_energy_J" and result.locked and value is None:
+            rows.append((label, "unknown: no EnergyWear frame after the lock-up", ""))
+            continue
         rows.append((label, _fmt(value, 4), unit))
     tq = result.torque
     if tq is not None:
@@ -228,6 +231,8 @@ class EngagementRecorder:
         self._fresh: set[str] = set()  # messages already merged into the newest row
         self._e2e_start = link.e2e_stats()[_dbc.STATUS]
         self._temp_start: Optional[float] = None
+        self._locked_seen = False         # a LOCKED Status is among the rows
+        self._energy_after_lock = False   # ... and an EnergyWear came after it
         for name in (_dbc.SPEEDS, _dbc.THERMAL, _dbc.ENERGY_WEAR, _dbc.ADAPT_STATUS):
             latest = link.latest(name)
             if latest is not None:
@@ -257,7 +262,11 @@ class EngagementRecorder:
         with self._lock:
             if message == _dbc.STATUS:
                 self._add(signals, t_frame_s)
+                self._locked_seen |= signals.get("ClutchState") == _dbc.CLUTCH_LOCKED \
+                    and self._t0_wall is not None and t_frame_s > self._t0_wall
                 return
+            if message == _dbc.ENERGY_WEAR and self._locked_seen:
+                self._energy_after_lock = True
             self._held.update(signals)
             if self._rows and message not in self._fresh:
                 self._fresh.add(message)
@@ -284,10 +293,20 @@ class EngagementRecorder:
                 samples["t_s"].append(t)
                 for name in SAMPLE_SIGNALS:
                     samples[name].append(float(row.get(name, math.nan)))
-            return summarise(samples, index=self.index,
-                             profile=getattr(self.profile, "name", str(self.profile)),
-                             speed_rpm=self.speed_rpm, temp_start_C=self._temp_start, e2e=e2e,
-                             t0_wall_s=self._t0_wall)
+            result = summarise(samples, index=self.index,
+                               profile=getattr(self.profile, "name", str(self.profile)),
+                               speed_rpm=self.speed_rpm, temp_start_C=self._temp_start, e2e=e2e,
+                               t0_wall_s=self._t0_wall)
+            if result.locked and not self._energy_after_lock:
+                # the last EnergyWear before the lock-up misses the end of the slip: a value
+                # that low would pass for the engagement's energy, so none is reported
+                result = replace(result, ecu_energy_J=None)
+            return result
+
+    def energy_final(self) -> bool:
+        """An EnergyWear (the ECU's final engagement energy) has come after the lock-up."""
+        with self._lock:
+            return self._energy_after_lock
 
 
 def _finite(values: list[float]) -> list[float]:

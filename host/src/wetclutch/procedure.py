@@ -12,6 +12,10 @@ from .errors import NoResponseError, UsageError
 from .link import BusLink
 from .profile import TORQUE, Profile
 
+#: EnergyWear periods to wait after the lock-up for the frame with the engagement's energy: a
+#: receiver that loses a third of its frames (an emulated guest) still gets one in this many
+ENERGY_WAIT_PERIODS = 20
+
 
 def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: Profile,
            speed_rpm: float, *, timeout_s: float = 10.0, spinup_timeout_s: float = 15.0,
@@ -21,8 +25,9 @@ def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: 
     """One engagement: pressure 0 with the ECU out of its safe state, RigCmd SPIN_UP to
     ``speed_rpm``, wait for SpeedIn, RigCmd COAST, then the ``profile`` until ClutchState ==
     LOCKED (or ``timeout_s``), ``post_lock_s`` more of recording and at least until the first
-    EnergyWear after the lock-up (up to five of its periods), pressure back to 0. A missing
-    lock-up is reported in the result, not raised.
+    EnergyWear after the lock-up (up to ENERGY_WAIT_PERIODS of its periods; without one the
+    result's ``ecu_energy_J`` is None), pressure back to 0. A missing lock-up is reported in
+    the result, not raised.
 
     A torque profile is sent as TorqueCmd by ``torque`` from the apply to the end of the
     record, in place of the PressureCmd (which stops for that time; the ECU follows the command
@@ -73,12 +78,15 @@ def engage(link: BusLink, pressure: PressureCommand, rig: RigCommands, profile: 
         locked = link.wait_for(_dbc.STATUS, lambda s: s["ClutchState"] == _dbc.CLUTCH_LOCKED,
                                timeout_s, after_s=t_apply)
         if locked is not None:
-            t_locked = time.monotonic()
             link.sleep(post_lock_s)
-            # The engagement's final energy is the first EnergyWear after the lock-up; it is
-            # sent every 100 ms, so a short post_lock_s (or a late ECU) may not hold one yet.
+            # The engagement's final energy is the first EnergyWear after the lock-up. It is
+            # sent every 100 ms, so a short post_lock_s may not hold one yet, and a receiver
+            # that falls behind (a loaded host) loses frames: wait for one, a bounded number
+            # of its periods.
             period_s = _dbc.cycle_time_s(link.db.get_message_by_name(_dbc.ENERGY_WEAR)) or 0.1
-            link.wait_for(_dbc.ENERGY_WEAR, lambda s: True, 5 * period_s, after_s=t_locked)
+            deadline = time.monotonic() + ENERGY_WAIT_PERIODS * period_s
+            while not recorder.energy_final() and time.monotonic() < deadline:
+                link.sleep(0.01)
     finally:
         link.remove_decoded_listener(recorder.on_decoded)
         if command is not pressure:
