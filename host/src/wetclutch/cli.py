@@ -29,6 +29,7 @@ from .errors import (
     UsageError,
     WetclutchError,
 )
+from .outfile import open_output
 
 if TYPE_CHECKING:
     from .bench import Bench
@@ -286,13 +287,10 @@ def _write_results(path: str, results: list[EngagementResult]) -> None:
     import csv
 
     rows = [r.as_dict() for r in results]
-    try:
-        with open(path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    with open_output(path, newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
 
 
 # ---------------------------------------------------------------------------------- commands
@@ -538,10 +536,8 @@ def cmd_decode(args: argparse.Namespace) -> int:
     else:
         text = decode.format_table(decoded, db)
         if args.out:
-            try:
-                Path(args.out).write_text(text + "\n", encoding="utf-8")
-            except OSError as exc:
-                raise InputError(f"cannot write {args.out}: {exc.strerror or exc}") from None
+            with open_output(args.out) as fh:
+                fh.write(text + "\n")
         elif text:
             print(text)
     rejected = sum(decoded.rejected.values())

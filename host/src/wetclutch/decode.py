@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Optional, cast
 
 from . import dbc as _dbc
 from .errors import InputError
+from .outfile import open_output
 from .protection import E2EReceiver
 
 if TYPE_CHECKING:
@@ -88,11 +89,8 @@ def write_csv(decoded: Decoded, path: Any, db: Optional[Database] = None) -> Non
     if hasattr(path, "write"):
         write(path)
         return
-    try:
-        with open(path, "w", newline="", encoding="utf-8") as fh:
-            write(fh)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
+    with open_output(path, newline="") as fh:
+        write(fh)
 
 
 def format_table(decoded: Decoded, db: Optional[Database] = None) -> str:

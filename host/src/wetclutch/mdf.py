@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import InputError, UsageError
+from .outfile import staged_path
 
 EXTRA_HINT = "pip install './host[mdf]' (asammdf)"
 
@@ -75,9 +76,8 @@ def write_decoded(decoded: Any, path: str | Path, db: Any) -> int:
                    comment=f"{m.name} (0x{m.frame_id:03X}) decoded with the DBC")
         groups += 1
     try:
-        mdf.save(str(path), overwrite=True)
-    except OSError as exc:
-        raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
+        with staged_path(path) as out:
+            mdf.save(str(out), overwrite=True)
     finally:
         mdf.close()
     return groups

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Optional, Sequence
 
 from .errors import InputError, UsageError, WetclutchError
+from .outfile import staged_path
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -139,10 +140,8 @@ def save(series: Series, path: str | Path, title: Optional[str] = None,
          mean_radius_m: Optional[float] = None) -> Figure:
     p = check_output(path)
     fig = figure(series, title, mean_radius_m)
-    try:
-        fig.savefig(p)
-    except OSError as exc:
-        raise WetclutchError(f"cannot write plot {p}: {exc.strerror or exc}") from None
+    with staged_path(p) as out:
+        fig.savefig(out, format=p.suffix.lstrip(".").lower() or None)
     return fig
 
 

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Optional, Sequence
 
 from .errors import NoResponseError, UsageError, WetclutchError
+from .outfile import open_output, staged_path
 
 A2L_NAME = "wetclutch"
 # An A2L data type: (struct format, pyxcp DAQ type).
@@ -499,19 +500,15 @@ def write_samples(path: str | Path, names: Sequence[str], samples: Sequence[Samp
         t = np.array([s.t_s for s in samples], dtype=float)
         mdf = MDF()
         mdf.append([Signal(np.array([s.values[i] for s in samples]), t, name=n) for i, n in enumerate(names)])
-        mdf.save(str(p), overwrite=True)
+        with staged_path(p) as out:
+            mdf.save(str(out), overwrite=True)
         return
     if p.suffix.lower() != ".csv":
         raise UsageError(f"cannot write {p}: use a .csv or .mf4 file name")
-    tmp = p.with_name(p.name + ".tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="") as fh:
-            fh.write(",".join(["t_s", *names]) + "\n")
-            for s in samples:
-                fh.write(",".join([repr(s.t_s), *(repr(v) for v in s.values)]) + "\n")
-        tmp.replace(p)
-    except OSError as exc:
-        raise WetclutchError(f"cannot write {p}: {exc.strerror or exc}") from None
+    with open_output(p, newline="") as fh:
+        fh.write(",".join(["t_s", *names]) + "\n")
+        for s in samples:
+            fh.write(",".join([repr(s.t_s), *(repr(v) for v in s.values)]) + "\n")
 
 
 def series(names: Sequence[str], samples: Sequence[Sample],

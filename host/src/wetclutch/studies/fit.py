@@ -36,7 +36,6 @@ import configparser
 import io
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -45,6 +44,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import ecuconfig, paramtable
+from ..outfile import open_output, staged_path
 from .common import StudyError, copy_config, get_float, load_config, set_value, split_key
 from .fitdata import Log, read_log
 
@@ -600,24 +600,16 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
 
 
 def write_ini_atomic(cfg: configparser.ConfigParser, path: str | os.PathLike[str], header: str = "") -> None:
-    """The INI written to a temporary file beside ``path`` and renamed over it when complete."""
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    if target.is_dir():
-        raise StudyError(f"cannot write {target}: it is a directory")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
-    except OSError as exc:
-        raise StudyError(f"cannot write {target}: {exc.strerror or exc}") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            for line in header.splitlines():
-                fh.write(f"; {line}\n" if line else ";\n")
-            cfg.write(fh, space_around_delimiters=True)
-        os.replace(tmp, target)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise StudyError(f"cannot write {target}: {exc.strerror or exc}") from None
+    """The INI, complete or not at all (wetclutch.outfile: renamed into place when written)."""
+    with open_output(path) as fh:
+        for line in header.splitlines():
+            fh.write(f"; {line}\n" if line else ";\n")
+        cfg.write(fh, space_around_delimiters=True)
+
+
+def _savefig(fig: Any, path: Path) -> None:
+    with staged_path(path) as out:
+        fig.savefig(out, dpi=110)
 
 
 def fitted_header(res: FitResult, sources: Sequence[str]) -> str:
@@ -794,7 +786,7 @@ def plot_fit(res: FitResult, directory: str | os.PathLike[str], prefix: str = "f
         a.grid(True, alpha=0.3)
     fig.suptitle("wetclutch fit: measured vs fitted torque (compared samples in the residuals)")
     paths.append(d / f"{prefix}_torque.png")
-    fig.savefig(paths[-1], dpi=110)
+    _savefig(fig, paths[-1])
     plt.close(fig)
 
     if any("temp" in s for s in series):
@@ -810,7 +802,7 @@ def plot_fit(res: FitResult, directory: str | os.PathLike[str], prefix: str = "f
         ax.legend(fontsize=7, ncol=2)
         ax.set_title("measured (dots) vs fitted (lines) temperature")
         paths.append(d / f"{prefix}_temperature.png")
-        fig.savefig(paths[-1], dpi=110)
+        _savefig(fig, paths[-1])
         plt.close(fig)
 
     lib = clib.load(res.spec.lib)
@@ -829,7 +821,7 @@ def plot_fit(res: FitResult, directory: str | os.PathLike[str], prefix: str = "f
     ax.set_ylabel("friction-surface temperature [C]")
     ax.set_title("fitted mu(v, T)")
     paths.append(d / f"{prefix}_mu_surface.png")
-    fig.savefig(paths[-1], dpi=110)
+    _savefig(fig, paths[-1])
     plt.close(fig)
 
     if law is not None:
@@ -846,7 +838,7 @@ def plot_fit(res: FitResult, directory: str | os.PathLike[str], prefix: str = "f
         ax.legend(fontsize=8)
         ax.set_title("friction against temperature, the paper's law")
         paths.append(d / f"{prefix}_mu_temperature.png")
-        fig.savefig(paths[-1], dpi=110)
+        _savefig(fig, paths[-1])
         plt.close(fig)
     return paths
 

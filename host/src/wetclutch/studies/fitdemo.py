@@ -11,6 +11,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from ..outfile import open_output
 from .common import copy_config, load_config, set_value, write_config
 from .sweep import run_offline
 
@@ -66,7 +67,7 @@ def make_logs(base_ini: str | os.PathLike[str], hidden: Mapping[str, float], eng
         noisy["torque_Nm"] = tr["torque_Nm"] + rng.normal(0.0, torque_noise_Nm, n)
         noisy["temp_C"] = tr["temp_C"] + rng.normal(0.0, temp_noise_K, n)
         path = out / f"log{i:02d}.csv"
-        with open(path, "w", encoding="utf-8") as fh:
+        with open_output(path) as fh:
             fh.write(",".join(cols) + "\n")
             for j in np.flatnonzero(keep):
                 fh.write(",".join(repr(float(noisy[k][j])) for k in cols) + "\n")

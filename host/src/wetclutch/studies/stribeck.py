@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..outfile import open_output, staged_path
 from . import clib
 from .common import StudyError, load_config
 
@@ -99,7 +100,7 @@ def stribeck_curves(config: str | os.PathLike[str] | configparser.ConfigParser,
 
 
 def write_curves_csv(curves: Curves, path: str | os.PathLike[str]) -> None:
-    with open(path, "w", newline="", encoding="utf-8") as fh:
+    with open_output(path, newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["temp_C", "v_m_s", "mu", "hersey", "regime"])
         for c in curves.curves:
@@ -111,7 +112,8 @@ def plot_stribeck(curves: Curves, path: str | os.PathLike[str], title: str | Non
     import matplotlib.pyplot as plt
 
     fig = make_stribeck_figure(curves, title)
-    fig.savefig(path, dpi=110)
+    with staged_path(path) as out:
+        fig.savefig(out, dpi=110)
     plt.close(fig)
 
 

@@ -31,6 +31,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from ..outfile import open_output, staged_path
 from .common import (
     Profile,
     StudyError,
@@ -78,7 +79,7 @@ class SweepResult:
         return np.array([r[name] for r in self.rows], dtype=float)
 
     def write_csv(self, path: str | os.PathLike[str]) -> None:
-        with open(path, "w", newline="", encoding="utf-8") as fh:
+        with open_output(path, newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=self.columns)
             w.writeheader()
             for r in self.rows:
@@ -262,7 +263,8 @@ def run_sweep(config: str | os.PathLike[str] | configparser.ConfigParser,
             rows[i] = row
             if keep is not None and trace_text is not None:
                 dest = keep / f"point{i:04d}_trace.csv"
-                dest.write_text(trace_text, encoding="utf-8")
+                with open_output(dest) as fh:
+                    fh.write(trace_text)
                 traces[i] = dest
             if bar is not None:
                 bar.update(1)
@@ -275,7 +277,8 @@ def plot_sweep(res: SweepResult, path: str | os.PathLike[str], title: str | None
     import matplotlib.pyplot as plt
 
     fig = make_sweep_figure(res, title)
-    fig.savefig(path, dpi=110)
+    with staged_path(path) as out:
+        fig.savefig(out, dpi=110)
     plt.close(fig)
 
 

@@ -1,0 +1,101 @@
+"""Output files that are never left half-written, and never replace what is not a file.
+
+The rule is the ECU's for its ``--out`` trace: a new path or a regular file is written to a
+temporary file beside it and renamed over it once complete, so an error or Ctrl-C leaves the
+previous file as it was; a FIFO or a character device (``/dev/null``, ``/dev/stdout``) is
+written in place, because renaming over it would replace the device with a regular file (as
+root: ``/dev/null`` itself); a symbolic link stays and its target is written under the same
+rule; anything else (a directory, a socket, a dangling link) is refused.
+"""
+from __future__ import annotations
+
+import os
+import stat
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO, Any, Iterator, Optional
+
+from .errors import InputError
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    return "not a regular file"
+
+
+def _error(path: Path, exc: OSError) -> InputError:
+    return InputError(f"cannot write {path}: {exc.strerror or exc}")
+
+
+@contextmanager
+def staged_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """The path to write ``path``'s content to, for writers that take a path (matplotlib,
+    asammdf). A temporary file beside it keeps the suffix (writers choose the format by it)
+    and replaces ``path`` when the block completes; on any exception it is removed."""
+    target = Path(path)
+    if target.is_symlink():
+        # the link stays: its target is what gets replaced (in the target's directory)
+        real = Path(os.path.realpath(target))
+        if not real.exists():
+            raise InputError(f"cannot write {target}: it is a dangling link (to {real})")
+        target = real
+    try:
+        st: Optional[os.stat_result] = os.stat(target)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise _error(target, exc) from None
+    if st is not None and (stat.S_ISFIFO(st.st_mode) or stat.S_ISCHR(st.st_mode)):
+        try:
+            yield target
+        except OSError as exc:
+            raise _error(target, exc) from None
+        return
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise InputError(f"cannot write {target}: it is {_kind(st.st_mode)}")
+    directory = target.parent
+    if not directory.is_dir():
+        raise InputError(f"cannot write {target}: directory {directory} does not exist")
+    try:
+        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
+                                    dir=directory)
+    except OSError as exc:
+        raise _error(target, exc) from None
+    tmp = Path(name)
+    try:
+        # mkstemp makes 0600; an existing file keeps its mode, a new one gets 0666 & ~umask
+        os.fchmod(fd, stat.S_IMODE(st.st_mode) if st is not None else 0o666 & ~_umask())
+        os.close(fd)
+        yield tmp
+        os.replace(tmp, target)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise _error(target, exc) from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+@contextmanager
+def open_output(path: str | os.PathLike[str], *, binary: bool = False,
+                newline: Optional[str] = None) -> Iterator[IO[Any]]:
+    """``open(path, "w")`` under the rule above (text in UTF-8 unless ``binary``)."""
+    with staged_path(path) as p:
+        try:
+            fh = open(p, "wb") if binary else open(p, "w", encoding="utf-8", newline=newline)
+        except OSError as exc:
+            raise _error(Path(path), exc) from None
+        with fh:
+            yield fh
