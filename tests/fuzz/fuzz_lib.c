@@ -27,6 +27,9 @@
  *                       with OK, RANGE or NONFINITE for any target and speeds
  *   lib.adapt           after any learning sample (NaN, huge, negative) the adaptation state
  *                       still passes wc_adapt_check: bounded, finite, a valid covariance
+ *   lib.set_temperatures a warm start (wc_clutch_set_temperatures, a segment flag, from the
+ *                       segment's oil and drive values) returns OK, or NONFINITE/RANGE with the
+ *                       state unchanged byte for byte; the steps after it keep every property
  *   lib.viscosity       the oil viscosity of every step is within [1e-5, 1e3] Pa s: what liquid
  *                       lubricants span between -40 and 200 degC (light oils near 1e-3 Pa s
  *                       hot, heavy gear oils near 1e2 Pa s cold); a value outside means the
@@ -248,6 +251,18 @@ static void check_control(const wc_clutch_t *c, const wc_params_t *p, const wc_a
              (double)p_meas, (double)t_meas);
 }
 
+/* A warm start: OK, or NONFINITE/RANGE with the state untouched (byte for byte). */
+static void set_temperatures(wc_clutch_t *c, wc_real_t plates_C, wc_real_t cores_C)
+{
+    static wc_clutch_t before;
+    memcpy(&before, c, sizeof before);
+    const wc_status_t st = wc_clutch_set_temperatures(c, plates_C, cores_C);
+    FZ_CHECK("lib.set_temperatures",
+             st == WC_OK || ((st == WC_ERR_NONFINITE || st == WC_ERR_RANGE) && memcmp(&before, c, sizeof before) == 0),
+             "wc_clutch_set_temperatures(%g, %g degC): status %d%s", (double)plates_C, (double)cores_C, (int)st,
+             st == WC_OK ? "" : ", the state changed");
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -309,6 +324,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (tracing()) {
             fprintf(stderr, "trace: %u steps: cmd %g, in %g, out %g rpm, oil %g, drive %g, flags %02x\n", steps,
                     (double)cmd, (double)n_in, (double)n_out, (double)oil, (double)t_drive, flags);
+        }
+        if (!engage && (flags & 8u)) {
+            set_temperatures(&c, oil, t_drive);   /* a warm start, from two of the segment's values */
         }
         for (unsigned k = 0; k < steps && total < 4000u; ++k, ++total) {
             wc_out_t o;
