@@ -10,8 +10,8 @@ rule; anything else (a directory, a socket, a dangling link) is refused.
 from __future__ import annotations
 
 import os
+import secrets
 import stat
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any, Iterator, Optional
@@ -19,10 +19,18 @@ from typing import IO, Any, Iterator, Optional
 from .errors import InputError
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _create_beside(target: Path) -> tuple[int, Path]:
+    """A new file beside ``target`` (hidden, same suffix), created 0666 so the kernel applies the
+    umask as for any new file (mkstemp's 0600 would not)."""
+    for _ in range(100):
+        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp{target.suffix}")
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666), tmp
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise _error(target, exc) from None
+    raise InputError(f"cannot write {target}: no free temporary name beside it")
 
 
 def _kind(mode: int) -> str:
@@ -68,15 +76,10 @@ def staged_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     directory = target.parent
     if not directory.is_dir():
         raise InputError(f"cannot write {target}: directory {directory} does not exist")
+    fd, tmp = _create_beside(target)
     try:
-        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
-                                    dir=directory)
-    except OSError as exc:
-        raise _error(target, exc) from None
-    tmp = Path(name)
-    try:
-        # mkstemp makes 0600; an existing file keeps its mode, a new one gets 0666 & ~umask
-        os.fchmod(fd, stat.S_IMODE(st.st_mode) if st is not None else 0o666 & ~_umask())
+        if st is not None:   # a replaced file keeps its mode
+            os.fchmod(fd, stat.S_IMODE(st.st_mode))
         os.close(fd)
         yield tmp
         os.replace(tmp, target)
