@@ -74,6 +74,10 @@ def test_xcp_session_daq_and_calibration_over_vcan0_with_candump(ecu_factory, mo
             with pytest.raises(xcp.WetclutchError, match="ERR_OUT_OF_RANGE"):
                 c.write_raw(mu0.address, struct.pack("<f", 2.0))
             assert c.get("friction.mu0") == pytest.approx(0.12)
+            # settled again right before the write: in the emulated guest the XCP round trips
+            # above can take seconds, and a stall of the guest in them trips the command timeout
+            # (safe state, then a new fill), which leaves the last Status before the write mid-fill
+            reach_normal(monitor, 400.0, after=time.time())
             t_send = time.time()
             mu_new = c.set("friction.mu0", 0.15)
             t_done = time.time()
