@@ -164,10 +164,9 @@ def read_a2l(path: Path | str | None = None) -> A2lInfo:
         pass
     info = _parse_a2l(p)
     try:
-        tmp = cache.with_name(cache.name + ".tmp")
-        tmp.write_text(json.dumps({"stamp": stamp, "info": info.to_json()}))
-        tmp.replace(cache)
-    except OSError:
+        with open_output(cache) as fh:
+            fh.write(json.dumps({"stamp": stamp, "info": info.to_json()}))
+    except WetclutchError:
         pass   # a read-only tree: parse again next time
     return info
 
