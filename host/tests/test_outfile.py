@@ -4,6 +4,8 @@ from __future__ import annotations
 import configparser
 import os
 import stat
+import subprocess
+import sys
 import threading
 
 import pytest
@@ -111,3 +113,32 @@ def test_a_link_stays_a_link_and_its_target_is_replaced(tmp_path):
         with open_output(tmp_path / "dangling.csv"):
             pass
     assert not (tmp_path / "nowhere.csv").exists()
+
+
+def _cli(*args):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("CAN_")}
+    return subprocess.run([sys.executable, "-m", "wetclutch.cli", *map(str, args)], capture_output=True,
+                          text=True, env=env, timeout=120)
+
+
+def test_outputs_are_checked_before_the_work(tmp_path):
+    # argparse refuses them while parsing: no fit is run, no bus is opened, nothing is written
+    log = tmp_path / "log.csv"
+    log.write_text("t_s,torque_Nm\n0,1\n")
+    cases = [
+        (["fit", log, "-o", tmp_path / "missing" / "fitted.ini"], "argument -o/--out: cannot write",
+         "does not exist"),
+        (["fit", log, "--plots", log], "argument --plots:", "exists and is not a directory"),
+        (["engage", "-i", "virtual", "-c", "none", "--profile", "step:100", "--speed-rpm", "100",
+          "--results", tmp_path], "argument --results: cannot write", "it is a directory"),
+        (["decode", log, "-o", tmp_path / "dangling.csv"], "argument -o/--out: cannot write",
+         "dangling link"),
+    ]
+    (tmp_path / "dangling.csv").symlink_to(tmp_path / "nowhere.csv")
+    for args, *fragments in cases:
+        p = _cli(*args)
+        assert p.returncode == 2, (args, p.returncode, p.stderr)
+        last = p.stderr.strip().splitlines()[-1]
+        assert all(f in last for f in fragments), (args, p.stderr)
+        assert "Traceback" not in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["dangling.csv", "log.csv"]

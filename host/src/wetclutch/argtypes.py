@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from typing import Callable, TypeVar
+
+from . import outfile
+from .errors import InputError
 
 T = TypeVar("T", int, float)
 
@@ -64,9 +68,25 @@ def finite(name: str) -> Callable[[str], float]:
 
 
 def output_path(name: str) -> Callable[[str], str]:
-    """A file to write: anything but an empty (or blank) name."""
+    """A file to write, checked before the command's work (wetclutch.outfile.check: a new file
+    in an existing directory, a regular file, a FIFO or a character device)."""
     def parse(text: str) -> str:
         if not text.strip():
             raise argparse.ArgumentTypeError(f"{name} needs a file name, got {echo(text)}")
+        try:
+            outfile.check(text)
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return text
+    return parse
+
+
+def output_dir(name: str) -> Callable[[str], str]:
+    """A directory to write files into: an existing one, or a new one (created by the command)."""
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"{name} needs a directory name, got {echo(text)}")
+        if os.path.exists(text) and not os.path.isdir(text):
+            raise argparse.ArgumentTypeError(f"{printable(text)} exists and is not a directory")
         return text
     return parse

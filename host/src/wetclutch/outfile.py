@@ -47,39 +47,49 @@ def _error(path: Path, exc: OSError) -> InputError:
     return InputError(f"cannot write {path}: {exc.strerror or exc}")
 
 
-@contextmanager
-def staged_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """The path to write ``path``'s content to, for writers that take a path (matplotlib,
-    asammdf). A temporary file beside it keeps the suffix (writers choose the format by it)
-    and replaces ``path`` when the block completes; on any exception it is removed."""
+def _classify(path: str | os.PathLike[str]) -> tuple[Path, Optional[os.stat_result]]:
+    """The file to write (a link's target) and its stat (None: a new file), or InputError."""
     target = Path(path)
     if target.is_symlink():
-        # the link stays: its target is what gets replaced (in the target's directory)
         real = Path(os.path.realpath(target))
         if not real.exists():
             raise InputError(f"cannot write {target}: it is a dangling link (to {real})")
         target = real
     try:
-        st: Optional[os.stat_result] = os.stat(target)
+        st = os.stat(target)
     except FileNotFoundError:
-        st = None
+        if not target.parent.is_dir():
+            raise InputError(f"cannot write {target}: directory {target.parent} does not exist") from None
+        return target, None
     except OSError as exc:
         raise _error(target, exc) from None
-    if st is not None and (stat.S_ISFIFO(st.st_mode) or stat.S_ISCHR(st.st_mode)):
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISFIFO(st.st_mode) or stat.S_ISCHR(st.st_mode)):
+        raise InputError(f"cannot write {target}: it is {_kind(st.st_mode)}")
+    return target, st
+
+
+def check(path: str | os.PathLike[str]) -> Path:
+    """``path`` checked under the rule above before anything is written (commands check their
+    outputs with it before the work): the file that will be written, or InputError."""
+    return _classify(path)[0]
+
+
+@contextmanager
+def staged_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """The path to write ``path``'s content to, for writers that take a path (matplotlib,
+    asammdf). A temporary file beside it keeps the suffix (writers choose the format by it)
+    and replaces ``path`` when the block completes; on any exception it is removed."""
+    target, old = _classify(path)
+    if old is not None and not stat.S_ISREG(old.st_mode):   # a FIFO or a character device
         try:
             yield target
         except OSError as exc:
             raise _error(target, exc) from None
         return
-    if st is not None and not stat.S_ISREG(st.st_mode):
-        raise InputError(f"cannot write {target}: it is {_kind(st.st_mode)}")
-    directory = target.parent
-    if not directory.is_dir():
-        raise InputError(f"cannot write {target}: directory {directory} does not exist")
     fd, tmp = _create_beside(target)
     try:
-        if st is not None:   # a replaced file keeps its mode
-            os.fchmod(fd, stat.S_IMODE(st.st_mode))
+        if old is not None:   # a replaced file keeps its mode
+            os.fchmod(fd, stat.S_IMODE(old.st_mode))
         os.close(fd)
         yield tmp
         os.replace(tmp, target)

@@ -20,7 +20,7 @@ import math
 import sys
 from typing import Callable, Sequence
 
-from ..argtypes import finite, output_path, positive
+from ..argtypes import finite, output_dir, output_path, positive
 from ..errors import EXIT_FAILED, EXIT_OK
 from .common import StudyError
 
@@ -190,7 +190,7 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
     sp.add_argument("--jobs", type=positive(int, "--jobs"), default=None,
                     help="parallel runs (default: the number of CPUs)")
     sp.add_argument("--ecu", default=None, help="path of wetclutch-ecu (default build/ecu/)")
-    sp.add_argument("--keep-traces", metavar="DIR", type=output_path("--keep-traces"),
+    sp.add_argument("--keep-traces", metavar="DIR", type=output_dir("--keep-traces"),
                     default=None, help="copy each point's trace to DIR")
     sp.add_argument("-o", "--out", type=output_path("-o/--out"), default="sweep.csv",
                     help="CSV to write (default sweep.csv)")
@@ -237,7 +237,7 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:  # type: ig
                     help="also report mu per oil temperature and the law mu0 (1 - k T)")
     ft.add_argument("-o", "--out", type=output_path("-o/--out"), default="fitted.ini",
                     help="fitted INI to write (default fitted.ini)")
-    ft.add_argument("--plots", metavar="DIR", type=output_path("--plots"), default=None,
+    ft.add_argument("--plots", metavar="DIR", type=output_dir("--plots"), default=None,
                     help="write the figures (torque, temperature, mu surface, mu(T)) into DIR")
     ft.add_argument("--lib", default=None, help="path of libwetclutch_py.so (default build/lib/)")
     ft.add_argument("--no-progress", action="store_true", help="no progress bar")
