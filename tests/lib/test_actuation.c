@@ -65,15 +65,19 @@ static void orifice_flow_and_release(void **st) {
     }
     assert_true(o.filled && o.force_N > WC_R(1000.0));
     // Release: the force falls to 0, then the spring pushes the piston back out through the valve.
-    int released = -1;
+    int released = -1, landed = -1;
     for (int n = 1; n <= 2000; n++) {
         o = step(&c, 0.0, 0.0, 0.0);
         if (released < 0 && !o.filled) {
             released = n;
             assert_close(o.force_N, 0.0, 0.0, 0.0);
         }
+        if (released > 0 && landed < 0 && o.stroke_fraction == WC_R(0.0)) {
+            landed = n;   // the step that lands is on the stop already: vented, not the spring's pressure
+            assert_true(o.pressure_kPa == WC_R(0.0));
+        }
     }
-    assert_true(released > 0);
+    assert_true(released > 0 && landed > released);
     assert_close(o.stroke_fraction, 0.0, 0.0, 0.0);
     assert_int_equal(o.state, WC_STATE_OPEN);
     // Back on its stop the piston holds the spring; the chamber is vented to the valve's 0 kPa.
