@@ -8,6 +8,7 @@ import threading
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator, Optional
 
+from . import outfile
 from .argtypes import echo, printable
 from .errors import InputError, UsageError
 
@@ -54,8 +55,7 @@ def check_writable(path: str | Path) -> Path:
         from .mdf import EXTRA_HINT
         raise UsageError(f"cannot write log {p}: .mf4 needs the optional dependency asammdf: "
                          f"{EXTRA_HINT}; use .blf or .asc instead")
-    if not p.parent.exists():
-        raise UsageError(f"cannot write log {p}: directory {p.parent} does not exist")
+    outfile.check(p)
     return p
 
 

@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Optional, Sequence
 
+from . import outfile
 from .errors import InputError, UsageError, WetclutchError
 from .outfile import staged_path
 
@@ -40,8 +41,7 @@ def check_output(path: str | Path) -> Path:
     p = Path(path)
     if p.suffix.lower() not in SUFFIXES:
         raise UsageError(f"cannot write plot {p}: use a .png, .svg or .pdf file name")
-    if not p.parent.exists():
-        raise UsageError(f"cannot write plot {p}: directory {p.parent} does not exist")
+    outfile.check(p)
     return p
 
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional, Sequence
 
+from . import outfile
 from .errors import NoResponseError, UsageError, WetclutchError
 from .outfile import open_output, staged_path
 
@@ -482,8 +483,7 @@ def check_output(path: str | Path) -> Path:
             import asammdf  # noqa: F401
         except ImportError:
             raise UsageError(f"cannot write {p}: .mf4 needs asammdf (pip install asammdf), or use .csv") from None
-    if not p.parent.exists():
-        raise UsageError(f"cannot write {p}: directory {p.parent} does not exist")
+    outfile.check(p)
     return p
 
 
