@@ -350,14 +350,15 @@ def delayed_logs(spec: ProblemSpec) -> list[int]:
     return [i for i, lg in enumerate(spec.logs) if lg.bus_timed and lg.pressure_is_command and lg.torque is not None]
 
 
-def estimate_command_delays(spec: ProblemSpec, x: np.ndarray) -> list[float]:
+def estimate_command_delays(prob: Problem, x: np.ndarray) -> list[float]:
     """Per log, the command delay on the model-step grid of COMMAND_DELAY_RANGE_S with the least
-    torque rms at x; the log's own delay where none is estimated."""
-    prob = Problem(spec)
-    want = set(delayed_logs(spec))
+    torque rms at x; the log's own delay where none is estimated. The delays the problem was built
+    with do not enter (each trial sets the command input itself), so one problem serves every
+    estimate of a fit."""
+    want = set(delayed_logs(prob.spec))
     out = []
     lo, hi = (int(math.ceil(v / prob.dt_s - 1e-9)) for v in COMMAND_DELAY_RANGE_S)
-    for i, lg in enumerate(spec.logs):
+    for i, lg in enumerate(prob.spec.logs):
         if i not in want:
             out.append(lg.command_delay_s)
             continue
@@ -509,7 +510,7 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
     prob = Problem(spec)
     delayed = delayed_logs(spec)
     if delayed:
-        spec = with_delays(spec, estimate_command_delays(spec, prob.x0))
+        spec = with_delays(spec, estimate_command_delays(prob, prob.x0))
 
     rng = np.random.default_rng(opt.seed)
     starts: list[np.ndarray | None] = [None]
@@ -527,14 +528,15 @@ def run_fit(logs: Sequence[str | os.PathLike[str] | Log], config: str | os.PathL
     for _ in range(2 if delayed else 0):
         # the delays again at the solution; a changed delay changes the residuals' weights too,
         # so the new solution replaces the old one rather than competing with it by cost
-        delays = estimate_command_delays(spec, best.x)
+        delays = estimate_command_delays(prob, best.x)
         if delays == [lg.command_delay_s for lg in spec.logs]:
             break
         spec = with_delays(spec, delays)
         again = solve(spec, best.x)
         results.append(again)
         best = replace(again, start=best.start)
-    prob = Problem(spec)
+    if delayed:
+        prob = Problem(spec)   # the residuals and the covariance at the delays found
     prob.sigma = dict(best.sigma)
     cov, rel = _covariance(prob, best.x, opt.loss, opt.f_scale)
     raw = prob.raw_residuals(best.x)
