@@ -15,6 +15,9 @@ import sys
 
 from budgets import BUDGETS
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'tools'))
+from docblock import replace_block  # noqa: E402
+
 
 def read_kv(path):
     out = {}
@@ -127,13 +130,11 @@ def main():
     with open(a.update, encoding='utf-8') as fh:
         doc = fh.read()
     for name, text in blocks.items():
-        begin, end = f'<!-- {name}:begin -->', f'<!-- {name}:end -->'
-        if begin not in doc or end not in doc:
-            print(f'perf_table: markers {begin} ... {end} not found in {a.update}', file=sys.stderr)
+        try:
+            doc = replace_block(doc, name, text)
+        except ValueError as exc:
+            print(f'perf_table: {exc} in {a.update}', file=sys.stderr)
             return 1
-        pre, rest = doc.split(begin, 1)
-        _, post = rest.split(end, 1)
-        doc = pre + begin + '\n' + text + '\n' + end + post
     with open(a.update, 'w', encoding='utf-8') as fh:
         fh.write(doc)
     print(f'perf_table: updated {a.update}')

@@ -22,6 +22,8 @@ import sys
 import time
 from pathlib import Path
 
+from docblock import replace_block  # tools/, beside this script
+
 ROOT = Path(__file__).resolve().parents[1]
 ECU = Path(os.environ.get("WETCLUTCH_ECU", ROOT / "build" / "ecu" / "wetclutch-ecu"))
 DEFAULT_INI = ROOT / "firmware_sim" / "config" / "default.ini"
@@ -174,13 +176,10 @@ def report_text(report: list[dict]) -> str:
 
 
 def update_doc(path: Path, text: str) -> None:
-    begin, end = "<!-- torque-table:begin -->", "<!-- torque-table:end -->"
-    doc = path.read_text()
-    if begin not in doc or end not in doc:
-        raise SystemExit(f"torque_shift: markers {begin} ... {end} not found in {path}")
-    pre, rest = doc.split(begin, 1)
-    post = rest.split(end, 1)[1]
-    path.write_text(pre + begin + "\n" + text + "\n" + end + post)
+    try:
+        path.write_text(replace_block(path.read_text(), "torque-table", text))
+    except ValueError as exc:
+        raise SystemExit(f"torque_shift: {exc} in {path}") from None
 
 
 def main() -> int:

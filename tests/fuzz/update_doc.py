@@ -4,17 +4,19 @@
 
 usage: update_doc.py DOC [--fuzz build/fuzz/report.txt] [--soak build/soak/report.txt]"""
 import argparse
-import re
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
+from docblock import replace_block  # noqa: E402
 
 
 def put(doc: str, name: str, report: Path) -> str:
     body = report.read_text().rstrip("\n")
-    block = f"<!-- {name}:begin -->\n```\n{body}\n```\n<!-- {name}:end -->"
-    new, n = re.subn(rf"<!-- {name}:begin -->.*?<!-- {name}:end -->", lambda _: block, doc, flags=re.S)
-    if n != 1:
-        raise SystemExit(f"update_doc.py: no {name} markers in the document")
-    return new
+    try:
+        return replace_block(doc, name, f"```\n{body}\n```")
+    except ValueError as exc:
+        raise SystemExit(f"update_doc.py: {exc} in the document") from None
 
 
 def main() -> int:
