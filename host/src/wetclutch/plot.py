@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING, Optional, Sequence
 
 from . import outfile
 from .errors import InputError, UsageError, WetclutchError
-from .outfile import staged_path
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -140,8 +139,8 @@ def save(series: Series, path: str | Path, title: Optional[str] = None,
          mean_radius_m: Optional[float] = None) -> Figure:
     p = check_output(path)
     fig = figure(series, title, mean_radius_m)
-    with staged_path(p) as out:
-        fig.savefig(out, format=p.suffix.lstrip(".").lower() or None)
+    with outfile.staged_path(p) as out:
+        fig.savefig(out)   # the format by the suffix (check_output allows .png, .svg, .pdf)
     return fig
 
 

@@ -25,7 +25,6 @@ from typing import Any, Callable, Iterator, Optional, Sequence
 
 from . import outfile
 from .errors import NoResponseError, UsageError, WetclutchError
-from .outfile import open_output, staged_path
 
 A2L_NAME = "wetclutch"
 # An A2L data type: (struct format, pyxcp DAQ type).
@@ -165,7 +164,7 @@ def read_a2l(path: Path | str | None = None) -> A2lInfo:
         pass
     info = _parse_a2l(p)
     try:
-        with open_output(cache) as fh:
+        with outfile.open_output(cache) as fh:
             fh.write(json.dumps({"stamp": stamp, "info": info.to_json()}))
     except WetclutchError:
         pass   # a read-only tree: parse again next time
@@ -499,12 +498,12 @@ def write_samples(path: str | Path, names: Sequence[str], samples: Sequence[Samp
         t = np.array([s.t_s for s in samples], dtype=float)
         mdf = MDF()
         mdf.append([Signal(np.array([s.values[i] for s in samples]), t, name=n) for i, n in enumerate(names)])
-        with staged_path(p) as out:
+        with outfile.staged_path(p) as out:
             mdf.save(str(out), overwrite=True)
         return
     if p.suffix.lower() != ".csv":
         raise UsageError(f"cannot write {p}: use a .csv or .mf4 file name")
-    with open_output(p, newline="") as fh:
+    with outfile.open_output(p, newline="") as fh:
         fh.write(",".join(["t_s", *names]) + "\n")
         for s in samples:
             fh.write(",".join([repr(s.t_s), *(repr(v) for v in s.values)]) + "\n")
