@@ -85,10 +85,10 @@ static inline wc_real_t wc__actuate(const wc_clutch_params_t *c, wc_real_t decay
     } else if (*x_m < WC_R(0.0)) {
         *x_m = WC_R(0.0);
     }
-    const wc_real_t p_spring = wc__max(WC_R(0.0), (c->spring_force_N + c->spring_rate_N_m * *x_m - fc_N) / a_kPa);
+    const wc_real_t p_spring_kPa = wc__max(WC_R(0.0), (c->spring_force_N + c->spring_rate_N_m * *x_m - fc_N) / a_kPa);
     // Back on the stop at the end of the step: the chamber is at the valve's pressure, as in the
     // branch above (else the step that lands would report the spring's pressure of a moving piston).
-    *p_kPa = (*x_m > WC_R(0.0) || dp > WC_R(0.0)) ? p_spring : wc__clamp(cmd_kPa, WC_R(0.0), p_spring);
+    *p_kPa = (*x_m > WC_R(0.0) || dp > WC_R(0.0)) ? p_spring_kPa : wc__clamp(cmd_kPa, WC_R(0.0), p_spring_kPa);
     return WC_R(0.0);
 }
 
